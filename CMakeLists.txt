@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+# C is enabled because Debian's PCL config pulls in VTK, which looks for MPI::MPI_C.
+project(cellmap VERSION 0.1.0 LANGUAGES C CXX)
+
+option(CELLMAP_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(CELLMAP_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(CELLMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+include(cmake/cellmap_target.cmake)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(octomap REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree search)
+find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# The data beside the checkout (../shared/data): tests that need it skip where it is absent.
+get_filename_component(CELLMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+add_subdirectory(pipeline)
+add_subdirectory(stages)
+add_subdirectory(tools)
+
+if(CELLMAP_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

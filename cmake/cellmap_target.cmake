@@ -1,0 +1,32 @@
+# One place for the language standard, warnings and sanitizers of every cellmap target.
+function(cellmap_target_options target)
+  target_compile_features(${target} PUBLIC cxx_std_17)
+  set_target_properties(${target} PROPERTIES CXX_EXTENSIONS OFF POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(CELLMAP_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(CELLMAP_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+endfunction()
+
+# A library of one folder: cellmap_<name> with the alias cellmap::<name>, includes from the root.
+function(cellmap_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(cellmap_${name} STATIC ${ARG_SOURCES})
+  add_library(cellmap::${name} ALIAS cellmap_${name})
+  target_include_directories(cellmap_${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(cellmap_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  cellmap_target_options(cellmap_${name})
+endfunction()
+
+# A GoogleTest executable registered with CTest; data paths come in as compile definitions.
+function(cellmap_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} cellmap::test_support GTest::gtest GTest::gtest_main)
+  cellmap_target_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()

@@ -1,0 +1,60 @@
+#include "pipeline/core/units.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <utility>
+#include <vector>
+
+namespace cellmap {
+namespace {
+
+const std::vector<std::pair<std::string, double>>& table(Quantity q) {
+  static const std::vector<std::pair<std::string, double>> length = {
+      {"m", 1.0}, {"mm", 1e-3}, {"cm", 1e-2}, {"um", 1e-6}, {"km", 1e3}};
+  static const std::vector<std::pair<std::string, double>> angle = {
+      {"rad", 1.0}, {"deg", M_PI / 180.0}, {"mrad", 1e-3}};
+  static const std::vector<std::pair<std::string, double>> time = {
+      {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"min", 60.0}};
+  switch (q) {
+    case Quantity::Length: return length;
+    case Quantity::Angle: return angle;
+    case Quantity::Time: return time;
+  }
+  return length;
+}
+
+}  // namespace
+
+std::optional<double> unitScale(const std::string& unit, Quantity q) {
+  for (const auto& [name, scale] : table(q))
+    if (name == unit) return scale;
+  return std::nullopt;
+}
+
+std::string unitNames(Quantity q) {
+  std::string out;
+  for (const auto& [name, scale] : table(q)) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
+std::optional<double> parseQuantity(const std::string& text, Quantity q,
+                                    const std::string& default_unit) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  const double value = std::strtod(begin, &end);
+  if (end == begin || !std::isfinite(value)) return std::nullopt;
+  std::string rest(end);
+  std::size_t a = 0;
+  while (a < rest.size() && std::isspace(static_cast<unsigned char>(rest[a]))) ++a;
+  std::size_t b = rest.size();
+  while (b > a && std::isspace(static_cast<unsigned char>(rest[b - 1]))) --b;
+  rest = rest.substr(a, b - a);
+  if (rest.empty()) rest = default_unit;
+  if (rest.empty()) return value;
+  const auto scale = unitScale(rest, q);
+  if (!scale) return std::nullopt;
+  return value * *scale;
+}
+
+}  // namespace cellmap
