@@ -1,7 +1,13 @@
 add_subdirectory(core)
 
+# The framework: YAML config, stages, registry, runner, report. No PCL, no OctoMap.
 cellmap_library(pipeline
   SOURCES
     atomic_file.cpp
+    config.cpp
+    progress.cpp
+    registry.cpp
+    runner.cpp
     yaml_io.cpp
   PUBLIC_DEPS cellmap::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+target_compile_definitions(cellmap_pipeline PRIVATE CELLMAP_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,34 @@
+#include "pipeline/progress.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <unistd.h>
+
+namespace cellmap {
+
+bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
+
+ProgressLine::ProgressLine(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled && stderrIsTerminal()) {}
+
+ProgressLine::~ProgressLine() {
+  if (drawn_) std::fprintf(stderr, "\r\033[K");
+}
+
+void ProgressLine::update(double fraction) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (drawn_ && now - last_ < std::chrono::milliseconds(100) && fraction < 1.0) return;
+  last_ = now;
+  drawn_ = true;
+  fraction = std::clamp(fraction, 0.0, 1.0);
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(fraction * kWidth);
+  std::string bar(static_cast<std::size_t>(filled), '#');
+  bar.append(static_cast<std::size_t>(kWidth - filled), ' ');
+  std::fprintf(stderr, "\r  %-24s [%s] %3d%%", label_.c_str(), bar.c_str(),
+               static_cast<int>(fraction * 100.0));
+  std::fflush(stderr);
+}
+
+}  // namespace cellmap

@@ -1,0 +1,296 @@
+#include "pipeline/runner.hpp"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <ctime>
+#include <map>
+#include <sstream>
+
+#include "pipeline/atomic_file.hpp"
+#include "pipeline/progress.hpp"
+
+namespace cellmap {
+
+namespace fs = std::filesystem;
+
+std::string version() { return CELLMAP_VERSION; }
+
+std::filesystem::path StageContext::output(const std::string& name) {
+  outputs_.push_back(name);
+  fs::create_directories(staging_);
+  return staging_ / name;
+}
+
+void StageContext::warn(const std::string& message) {
+  spdlog::warn("{}", message);
+  warnings_.push_back(message);
+}
+
+namespace {
+
+struct Override {
+  std::string key;
+  std::string value;
+  std::string text;
+};
+
+Override parseOverride(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("expected KEY=VALUE, e.g. map.octomap.resolution=5mm",
+                      Location{"--set " + text, std::nullopt, {}});
+  return Override{text.substr(0, eq), text.substr(eq + 1), text};
+}
+
+YAML::Node parseValue(const std::string& value) {
+  try {
+    YAML::Node n = YAML::Load(value);
+    if (n.IsDefined() && !n.IsNull()) return n;
+  } catch (const YAML::Exception&) {
+  }
+  return YAML::Node(value);
+}
+
+std::string stageNameOf(const YAML::Node& entry) {
+  if (entry.IsMap() && entry["stage"] && entry["stage"].IsScalar()) return entry["stage"].Scalar();
+  return {};
+}
+
+/// Applies one --set to the YAML tree and records where the value came from.
+void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
+  const Location at{"--set " + o.text, std::nullopt, o.key};
+  if (o.key == "dataset" || o.key == "output") {
+    root[o.key] = parseValue(o.value);
+    source.addOverride(o.key, o.text);
+    return;
+  }
+  YAML::Node stages = root["stages"];
+  if (!stages.IsSequence()) throw ConfigError("the config has no list of stages to override", at);
+
+  std::size_t index = 0;
+  std::string key;
+  if (o.key.rfind("stages[", 0) == 0) {
+    const auto close = o.key.find("].");
+    if (close == std::string::npos) throw ConfigError("expected stages[N].KEY=VALUE", at);
+    try {
+      index = std::stoul(o.key.substr(7, close - 7));
+    } catch (const std::exception&) {
+      throw ConfigError("expected stages[N].KEY=VALUE with a number N", at);
+    }
+    if (index >= stages.size())
+      throw ConfigError("the pipeline has " + std::to_string(stages.size()) + " stages (0.." +
+                            std::to_string(stages.size() - 1) + ")",
+                        at);
+    key = o.key.substr(close + 2);
+  } else {
+    // <family>.<variant>.<key>: the longest stage name that prefixes the key.
+    std::vector<std::size_t> matches;
+    std::string name;
+    for (std::size_t i = 0; i < stages.size(); ++i) {
+      const std::string n = stageNameOf(stages[i]);
+      if (!n.empty() && o.key.size() > n.size() + 1 && o.key.compare(0, n.size(), n) == 0 &&
+          o.key[n.size()] == '.') {
+        if (n.size() > name.size()) matches.clear(), name = n;
+        if (n == name) matches.push_back(i);
+      }
+    }
+    if (matches.empty()) {
+      std::string list;
+      for (std::size_t i = 0; i < stages.size(); ++i) list += (list.empty() ? "" : ", ") + stageNameOf(stages[i]);
+      throw ConfigError("no stage of this pipeline matches; expected dataset, output, "
+                        "<stage>.<key> or stages[N].<key> with a stage among: " + list,
+                        at);
+    }
+    if (matches.size() > 1) {
+      std::string list;
+      for (const auto m : matches) list += (list.empty() ? "" : ", ") + ("stages[" + std::to_string(m) + "]");
+      throw ConfigError("stage " + name + " appears more than once (" + list +
+                            "); say which, e.g. --set stages[" + std::to_string(matches[0]) + "]." +
+                            o.key.substr(name.size() + 1) + "=" + o.value,
+                        at);
+    }
+    index = matches[0];
+    key = o.key.substr(name.size() + 1);
+  }
+  if (key.empty() || key == "stage")
+    throw ConfigError("cannot override the stage name itself; edit the config instead", at);
+  YAML::Node entry = stages[index];
+  if (!entry.IsMap()) throw ConfigError("stages[" + std::to_string(index) + "] is not a map", at);
+  entry[key] = parseValue(o.value);
+  source.addOverride("stages[" + std::to_string(index) + "]." + key, o.text);
+}
+
+std::string isoNow() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+}  // namespace
+
+Plan loadPlan(const Registry& registry, const fs::path& config_file,
+              const std::vector<std::string>& overrides, const std::optional<fs::path>& output) {
+  YamlNode root = YamlNode::loadFile(config_file);
+  const std::string file = config_file.string();
+  if (!root.isMap()) throw ConfigError("a pipeline config must be a map with a list 'stages'", Location{file, 1, {}});
+
+  ConfigSource source(file);
+  for (const auto& text : overrides) applyOverride(root.raw(), parseOverride(text), source);
+
+  // Top-level keys.
+  struct Top {
+    fs::path dataset;
+    fs::path output;
+    std::string name;
+    void visit(FieldVisitor& v) {
+      v.path("dataset", dataset, "the dataset folder the stages read");
+      v.path("output", output, "the folder outputs are written to");
+      v.text("name", name, "a name for this pipeline, for the report");
+    }
+  };
+  const fs::path base = fs::absolute(config_file).parent_path();
+  ConfigReader top_reader(root, source, "", "", base, {"stages"});
+  const Top top = readConfig<Top>(top_reader);
+
+  Plan plan;
+  plan.config_file = config_file;
+  plan.overrides = overrides;
+  plan.dataset = top.dataset;
+  plan.output = output ? fs::absolute(*output).lexically_normal() : top.output;
+  if (plan.output.empty()) plan.output = (fs::current_path() / "out" / config_file.stem()).lexically_normal();
+
+  if (!root.has("stages")) throw ConfigError("missing key 'stages': the list of stages to run", Location{file, 1, "stages"});
+  const YamlNode stages = root["stages"];
+  if (!stages.isSequence() || stages.size() == 0)
+    throw ConfigError("expected a non-empty list of stages", stages.where());
+
+  std::map<std::string, std::pair<std::string, std::string>> produced;  // name -> (type, label)
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const YamlNode entry = stages[i];
+    const std::string prefix = "stages[" + std::to_string(i) + "]";
+    Location at = entry.where();
+    at.key = prefix;
+    if (!entry.isMap() || !entry.has("stage"))
+      throw ConfigError("expected a map with the key 'stage' naming the stage, e.g. 'stage: map.octomap'", at);
+    const std::string name = entry["stage"].isScalar() ? entry["stage"].asString() : "";
+    at.key = prefix + ".stage";
+    const StageInfo& info = registry.get(name, at);
+
+    PlannedStage planned;
+    planned.index = static_cast<int>(i);
+    planned.name = name;
+    planned.label = prefix + " (" + name + ")";
+    ConfigReader reader(entry, source, planned.label, prefix, base, {"stage"});
+    planned.stage = info.make(reader, planned.config);
+
+    at.key = planned.label;
+    for (const auto& in : planned.stage->inputs()) {
+      const auto it = produced.find(in.name);
+      if (it == produced.end())
+        throw ConfigError("needs the " + in.type + " '" + in.name + "', which no earlier stage produces", at);
+      if (it->second.first != in.type)
+        throw ConfigError("needs '" + in.name + "' as a " + in.type + ", but " + it->second.second +
+                              " produces it as a " + it->second.first,
+                          at);
+    }
+    for (const auto& out : planned.stage->outputs()) produced[out.name] = {out.type, planned.label};
+    plan.stages.push_back(std::move(planned));
+  }
+  return plan;
+}
+
+RunResult runPlan(Plan& plan, const RunOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const fs::path staging = plan.output / (".staging-" + std::to_string(::getpid()));
+
+  nlohmann::json report;
+  report["cellmap_version"] = version();
+  report["config"] = fs::absolute(plan.config_file).lexically_normal().string();
+  report["overrides"] = plan.overrides;
+  report["dataset"] = plan.dataset.string();
+  report["output"] = plan.output.string();
+  report["started"] = isoNow();
+  report["stages"] = nlohmann::json::array();
+
+  Artifacts artifacts;
+  std::vector<std::string> staged;
+  for (auto& s : plan.stages) {
+    nlohmann::json entry;
+    entry["index"] = s.index;
+    entry["name"] = s.name;
+    entry["config"] = s.config;
+    nlohmann::json counts_in = nlohmann::json::object();
+    for (const auto& in : s.stage->inputs()) counts_in[in.name] = artifacts.count(in.name);
+    entry["inputs"] = counts_in;
+
+    ProgressLine line(s.name, options.show_progress);
+    StageContext context(artifacts, plan.dataset, staging, [&line](double f) { line.update(f); });
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      s.stage->run(context);
+    } catch (const std::exception& e) {
+      entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      entry["warnings"] = context.warnings();
+      entry["stats"] = context.stats();
+      entry["status"] = "failed";
+      report["stages"].push_back(entry);
+      report["status"] = "failed";
+      report["failure"] = {{"stage", s.name}, {"index", s.index}, {"message", e.what()}};
+      report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      std::error_code ec;
+      fs::remove_all(staging, ec);
+      const fs::path failed = plan.output / "report.failed.json";
+      try {
+        writeTextAtomically(failed, report.dump(2) + "\n");
+      } catch (const std::exception& w) {
+        spdlog::error("could not write {}: {}", failed.string(), w.what());
+      }
+      throw Error(std::string(e.what()) + "\n(the earlier outputs in " + plan.output.string() +
+                      " are untouched; this run's report is " + failed.string() + ")",
+                  Location{{}, std::nullopt, s.label});
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    nlohmann::json counts_out = nlohmann::json::object();
+    for (const auto& out : s.stage->outputs()) counts_out[out.name] = artifacts.count(out.name);
+    entry["outputs"] = counts_out;
+    entry["seconds"] = seconds;
+    entry["warnings"] = context.warnings();
+    entry["stats"] = context.stats();
+    entry["files"] = context.outputs();
+    entry["status"] = "ok";
+    for (const auto& f : context.outputs()) staged.push_back(f);
+    report["stages"].push_back(entry);
+
+    std::string counts;
+    for (const auto& [k, v] : counts_in.items()) counts += " " + k + " in " + std::to_string(v.get<std::size_t>());
+    for (const auto& [k, v] : counts_out.items()) counts += " " + k + " out " + std::to_string(v.get<std::size_t>());
+    spdlog::info("{:<22} {:8.3f} s {}", s.name, seconds, counts);
+  }
+
+  // Everything succeeded: move the staged files into place, then the report.
+  RunResult result;
+  fs::create_directories(plan.output);
+  for (const auto& name : staged) {
+    const fs::path from = staging / name;
+    const fs::path to = plan.output / name;
+    if (!fs::exists(from)) throw Error("a stage announced the output " + name + " but did not write it");
+    fs::create_directories(to.parent_path());
+    fs::rename(from, to);
+    result.outputs.push_back(to);
+  }
+  std::error_code ec;
+  fs::remove_all(staging, ec);
+  fs::remove(plan.output / "report.failed.json", ec);
+  report["status"] = "ok";
+  report["files"] = staged;
+  report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  result.report_file = plan.output / "report.json";
+  writeTextAtomically(result.report_file, report.dump(2) + "\n");
+  result.report = std::move(report);
+  return result;
+}
+
+}  // namespace cellmap

@@ -1,0 +1,66 @@
+#pragma once
+/// Loading a pipeline config into a validated plan, and running it.
+///
+/// A config:
+///   dataset: ../datasets/box_on_pallet   # optional; relative to this file
+///   output: ../out/default               # relative to this file
+///   stages:
+///     - stage: filter.voxel_grid
+///       leaf_size: 1 mm
+///
+/// The whole plan is checked before any stage runs: every key of every stage is read and
+/// validated, and every stage's inputs must be produced by an earlier stage.
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/registry.hpp"
+
+namespace cellmap {
+
+struct PlannedStage {
+  int index = 0;
+  std::string name;
+  std::string label;            ///< "stages[3] (filter.voxel_grid)"
+  std::unique_ptr<Stage> stage;
+  nlohmann::json config;        ///< the config it runs with
+};
+
+struct Plan {
+  std::filesystem::path config_file;
+  std::vector<std::string> overrides;  ///< as given, "key=value"
+  std::filesystem::path dataset;       ///< empty if the config names none
+  std::filesystem::path output;
+  std::vector<PlannedStage> stages;
+};
+
+/// Reads and validates a config. `overrides` are "key=value" with key `dataset`, `output`,
+/// `<stage name>.<key>` or `stages[N].<key>`; value is YAML. `output` (if set) replaces the
+/// config's output folder. Throws ConfigError/InputError naming file:line and key.
+[[nodiscard]] Plan loadPlan(const Registry& registry, const std::filesystem::path& config_file,
+                            const std::vector<std::string>& overrides = {},
+                            const std::optional<std::filesystem::path>& output = std::nullopt);
+
+struct RunOptions {
+  bool show_progress = true;   ///< progress on a terminal (never when stderr is not a TTY)
+};
+
+struct RunResult {
+  nlohmann::json report;
+  std::filesystem::path report_file;
+  std::vector<std::filesystem::path> outputs;  ///< files moved into the output folder
+};
+
+/// Runs every stage in order. Files a stage writes are staged and moved into the output folder
+/// when all stages have succeeded, then report.json is written. If a stage fails, nothing in
+/// the output folder is replaced; the failure report goes to report.failed.json there, and
+/// the stage's error is rethrown with the stage named.
+RunResult runPlan(Plan& plan, const RunOptions& options = {});
+
+/// cellmap's version, "0.1.0".
+[[nodiscard]] std::string version();
+
+}  // namespace cellmap

@@ -1,0 +1,62 @@
+#pragma once
+/// A stage: one class, one job, chosen by name in the pipeline config. It declares the artifacts
+/// it reads and writes, and runs on a context that gives it those artifacts, the dataset, a place
+/// for its output files, and ways to report progress, warnings and statistics.
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipeline/artifacts.hpp"
+
+namespace cellmap {
+
+class StageContext {
+ public:
+  StageContext(Artifacts& artifacts, std::filesystem::path dataset, std::filesystem::path staging,
+               std::function<void(double)> progress)
+      : artifacts_(artifacts),
+        dataset_(std::move(dataset)),
+        staging_(std::move(staging)),
+        progress_(std::move(progress)) {}
+
+  [[nodiscard]] Artifacts& artifacts() { return artifacts_; }
+  /// The dataset folder named in the config (empty if none).
+  [[nodiscard]] const std::filesystem::path& dataset() const { return dataset_; }
+  /// Where a stage writes the output file `name` (e.g. "map.bt"). Files land in a staging folder
+  /// and are moved into the output folder only when the whole pipeline has succeeded.
+  [[nodiscard]] std::filesystem::path output(const std::string& name);
+  [[nodiscard]] const std::vector<std::string>& outputs() const { return outputs_; }
+
+  /// Progress of a long stage, 0..1; shown on a terminal only.
+  void progress(double fraction) const {
+    if (progress_) progress_(fraction);
+  }
+  [[nodiscard]] const std::function<void(double)>& progressCallback() const { return progress_; }
+  /// A warning goes to the log and into the report.
+  void warn(const std::string& message);
+  [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
+  /// Stage-specific numbers for the report (point counts, nodes per depth, ...).
+  [[nodiscard]] nlohmann::json& stats() { return stats_; }
+
+ private:
+  Artifacts& artifacts_;
+  std::filesystem::path dataset_;
+  std::filesystem::path staging_;
+  std::function<void(double)> progress_;
+  std::vector<std::string> warnings_;
+  std::vector<std::string> outputs_;
+  nlohmann::json stats_ = nlohmann::json::object();
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  [[nodiscard]] virtual std::vector<Port> inputs() const = 0;
+  [[nodiscard]] virtual std::vector<Port> outputs() const = 0;
+  virtual void run(StageContext& context) = 0;
+};
+
+}  // namespace cellmap

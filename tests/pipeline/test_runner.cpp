@@ -1,0 +1,210 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/runner.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+/// Makes a cloud of `points` points.
+class SourceStage final : public Stage {
+ public:
+  struct Config {
+    int points = 10;
+    void visit(FieldVisitor& v) { v.integer("points", points, "points to make", Range::atLeast(0)); }
+  };
+  explicit SourceStage(Config c) : config_(c) {}
+  std::vector<Port> inputs() const override { return {}; }
+  std::vector<Port> outputs() const override { return {port<SensorCloud>("cloud")}; }
+  void run(StageContext& ctx) override {
+    SensorCloud cloud;
+    cloud.passes = {"p"};
+    cloud.profiles.resize(1);
+    for (int i = 0; i < config_.points; ++i) cloud.push(Eigen::Vector3f(float(i), 0, 0), 0);
+    ctx.artifacts().put("cloud", std::move(cloud));
+  }
+  Config config_;
+};
+
+/// Keeps every other point.
+class HalveStage final : public Stage {
+ public:
+  struct Config {
+    void visit(FieldVisitor&) {}
+  };
+  explicit HalveStage(Config) {}
+  std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
+  std::vector<Port> outputs() const override { return {port<SensorCloud>("cloud")}; }
+  void run(StageContext& ctx) override {
+    const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
+    std::vector<bool> keep(in.size());
+    for (std::size_t i = 0; i < keep.size(); ++i) keep[i] = i % 2 == 0;
+    ctx.artifacts().put("cloud", selectPoints(in, keep));
+  }
+};
+
+/// Writes the cloud's size into a text file; fails if asked to.
+class WriteStage final : public Stage {
+ public:
+  struct Config {
+    std::string file = "count.txt";
+    bool fail = false;
+    void visit(FieldVisitor& v) {
+      v.text("file", file, "output file name");
+      v.flag("fail", fail, "throw instead of writing");
+    }
+  };
+  explicit WriteStage(Config c) : config_(std::move(c)) {}
+  std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
+  std::vector<Port> outputs() const override { return {}; }
+  void run(StageContext& ctx) override {
+    if (config_.fail) throw InputError("the disk is on fire");
+    std::ofstream(ctx.output(config_.file)) << ctx.artifacts().get<SensorCloud>("cloud").size();
+    ctx.warn("a warning for the report");
+  }
+  Config config_;
+};
+
+Registry testRegistry() {
+  Registry r;
+  r.add(stageInfo<SourceStage>("test.source", "makes points"));
+  r.add(stageInfo<HalveStage>("test.halve", "keeps every other point"));
+  r.add(stageInfo<WriteStage>("test.write", "writes a count"));
+  return r;
+}
+
+class Runner : public ::testing::Test {
+ protected:
+  fs::path config(const std::string& text) { return test::writeFile(dir_ / "cfg" / "pipe.yaml", text); }
+  std::string planError(const std::string& text, const std::vector<std::string>& sets = {}) {
+    try {
+      (void)loadPlan(registry_, config(text), sets);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+  test::TempDir dir_;
+  Registry registry_ = testRegistry();
+};
+
+const char* kPipeline =
+    "output: ../out\n"
+    "stages:\n"
+    "  - stage: test.source\n"
+    "    points: 10\n"
+    "  - stage: test.halve\n"
+    "  - stage: test.write\n";
+
+TEST_F(Runner, RunsStagesInOrderAndWritesOutputsAndReport) {
+  Plan plan = loadPlan(registry_, config(kPipeline));
+  EXPECT_EQ(plan.output, (dir_.path() / "out").lexically_normal());
+  const RunResult result = runPlan(plan, RunOptions{false});
+  EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
+  ASSERT_TRUE(fs::exists(dir_ / "out/report.json"));
+  const auto& r = result.report;
+  EXPECT_EQ(r["status"], "ok");
+  EXPECT_EQ(r["cellmap_version"], version());
+  ASSERT_EQ(r["stages"].size(), 3u);
+  EXPECT_EQ(r["stages"][0]["config"]["points"], 10);
+  EXPECT_EQ(r["stages"][1]["inputs"]["cloud"], 10);
+  EXPECT_EQ(r["stages"][1]["outputs"]["cloud"], 5);
+  EXPECT_EQ(r["stages"][2]["warnings"][0], "a warning for the report");
+  EXPECT_GE(r["stages"][0]["seconds"].get<double>(), 0.0);
+  // No staging leftovers.
+  for (const auto& e : fs::directory_iterator(dir_ / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".staging"), std::string::npos) << e.path();
+}
+
+TEST_F(Runner, SetOverridesByStageNameAndIndex) {
+  Plan plan = loadPlan(registry_, config(kPipeline), {"test.source.points=40", "stages[2].file=n.txt"});
+  (void)runPlan(plan, RunOptions{false});
+  EXPECT_EQ(test::readFile(dir_ / "out/n.txt"), "20");
+  EXPECT_EQ(plan.stages[0].config["points"], 40);
+}
+
+TEST_F(Runner, SetErrorsNameTheOverride) {
+  EXPECT_THAT(planError(kPipeline, {"test.source.points=-1"}),
+              HasSubstr("stages[0] (test.source).points: must be >= 0, got -1 (--set test.source.points=-1)"));
+  EXPECT_THAT(planError(kPipeline, {"test.source.pionts=3"}), HasSubstr("pionts: unknown key"));
+  EXPECT_THAT(planError(kPipeline, {"nothing.here.x=3"}), HasSubstr("no stage of this pipeline matches"));
+  EXPECT_THAT(planError(kPipeline, {"points"}), HasSubstr("expected KEY=VALUE"));
+  EXPECT_THAT(planError(kPipeline, {"stages[9].x=1"}), HasSubstr("the pipeline has 3 stages"));
+  const std::string twice = std::string(kPipeline) + "  - stage: test.write\n";
+  EXPECT_THAT(planError(twice, {"test.write.file=a"}), HasSubstr("appears more than once (stages[2], stages[3])"));
+}
+
+TEST_F(Runner, MisspeltKeyFailsWithFileLineAndWritesNothing) {
+  const std::string text = "output: ../out\nstages:\n  - stage: test.source\n    ponits: 3\n";
+  const std::string msg = planError(text);
+  EXPECT_THAT(msg, HasSubstr("stages[0] (test.source).ponits: unknown key"));
+  EXPECT_THAT(msg, HasSubstr("pipe.yaml:4"));
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+TEST_F(Runner, UnknownStageListsTheStages) {
+  const std::string msg = planError("stages:\n  - stage: test.sauce\n");
+  EXPECT_THAT(msg, HasSubstr("stages[0].stage: unknown stage 'test.sauce'"));
+  EXPECT_THAT(msg, HasSubstr("test.halve, test.source, test.write"));
+  EXPECT_THAT(msg, HasSubstr("pipe.yaml:2"));
+}
+
+TEST_F(Runner, MissingInputNamesBothStageAndArtifact) {
+  const std::string msg = planError("stages:\n  - stage: test.halve\n");
+  EXPECT_THAT(msg, HasSubstr("stages[0] (test.halve): needs the SensorCloud 'cloud', which no earlier stage produces"));
+}
+
+TEST_F(Runner, TopLevelErrors) {
+  EXPECT_THAT(planError("stages: []\n"), HasSubstr("expected a non-empty list of stages"));
+  EXPECT_THAT(planError("output: x\n"), HasSubstr("missing key 'stages'"));
+  EXPECT_THAT(planError("outptu: x\nstages:\n  - stage: test.source\n"), HasSubstr("outptu: unknown key"));
+  EXPECT_THAT(planError("stages:\n  - test.source\n"), HasSubstr("expected a map with the key 'stage'"));
+  EXPECT_THAT(planError("stages: [\n"), HasSubstr("not valid YAML"));
+  try {
+    (void)loadPlan(registry_, dir_ / "missing.yaml");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing.yaml"));
+  }
+}
+
+TEST_F(Runner, FailedStageLeavesEarlierOutputsUntouched) {
+  Plan good = loadPlan(registry_, config(kPipeline));
+  (void)runPlan(good, RunOptions{false});
+  const std::string report_before = test::readFile(dir_ / "out/report.json");
+
+  Plan bad = loadPlan(registry_, config(kPipeline), {"test.source.points=2", "test.write.fail=true"});
+  try {
+    (void)runPlan(bad, RunOptions{false});
+    FAIL() << "expected the run to fail";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("stages[2] (test.write): the disk is on fire"));
+  }
+  EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
+  EXPECT_EQ(test::readFile(dir_ / "out/report.json"), report_before);
+  const auto failed = nlohmann::json::parse(test::readFile(dir_ / "out/report.failed.json"));
+  EXPECT_EQ(failed["status"], "failed");
+  EXPECT_EQ(failed["failure"]["stage"], "test.write");
+  EXPECT_EQ(failed["failure"]["index"], 2);
+
+  // A later good run clears the failure report.
+  Plan again = loadPlan(registry_, config(kPipeline));
+  (void)runPlan(again, RunOptions{false});
+  EXPECT_FALSE(fs::exists(dir_ / "out/report.failed.json"));
+}
+
+TEST(Registry, RejectsBadNamesAndDuplicates) {
+  Registry r;
+  EXPECT_THROW(r.add(stageInfo<HalveStage>("halve", "")), Error);
+  r.add(stageInfo<HalveStage>("a.b", ""));
+  EXPECT_THROW(r.add(stageInfo<HalveStage>("a.b", "")), Error);
+}
+
+}  // namespace
+}  // namespace cellmap
