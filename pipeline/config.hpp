@@ -78,6 +78,17 @@ class ConfigCheck {
   virtual void require(bool ok, const char* key, const std::string& message) = 0;
 };
 
+/// Runs an algorithm options struct's own `validate()` (which throws ConfigError with the member's
+/// key) and reports its complaint at that key of the config.
+template <class Options>
+void checkOptions(ConfigCheck& check, const Options& options) {
+  try {
+    options.validate();
+  } catch (const ConfigError& e) {
+    check.require(false, e.where().key.c_str(), e.message());
+  }
+}
+
 /// One key of a config, as `cellmap stages` lists it.
 struct FieldInfo {
   std::string key;

@@ -1,1 +1,10 @@
+# One library per stage family, each adding its own heavy dependency.
+add_subdirectory(profiles)
+add_subdirectory(filtering)
+add_subdirectory(mapping)
+add_subdirectory(export)
 
+# The closed table of all stages, for the command line and end-to-end tests.
+cellmap_library(stages
+  SOURCES all_stages.cpp
+  PUBLIC_DEPS cellmap::profiles cellmap::filtering cellmap::mapping cellmap::export)

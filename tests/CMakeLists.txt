@@ -1,1 +1,8 @@
 add_subdirectory(support)
+add_subdirectory(pipeline)
+add_subdirectory(stages/profiles)
+add_subdirectory(stages/filtering)
+add_subdirectory(stages/mapping)
+add_subdirectory(stages/export)
+add_subdirectory(tools/simulator)
+add_subdirectory(e2e)

@@ -17,7 +17,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libpcl-dev liboctomap-dev
   libassimp-dev libembree-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev
-  libgtest-dev libgmock-dev
+  libgtest-dev libgmock-dev clang-format
 )
 
 if [[ "${CELLMAP_SKIP_INSTALL:-0}" != 1 ]]; then

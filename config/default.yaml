@@ -1,0 +1,30 @@
+# The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
+# the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm.
+# tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
+name: default
+dataset: ../datasets/box_on_pallet
+output: ../out/default
+stages:
+  # Every pass's profiles at their interpolated sensor poses, in the world frame.
+  - stage: profiles.load
+
+  # The cell around the pallet: the floor beyond it carries nothing the planner needs here.
+  - stage: filter.crop_box
+    min: [-0.9 m, -0.7 m, -0.05 m]
+    max: [0.9 m, 0.7 m, 1.0 m]
+
+  # One point per millimetre voxel: the map is 3.2 mm, finer points add rays but no detail.
+  - stage: filter.voxel_grid
+    leaf_size: 1 mm
+
+  # Free space carved along each profile's true rays. lazy_eval updates the inner nodes once at
+  # the end: the same tree as per-profile updates, in about half the time.
+  - stage: map.octomap
+    resolution: 3.2 mm
+    lazy_eval: true
+
+  - stage: export.cloud
+    files: [cloud.pcd]
+
+  - stage: export.octree
+    files: [map.bt, map.ot]

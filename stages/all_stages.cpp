@@ -1,0 +1,17 @@
+#include "stages/all_stages.hpp"
+
+#include "stages/export/export_stages.hpp"
+#include "stages/filtering/filtering_stages.hpp"
+#include "stages/mapping/mapping_stages.hpp"
+#include "stages/profiles/profiles_stages.hpp"
+
+namespace cellmap {
+
+void registerAllStages(Registry& registry) {
+  registerProfilesStages(registry);
+  registerFilteringStages(registry);
+  registerMappingStages(registry);
+  registerExportStages(registry);
+}
+
+}  // namespace cellmap

@@ -1,0 +1,151 @@
+#include "stages/mapping/octree_io.hpp"
+
+#include <octomap/AbstractOcTree.h>
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "pipeline/core/error.hpp"
+
+namespace cellmap {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// The text header of an OctoMap file, parsed as OctoMap's AbstractOcTree::readHeader does.
+struct Header {
+  std::string id;
+  std::size_t size = 0;
+  double resolution = 0.0;
+  std::size_t data_offset = 0;  ///< first byte after the `data` line
+};
+
+/// Parses the header after the first line `first_line`; returns an error text or "".
+std::string parseHeader(const std::string& bytes, const std::string& first_line, Header& h) {
+  if (bytes.compare(0, first_line.size(), first_line) != 0)
+    return "the first line is not '" + first_line + "'";
+  std::size_t pos = bytes.find('\n');
+  while (pos != std::string::npos && pos + 1 < bytes.size()) {
+    const std::size_t start = pos + 1;
+    pos = bytes.find('\n', start);
+    std::istringstream line(
+        bytes.substr(start, pos == std::string::npos ? std::string::npos : pos - start));
+    std::string token;
+    if (!(line >> token) || token[0] == '#') continue;
+    if (token == "data") {
+      if (pos == std::string::npos) return "the header ends without data";
+      h.data_offset = pos + 1;
+      if (h.id.empty()) return "the header has no id";
+      if (!(h.resolution > 0.0)) return "the header has no positive res";
+      return "";
+    }
+    if (token == "id") line >> h.id;
+    if (token == "size") line >> h.size;
+    if (token == "res") line >> h.resolution;
+  }
+  return "the header has no 'data' line";
+}
+
+/// Walks the node records of the data section without building a tree, so a truncated or corrupt
+/// file is refused before OctoMap's reader (which recurses on whatever bytes it gets) sees it.
+/// `.bt`: 2 bytes per inner node, 2 bits per child (00 none, 01 occupied, 10 free, 11 inner).
+/// `.ot`: per node a float value and a byte of child flags, depth first.
+std::string checkNodes(const std::string& bytes, const Header& h, bool binary, unsigned max_depth) {
+  std::vector<unsigned> pending{0};  // depths of the records still to read
+  std::size_t pos = h.data_offset;
+  std::size_t nodes = 1;  // the root
+  while (!pending.empty()) {
+    const unsigned depth = pending.back();
+    pending.pop_back();
+    const std::size_t record = binary ? 2 : sizeof(float) + 1;
+    if (bytes.size() - pos < record)
+      return "truncated: the data ends after " + std::to_string(nodes) + " of " +
+             std::to_string(h.size) + " nodes";
+    if (binary) {
+      const auto b0 = static_cast<unsigned char>(bytes[pos]);
+      const auto b1 = static_cast<unsigned char>(bytes[pos + 1]);
+      for (unsigned i = 0; i < 8; ++i) {
+        const unsigned code = ((i < 4 ? b0 : b1) >> (2 * (i % 4))) & 3u;
+        if (code == 0) continue;
+        ++nodes;
+        if (code == 3) {
+          if (depth + 1 >= max_depth) return "corrupt: an inner node below the leaf depth";
+          pending.push_back(depth + 1);
+        }
+      }
+    } else {
+      const auto children = static_cast<unsigned char>(bytes[pos + sizeof(float)]);
+      if (children != 0 && depth >= max_depth) return "corrupt: a node below the leaf depth";
+      for (unsigned i = 0; i < 8; ++i)
+        if (children & (1u << i)) {
+          ++nodes;
+          pending.push_back(depth + 1);
+        }
+    }
+    pos += record;
+    if (nodes > h.size)
+      return "corrupt: more nodes than the " + std::to_string(h.size) + " of the header";
+  }
+  if (nodes != h.size)
+    return "truncated or corrupt: " + std::to_string(nodes) + " nodes, the header says " +
+           std::to_string(h.size);
+  return "";
+}
+
+}  // namespace
+
+std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
+  const Location at{path.string(), std::nullopt, {}};
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".bt" && ext != ".ot")
+    throw InputError("unknown OctoMap file extension '" + path.extension().string() +
+                         "'; expected .bt (binary) or .ot (full)",
+                     at);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError("file does not exist", at);
+  if (!fs::is_regular_file(path, ec)) throw InputError("is not a regular file", at);
+
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError("cannot open the file", at);
+    std::ostringstream s;
+    s << in.rdbuf();
+    bytes = s.str();
+  }
+  const bool binary = ext == ".bt";
+  const std::string kind = binary ? "OctoMap binary file (.bt)" : "OctoMap file (.ot)";
+  Header header;
+  const std::string bad_header =
+      parseHeader(bytes, binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file", header);
+  if (!bad_header.empty()) throw InputError("not a valid " + kind + ": " + bad_header, at);
+  if (header.id == "1") header.id = "OcTree";  // OctoMap's deprecated id, as OctoMap reads it
+  if (!binary && header.id != "OcTree")
+    throw InputError("holds a " + header.id + ", not an OcTree", at);
+
+  auto tree = std::make_unique<octomap::OcTree>(header.resolution);
+  if (header.size == 0) return tree;  // OctoMap's .ot reader would read a root past the end
+  const std::string bad_data = checkNodes(bytes, header, binary, tree->getTreeDepth());
+  if (!bad_data.empty()) throw InputError(kind + " is " + bad_data, at);
+
+  // The structure is sound: let OctoMap read it.
+  std::istringstream in(std::move(bytes));
+  if (binary) {
+    if (!tree->readBinary(in) || tree->size() != header.size)
+      throw InputError("could not read the " + kind, at);
+    return tree;
+  }
+  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(in));
+  auto* octree = dynamic_cast<octomap::OcTree*>(abstract.get());
+  if (octree == nullptr || octree->size() != header.size)
+    throw InputError("could not read the " + kind + " as an OcTree", at);
+  abstract.release();
+  return std::unique_ptr<octomap::OcTree>(octree);
+}
+
+}  // namespace cellmap

@@ -1,0 +1,10 @@
+# Reading a recorded scan: dataset.yaml, and the passes into a world-frame SensorCloud. PCL (PCD
+# reading) stays private: the public headers speak SensorCloud.
+cellmap_library(profiles
+  SOURCES
+    dataset.cpp
+    load.cpp
+    profiles_stages.cpp
+  PUBLIC_DEPS cellmap::pipeline
+  PRIVATE_DEPS pcl_io pcl_common)
+target_include_directories(cellmap_profiles SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

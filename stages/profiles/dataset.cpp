@@ -1,0 +1,151 @@
+#include "stages/profiles/dataset.hpp"
+
+#include <set>
+
+#include "pipeline/core/error.hpp"
+#include "pipeline/core/units.hpp"
+#include "pipeline/yaml_io.hpp"
+
+namespace cellmap {
+namespace fs = std::filesystem;
+
+namespace {
+
+/// A path value relative to the dataset folder; the file must exist.
+fs::path existingFile(const YamlNode& node, const fs::path& folder) {
+  const std::string text = node.asString();
+  if (text.empty()) node.fail("expected a file path, got an empty text");
+  const fs::path p = fs::path(text).is_absolute() ? fs::path(text) : folder / text;
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
+    node.fail(std::string(fs::exists(p, ec) ? "is not a regular file: " : "file does not exist: ") +
+              p.string());
+  return p;
+}
+
+/// "m" or "mm" -> scale to metres.
+double lengthUnits(const YamlNode& node) {
+  const std::string u = node.asString();
+  if (u != "m" && u != "mm") node.fail("expected m or mm, got '" + u + "'");
+  return *unitScale(u, Quantity::Length);
+}
+
+SensorSpec readSensor(const YamlNode& node) {
+  node.expectOnlyKeys({"vendor", "model", "points_per_profile", "units"});
+  SensorSpec s;
+  if (node.has("vendor")) s.vendor = node["vendor"].asString();
+  if (node.has("model")) s.model = node["model"].asString();
+  const auto n = node["points_per_profile"];
+  const long long ppp = n.asInt();
+  if (ppp <= 0) n.fail("must be > 0, got " + std::to_string(ppp));
+  s.points_per_profile = static_cast<std::size_t>(ppp);
+  s.units = node["units"].asString();
+  s.scale_to_m = lengthUnits(node["units"]);
+  return s;
+}
+
+CalibrationSpec readCalibration(const YamlNode& node) {
+  node.expectOnlyKeys({"poses", "T_flange_sensor", "time_offset"});
+  CalibrationSpec c;
+  const auto poses = node["poses"];
+  const std::string frame = poses.asString();
+  if (frame == "flange")
+    c.poses = PoseFrame::Flange;
+  else if (frame == "sensor")
+    c.poses = PoseFrame::Sensor;
+  else
+    poses.fail("expected flange or sensor, got '" + frame + "'");
+  if (node.has("T_flange_sensor")) c.T_flange_sensor = node["T_flange_sensor"].asPose();
+  if (c.poses == PoseFrame::Flange && !c.T_flange_sensor)
+    node.fail("missing key 'T_flange_sensor': needed when poses: flange");
+  if (node.has("time_offset")) {
+    const auto t = node["time_offset"];
+    if (!t.isScalar()) t.fail("expected a time in s");
+    const auto v = parseQuantity(t.raw().Scalar(), Quantity::Time, "s");
+    if (!v)
+      t.fail("expected a time (a number in s, or with one of " + unitNames(Quantity::Time) +
+             "), got '" + t.raw().Scalar() + "'");
+    c.time_offset_s = *v;
+  }
+  return c;
+}
+
+std::vector<PassSpec> readPasses(const YamlNode& node, const fs::path& folder) {
+  if (!node.isSequence()) node.fail("expected a list of passes");
+  if (node.size() == 0) node.fail("expected at least one pass");
+  std::vector<PassSpec> passes;
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const auto p = node[i];
+    p.expectOnlyKeys({"name", "profiles", "stamps", "poses"});
+    PassSpec pass;
+    pass.name = p["name"].asString();
+    if (pass.name.empty() || pass.name.find_first_of("/\\") != std::string::npos ||
+        pass.name == "." || pass.name == "..")
+      p["name"].fail("expected a folder name, got '" + pass.name + "'");
+    if (!names.insert(pass.name).second) p["name"].fail("duplicate pass name '" + pass.name + "'");
+    pass.profiles = existingFile(p["profiles"], folder);
+    pass.stamps = existingFile(p["stamps"], folder);
+    pass.poses = existingFile(p["poses"], folder);
+    passes.push_back(std::move(pass));
+  }
+  return passes;
+}
+
+PartSpec readPart(const YamlNode& node, const fs::path& folder) {
+  node.expectOnlyKeys({"mesh", "units", "nominal_pose"});
+  PartSpec part;
+  part.mesh = existingFile(node["mesh"], folder);
+  if (node.has("units")) {
+    part.units = node["units"].asString();
+    part.scale_to_m = lengthUnits(node["units"]);
+  }
+  if (node.has("nominal_pose")) part.nominal_pose = existingFile(node["nominal_pose"], folder);
+  return part;
+}
+
+}  // namespace
+
+std::optional<std::size_t> Dataset::findPass(const std::string& pass_name) const {
+  for (std::size_t i = 0; i < passes.size(); ++i)
+    if (passes[i].name == pass_name) return i;
+  return std::nullopt;
+}
+
+Dataset readDataset(const fs::path& folder_or_yaml) {
+  std::error_code ec;
+  Dataset d;
+  if (fs::is_directory(folder_or_yaml, ec)) {
+    d.yaml = folder_or_yaml / "dataset.yaml";
+    if (!fs::exists(d.yaml, ec))
+      throw InputError("the folder has no dataset.yaml", Location{folder_or_yaml.string(), {}, {}});
+  } else {
+    d.yaml = folder_or_yaml;
+  }
+  d.folder = d.yaml.has_parent_path() ? d.yaml.parent_path() : fs::path(".");
+
+  const YamlNode root = YamlNode::loadFile(d.yaml);
+  if (!root.isMap()) root.fail("expected a map (a dataset description)");
+  root.expectOnlyKeys({"format", "name", "sensor", "calibration", "passes", "part", "process_path",
+                       "ground_truth"});
+  const auto format = root["format"];
+  d.format = format.asString();
+  if (d.format != kDatasetFormat)
+    format.fail("unsupported format '" + d.format + "'; this reader knows " + kDatasetFormat);
+  if (root.has("name")) {
+    d.name = root["name"].asString();
+  } else {
+    d.name = fs::absolute(d.folder, ec).lexically_normal().filename().string();
+    if (d.name.empty())
+      d.name = fs::absolute(d.folder, ec).lexically_normal().parent_path().filename().string();
+  }
+  d.sensor = readSensor(root["sensor"]);
+  d.calibration = readCalibration(root["calibration"]);
+  d.passes = readPasses(root["passes"], d.folder);
+  if (root.has("part")) d.part = readPart(root["part"], d.folder);
+  if (root.has("process_path")) d.process_path = existingFile(root["process_path"], d.folder);
+  if (root.has("ground_truth")) d.ground_truth = existingFile(root["ground_truth"], d.folder);
+  return d;
+}
+
+}  // namespace cellmap

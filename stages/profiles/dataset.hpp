@@ -1,0 +1,79 @@
+#pragma once
+/// The description of one recorded scan: `dataset.yaml` parsed and checked (datasets/README.md).
+/// Reading it touches no profile data; loadDataset() (load.hpp) reads the passes.
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/core/geometry.hpp"
+
+namespace cellmap {
+
+/// What the poses in a pass's `poses.tum` are.
+enum class PoseFrame {
+  Flange,  ///< T_world_flange: composed with calibration.T_flange_sensor
+  Sensor,  ///< T_world_sensor: used as is
+};
+
+/// `sensor:` of dataset.yaml.
+struct SensorSpec {
+  std::string vendor;                  ///< free text (may be empty)
+  std::string model;                   ///< free text (may be empty)
+  std::size_t points_per_profile = 0;  ///< must equal the width of every profiles.pcd
+  std::string units = "m";             ///< units of the PCD coordinates as written: "m" or "mm"
+  double scale_to_m = 1.0;             ///< factor from the PCD coordinates to metres
+};
+
+/// `calibration:` of dataset.yaml.
+struct CalibrationSpec {
+  PoseFrame poses = PoseFrame::Flange;  ///< what poses.tum holds
+  std::optional<Pose>
+      T_flange_sensor;         ///< hand-eye calibration (m); required for Flange, unused for Sensor
+  double time_offset_s = 0.0;  ///< robot time = sensor time + time_offset_s
+};
+
+/// One entry of `passes:`; paths resolved against the dataset folder.
+struct PassSpec {
+  std::string name;                ///< a folder name, unique within the dataset
+  std::filesystem::path profiles;  ///< organized PCD
+  std::filesystem::path stamps;    ///< stamps.csv
+  std::filesystem::path poses;     ///< poses.tum
+};
+
+/// Optional `part:` of dataset.yaml.
+struct PartSpec {
+  std::filesystem::path mesh;                         ///< CAD mesh in the part frame
+  std::string units = "m";                            ///< units of the mesh vertices: "m" or "mm"
+  double scale_to_m = 1.0;                            ///< factor from mesh units to metres
+  std::optional<std::filesystem::path> nominal_pose;  ///< YAML with T_world_part
+};
+
+/// A parsed dataset.yaml. Every referenced file exists (checked when read).
+struct Dataset {
+  std::filesystem::path folder;  ///< the folder holding dataset.yaml
+  std::filesystem::path yaml;    ///< dataset.yaml itself
+  std::string format;            ///< "cellmap-dataset/1"
+  std::string name;              ///< `name:`, or the folder name when absent
+  SensorSpec sensor;
+  CalibrationSpec calibration;
+  std::vector<PassSpec> passes;  ///< at least one
+  std::optional<PartSpec> part;
+  std::optional<std::filesystem::path> process_path;
+  std::optional<std::filesystem::path> ground_truth;
+
+  /// The index of the pass of that name, or nullopt.
+  [[nodiscard]] std::optional<std::size_t> findPass(const std::string& pass_name) const;
+};
+
+/// The one format version this reader understands.
+inline constexpr const char* kDatasetFormat = "cellmap-dataset/1";
+
+/// Reads a dataset description from a folder (its dataset.yaml) or from the YAML file itself.
+/// Paths inside are resolved against the YAML's folder. Throws InputError naming file, line and
+/// key for a syntax error, an unknown or missing key, a wrong value, a duplicate pass name, or a
+/// referenced file that does not exist.
+[[nodiscard]] Dataset readDataset(const std::filesystem::path& folder_or_yaml);
+
+}  // namespace cellmap

@@ -1,0 +1,85 @@
+#pragma once
+/// Loading a dataset's passes into one world-frame SensorCloud: every profile gets its sensor pose
+/// (the pose log interpolated to the profile's robot time, composed with the hand-eye calibration)
+/// and every valid point is moved into the world. Missing returns (NaN) are dropped and counted.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "pipeline/core/geometry.hpp"
+#include "pipeline/core/sensor_cloud.hpp"
+#include "stages/profiles/dataset.hpp"
+
+namespace cellmap {
+
+/// Options of loadDataset().
+struct LoadOptions {
+  /// Names of the passes to load, in this order; empty loads every pass in dataset order.
+  std::vector<std::string> passes;
+  /// Keep the PCD's `intensity` field when it has one (false: the cloud carries no intensity).
+  bool keep_intensity = true;
+};
+
+/// Counts of one loaded pass.
+struct PassLoadStats {
+  std::string name;                ///< pass name
+  std::size_t profiles = 0;        ///< rows of its PCD (= rows of stamps.csv)
+  std::size_t points_read = 0;     ///< width * height of its PCD
+  std::size_t points_kept = 0;     ///< finite points moved into the cloud
+  std::size_t points_dropped = 0;  ///< points with a non-finite coordinate (no return)
+  std::size_t empty_profiles = 0;  ///< profiles without a single valid point
+  bool has_intensity = false;      ///< the PCD had an intensity field
+  double seconds = 0.0;            ///< wall time of reading and transforming the pass
+};
+
+/// Counts of a whole load.
+struct LoadStats {
+  std::size_t profiles = 0;           ///< all profiles of the loaded passes
+  std::size_t points_read = 0;        ///< all point slots of the PCDs
+  std::size_t points_kept = 0;        ///< points in the cloud
+  std::size_t points_dropped = 0;     ///< non-finite points dropped (no return)
+  double seconds = 0.0;               ///< wall time of the whole load
+  std::vector<PassLoadStats> passes;  ///< per loaded pass, in load order
+};
+
+/// The loaded cloud and what happened.
+struct LoadResult {
+  SensorCloud cloud;  ///< world frame; profiles in pass order, one per PCD row (empty ones too)
+  LoadStats stats;
+};
+
+/// Called now and then with the number of profiles done and the total.
+using LoadProgress = std::function<void(std::size_t profiles_done, std::size_t profiles_total)>;
+
+/// Loads the passes of a dataset: for profile r of a pass, robot time
+/// t = stamps[r].time + calibration.time_offset_s, T_world_flange = poses.at(t) (lerp + slerp,
+/// never extrapolated), T_world_sensor = T_world_flange * T_flange_sensor (or the logged pose as
+/// is for `poses: sensor`); each point p_sensor (sensor.units) goes to T_world_sensor * p_sensor.
+/// Points with any non-finite coordinate are dropped and counted. The cloud carries intensity if
+/// every loaded PCD has an intensity field and options.keep_intensity is set.
+/// Throws InputError naming file, line and key for malformed or inconsistent files (PCD width !=
+/// points_per_profile, stamps rows != PCD height, a profile outside its pose log, ...), and
+/// ConfigError for a pass name in options that the dataset does not have.
+[[nodiscard]] LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options = {},
+                                     const LoadProgress& progress = {});
+
+/// One row of a pass's stamps.csv.
+struct ProfileStamp {
+  std::uint32_t index = 0;   ///< profile index (= row)
+  double time = 0.0;         ///< sensor time, s
+  std::int64_t encoder = 0;  ///< encoder count, 0 without encoder
+  int line = 0;              ///< 1-based line in the file, for error messages
+};
+
+/// Reads stamps.csv: header `index,time,encoder`, then one row per profile with index 0, 1, 2, ...
+/// and strictly increasing time. Blank lines are skipped. Throws InputError with file:line.
+[[nodiscard]] std::vector<ProfileStamp> readStamps(const std::filesystem::path& path);
+
+/// Reads a TUM trajectory `t x y z qx qy qz qw` (`#` starts a comment, blank lines skipped),
+/// normalizing the quaternions; stamps must increase strictly. Throws InputError with file:line.
+[[nodiscard]] Trajectory readTumTrajectory(const std::filesystem::path& path);
+
+}  // namespace cellmap

@@ -1,0 +1,66 @@
+#include "stages/profiles/profiles_stages.hpp"
+
+#include "stages/profiles/load.hpp"
+
+namespace cellmap {
+namespace {
+
+/// profiles.load: reads every pass of the config's dataset, puts each profile at its sensor pose.
+class LoadStage final : public Stage {
+ public:
+  struct Config {
+    LoadOptions options;
+    void visit(FieldVisitor& v) {
+      v.textList("passes", options.passes, "the passes to load, in order; empty: every pass");
+      v.flag("keep_intensity", options.keep_intensity, "keep the PCD's intensity field");
+    }
+  };
+  explicit LoadStage(Config config) : config_(std::move(config)) {}
+
+  std::vector<Port> inputs() const override { return {}; }
+  std::vector<Port> outputs() const override { return {port<Dataset>("dataset"), port<SensorCloud>("cloud")}; }
+
+  void run(StageContext& ctx) override {
+    if (ctx.dataset().empty())
+      throw ConfigError("profiles.load reads the config's dataset, and the config names none: add "
+                        "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
+    Dataset dataset = readDataset(ctx.dataset());
+    LoadResult result = loadDataset(dataset, config_.options, [&ctx](std::size_t done, std::size_t total) {
+      ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    });
+    auto& stats = ctx.stats();
+    stats["dataset"] = dataset.name;
+    stats["profiles"] = result.stats.profiles;
+    stats["points_read"] = result.stats.points_read;
+    stats["points_kept"] = result.stats.points_kept;
+    stats["points_dropped_no_return"] = result.stats.points_dropped;
+    for (const auto& p : result.stats.passes) {
+      stats["passes"].push_back({{"name", p.name},
+                                 {"profiles", p.profiles},
+                                 {"points_read", p.points_read},
+                                 {"points_kept", p.points_kept},
+                                 {"points_dropped_no_return", p.points_dropped},
+                                 {"empty_profiles", p.empty_profiles},
+                                 {"seconds", p.seconds}});
+      if (p.empty_profiles == p.profiles && p.profiles > 0)
+        ctx.warn("pass " + p.name + " has no valid point in any of its " + std::to_string(p.profiles) + " profiles");
+    }
+    if (result.cloud.empty())
+      throw InputError("the dataset holds no valid point (every return is NaN)",
+                       Location{dataset.yaml.string(), std::nullopt, {}});
+    ctx.artifacts().put("dataset", std::move(dataset));
+    ctx.artifacts().put("cloud", std::move(result.cloud));
+  }
+
+ private:
+  Config config_;
+};
+
+}  // namespace
+
+void registerProfilesStages(Registry& registry) {
+  registry.add(stageInfo<LoadStage>(
+      "profiles.load", "a dataset's passes -> one world-frame cloud; each point keeps its pass and sensor origin"));
+}
+
+}  // namespace cellmap

@@ -1,0 +1,17 @@
+cellmap_test(test_e2e
+  SOURCES test_pipeline_e2e.cpp
+  DEPS cellmap::stages cellmap::simulator GTest::gmock)
+
+# The command line itself: exit codes and messages a user sees.
+set(cellmap_exe $<TARGET_FILE:cellmap>)
+add_test(NAME cli.version COMMAND ${cellmap_exe} --version)
+set_tests_properties(cli.version PROPERTIES PASS_REGULAR_EXPRESSION "cellmap ${PROJECT_VERSION}")
+add_test(NAME cli.stages COMMAND ${cellmap_exe} stages)
+set_tests_properties(cli.stages PROPERTIES PASS_REGULAR_EXPRESSION
+  "export.octree.*filter.crop_box.*filter.voxel_grid.*leaf_size +length +default 1 mm.*map.octomap.*profiles.load")
+add_test(NAME cli.stats_missing_file COMMAND ${cellmap_exe} stats ${PROJECT_BINARY_DIR}/no_such_map.bt)
+set_tests_properties(cli.stats_missing_file PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.run_missing_config COMMAND ${cellmap_exe} run ${PROJECT_BINARY_DIR}/no_such_config.yaml)
+set_tests_properties(cli.run_missing_config PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.usage_error COMMAND ${cellmap_exe} frobnicate)
+set_tests_properties(cli.usage_error PROPERTIES WILL_FAIL TRUE)

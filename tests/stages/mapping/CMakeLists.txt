@@ -1,0 +1,3 @@
+cellmap_test(test_mapping
+  SOURCES test_mapping.cpp
+  DEPS cellmap::mapping)
