@@ -17,11 +17,9 @@ stages:
   - stage: filter.voxel_grid
     leaf_size: 1 mm
 
-  # Free space carved along each profile's true rays. lazy_eval updates the inner nodes once at
-  # the end: the same tree as per-profile updates, in about half the time.
+  # Free space carved along each profile's true rays.
   - stage: map.octomap
     resolution: 3.2 mm
-    lazy_eval: true
 
   - stage: export.cloud
     files: [cloud.pcd]

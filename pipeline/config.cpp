@@ -258,7 +258,7 @@ void ConfigDescriber::number(const char* key, double& v, const char* doc, Range 
   fields.push_back(info(key, "number", v, r.describe(), doc));
 }
 void ConfigDescriber::length(const char* key, double& v, const char* doc, Range r) {
-  fields.push_back(info(key, "length", v < 0 ? nlohmann::json(v) : nlohmann::json(formatNumber(v * 1e3) + " mm"),
+  fields.push_back(info(key, "length", v < 0 ? formatNumber(v) + " m" : formatNumber(v * 1e3) + " mm",
                         r.describe(1e-3, "mm"), doc));
 }
 void ConfigDescriber::angle(const char* key, double& v, const char* doc, Range r) {
@@ -277,7 +277,8 @@ void ConfigDescriber::path(const char* key, std::filesystem::path& v, const char
   fields.push_back(info(key, "path", v.string(), "", doc));
 }
 void ConfigDescriber::point(const char* key, Eigen::Vector3d& v, const char* doc) {
-  fields.push_back(info(key, "3 lengths", nlohmann::json::array({v.x(), v.y(), v.z()}), "", doc));
+  fields.push_back(info(key, "3 lengths", "[" + formatNumber(v.x()) + ", " + formatNumber(v.y()) + ", " +
+                                              formatNumber(v.z()) + "] m", "", doc));
 }
 void ConfigDescriber::textList(const char* key, std::vector<std::string>& v, const char* doc) {
   fields.push_back(info(key, "list of text", v, "", doc));

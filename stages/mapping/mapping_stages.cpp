@@ -20,7 +20,7 @@ class OctomapStage final : public Stage {
       v.number("clamping_max", options.clamping_max, "upper clamping bound of a voxel's probability", Range::open(0.0, 1.0));
       v.number("occupancy_threshold", options.occupancy_threshold, "probability above which a voxel is occupied",
                Range::open(0.0, 1.0));
-      v.flag("lazy_eval", options.lazy_eval, "update inner nodes once at the end instead of per profile");
+      v.flag("lazy_eval", options.lazy_eval, "update inner nodes once at the end instead of per profile (same tree, faster)");
       v.flag("discretize", options.discretize, "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
     }

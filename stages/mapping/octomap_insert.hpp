@@ -27,8 +27,9 @@ struct OctomapOptions {
   double clamping_max = 0.971;
   /// Probability above which a voxel counts as occupied, in (0, 1).
   double occupancy_threshold = 0.5;
-  /// Update inner nodes only once at the end (faster; OctoMap's lazy_eval) instead of per scan.
-  bool lazy_eval = false;
+  /// Update inner nodes only once at the end (OctoMap's lazy_eval) instead of after every
+  /// profile: the same tree, log-odds and file bytes (tested), in about half the time.
+  bool lazy_eval = true;
   /// Insert one ray per distinct end voxel of a profile (OctoMap's discretize): faster when many
   /// points of a profile share a voxel, at the cost of counting them as one hit.
   bool discretize = false;

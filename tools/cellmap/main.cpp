@@ -60,8 +60,8 @@ int listStages(bool json) {
     for (const auto& f : s.describe()) {
       std::string def = f.default_value.is_string() ? f.default_value.get<std::string>() : f.default_value.dump();
       if (def.empty() || def == "\"\"") def = "(none)";
-      std::cout << "    " << padRight(f.key, 22) << padRight(f.type, 22) << padRight("default " + def, 26)
-                << (f.range.empty() ? "" : "[" + f.range + "] ") << f.doc << "\n";
+      std::cout << "    " << padRight(f.key, 22) << padRight(f.type, 24) << padRight("default " + def, 26) << "  "
+                << f.doc << (f.range.empty() ? "" : " [" + f.range + "]") << "\n";
     }
     std::cout << "\n";
   }

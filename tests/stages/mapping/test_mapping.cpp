@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <octomap/ColorOcTree.h>
 
 #include <fstream>
@@ -108,23 +110,51 @@ TEST(BuildOctree, MaxRangeCutsRaysAndCounts) {
   EXPECT_FALSE(result.tree->isNodeOccupied(near_sensor));
 }
 
-TEST(BuildOctree, LazyEvaluationGivesTheSameOccupancy) {
-  const SensorCloud cloud = planeProfile();
-  const OctomapResult eager = buildOctree(cloud, options());
+/// Profiles from a sweeping sensor over a floor with a step, overlapping in many voxels, so that
+/// hits and misses of different profiles meet in the same voxels (and clamp and prune).
+SensorCloud sweepOverStep() {
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  for (int k = 0; k < 30; ++k) {
+    ProfileInfo info;
+    info.index = static_cast<std::uint32_t>(k);
+    info.T_world_sensor.translation() = Eigen::Vector3d(-0.15 + 0.01 * k, 0.003, 0.6);
+    cloud.profiles.push_back(info);
+    for (int i = -40; i <= 40; ++i) {
+      const float x = static_cast<float>(-0.15 + 0.01 * k + 0.004 * i);
+      const float z = x > 0.02f ? 0.081f : 0.001f;
+      cloud.push(Eigen::Vector3f(x, 0.003f + 0.002f * static_cast<float>(i % 3), z),
+                 static_cast<std::uint32_t>(k));
+    }
+  }
+  return cloud;
+}
+
+TEST(BuildOctree, LazyEvaluationBuildsTheSameTree) {
+  const SensorCloud cloud = sweepOverStep();
   OctomapOptions o = options();
+  o.lazy_eval = false;
+  const OctomapResult eager = buildOctree(cloud, o);
   o.lazy_eval = true;
-  std::size_t calls = 0;
+  std::size_t last = 0;
   const OctomapResult lazy = buildOctree(cloud, o, [&](std::size_t done, std::size_t total) {
-    EXPECT_EQ(total, 1u);
-    calls += done;
+    EXPECT_EQ(total, 30u);
+    last = done;
   });
-  EXPECT_EQ(calls, 1u);
-  EXPECT_EQ(lazy.tree->size(), eager.tree->size());
-  for (auto it = lazy.tree->begin_leafs(), end = lazy.tree->end_leafs(); it != end; ++it) {
+  EXPECT_EQ(last, 30u);
+  ASSERT_EQ(lazy.tree->size(), eager.tree->size());
+  std::size_t leaves = 0;
+  for (auto it = lazy.tree->begin_leafs(), end = lazy.tree->end_leafs(); it != end; ++it, ++leaves) {
     const auto* node = eager.tree->search(it.getKey(), static_cast<unsigned>(it.getDepth()));
     ASSERT_NE(node, nullptr);
-    EXPECT_EQ(eager.tree->isNodeOccupied(node), lazy.tree->isNodeOccupied(*it));
+    EXPECT_FLOAT_EQ(node->getLogOdds(), it->getLogOdds());
   }
+  EXPECT_GT(leaves, 1000u);
+  // The files are the same bytes, too.
+  std::ostringstream a, b;
+  eager.tree->writeBinaryConst(a);
+  lazy.tree->writeBinaryConst(b);
+  EXPECT_EQ(a.str(), b.str());
 }
 
 TEST(BuildOctree, RejectsBadOptions) {
