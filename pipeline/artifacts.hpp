@@ -25,8 +25,8 @@ struct ArtifactTraits<SensorCloud> {
 
 /// A named, typed slot a stage reads or writes.
 struct Port {
-  std::string name;   ///< artifact name, e.g. "cloud"
-  std::string type;   ///< ArtifactTraits<T>::name
+  std::string name;  ///< artifact name, e.g. "cloud"
+  std::string type;  ///< ArtifactTraits<T>::name
 };
 
 template <class T>

@@ -1,9 +1,9 @@
 #include "pipeline/atomic_file.hpp"
 
+#include <unistd.h>
 #include <atomic>
 #include <fstream>
 #include <system_error>
-#include <unistd.h>
 
 #include "pipeline/core/error.hpp"
 
@@ -17,12 +17,14 @@ void writeAtomically(const std::filesystem::path& target,
   std::error_code ec;
   if (target.has_parent_path()) {
     fs::create_directories(target.parent_path(), ec);
-    if (ec) throw Error("cannot create folder " + target.parent_path().string() + ": " + ec.message(), at);
+    if (ec)
+      throw Error("cannot create folder " + target.parent_path().string() + ": " + ec.message(),
+                  at);
   }
   // Keep the extension last: some writers (PCL, OctoMap) pick the format from it.
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                        std::to_string(counter++) + target.extension().string());
+  const fs::path tmp =
+      target.parent_path() / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) +
+                              "_" + std::to_string(counter++) + target.extension().string());
   bool ok = false;
   std::string why;
   try {

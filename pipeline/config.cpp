@@ -62,7 +62,8 @@ ConfigReader::ConfigReader(YamlNode map, const ConfigSource& source, std::string
       key_prefix_(std::move(key_prefix)),
       base_dir_(std::move(base_dir)),
       ignore_(std::move(ignore_keys)) {
-  if (map_.raw().IsNull()) map_ = YamlNode(YAML::Node(YAML::NodeType::Map), map_.file(), map_.key());
+  if (map_.raw().IsNull())
+    map_ = YamlNode(YAML::Node(YAML::NodeType::Map), map_.file(), map_.key());
   if (!map_.isMap()) {
     Location at = map_.where();
     at.key = label_;
@@ -106,16 +107,21 @@ std::optional<YamlNode> ConfigReader::child(const char* key) {
 }
 
 namespace {
-std::string scalarOf(const YamlNode& n) { return n.isScalar() ? n.raw().Scalar() : std::string("a ") + (n.isSequence() ? "list" : "map"); }
+std::string scalarOf(const YamlNode& n) {
+  return n.isScalar() ? n.raw().Scalar() : std::string("a ") + (n.isSequence() ? "list" : "map");
+}
 }  // namespace
 
 void ConfigReader::flag(const char* key, bool& value, const char*) {
   const auto n = child(key);
   if (!n) return;
   const std::string s = n->isScalar() ? n->raw().Scalar() : "";
-  if (s == "true" || s == "yes" || s == "on") value = true;
-  else if (s == "false" || s == "no" || s == "off") value = false;
-  else fail(key, "expected true or false, got '" + scalarOf(*n) + "'");
+  if (s == "true" || s == "yes" || s == "on")
+    value = true;
+  else if (s == "false" || s == "no" || s == "off")
+    value = false;
+  else
+    fail(key, "expected true or false, got '" + scalarOf(*n) + "'");
 }
 
 void ConfigReader::integer(const char* key, int& value, const char*, Range range) {
@@ -178,8 +184,8 @@ void ConfigReader::text(const char* key, std::string& value, const char*) {
   value = n->raw().Scalar();
 }
 
-void ConfigReader::choice(const char* key, std::string& value, const std::vector<std::string>& options,
-                          const char*) {
+void ConfigReader::choice(const char* key, std::string& value,
+                          const std::vector<std::string>& options, const char*) {
   const auto n = child(key);
   if (!n) return;
   const std::string s = n->isScalar() ? n->raw().Scalar() : scalarOf(*n);
@@ -206,8 +212,9 @@ void ConfigReader::point(const char* key, Eigen::Vector3d& metres, const char*) 
   for (std::size_t i = 0; i < 3; ++i) {
     const YAML::Node e = n->raw()[i];
     const auto v = e.IsScalar() ? parseQuantity(e.Scalar(), Quantity::Length) : std::nullopt;
-    if (!v) fail(key, "element " + std::to_string(i) + " is not a length: '" +
-                          (e.IsScalar() ? e.Scalar() : std::string("?")) + "'");
+    if (!v)
+      fail(key, "element " + std::to_string(i) + " is not a length: '" +
+                    (e.IsScalar() ? e.Scalar() : std::string("?")) + "'");
     metres[static_cast<Eigen::Index>(i)] = *v;
   }
 }
@@ -243,7 +250,8 @@ void ConfigReader::finish() const {
 // Describer
 
 namespace {
-FieldInfo info(const char* key, std::string type, nlohmann::json def, std::string range, const char* doc) {
+FieldInfo info(const char* key, std::string type, nlohmann::json def, std::string range,
+               const char* doc) {
   return FieldInfo{key, std::move(type), std::move(def), std::move(range), doc};
 }
 }  // namespace
@@ -258,17 +266,19 @@ void ConfigDescriber::number(const char* key, double& v, const char* doc, Range 
   fields.push_back(info(key, "number", v, r.describe(), doc));
 }
 void ConfigDescriber::length(const char* key, double& v, const char* doc, Range r) {
-  fields.push_back(info(key, "length", v < 0 ? formatNumber(v) + " m" : formatNumber(v * 1e3) + " mm",
+  fields.push_back(info(key, "length",
+                        v < 0 ? formatNumber(v) + " m" : formatNumber(v * 1e3) + " mm",
                         r.describe(1e-3, "mm"), doc));
 }
 void ConfigDescriber::angle(const char* key, double& v, const char* doc, Range r) {
-  fields.push_back(info(key, "angle", formatNumber(v * 180.0 / M_PI) + " deg", r.describe(M_PI / 180.0, "deg"), doc));
+  fields.push_back(info(key, "angle", formatNumber(v * 180.0 / M_PI) + " deg",
+                        r.describe(M_PI / 180.0, "deg"), doc));
 }
 void ConfigDescriber::text(const char* key, std::string& v, const char* doc) {
   fields.push_back(info(key, "text", v, "", doc));
 }
-void ConfigDescriber::choice(const char* key, std::string& v, const std::vector<std::string>& options,
-                             const char* doc) {
+void ConfigDescriber::choice(const char* key, std::string& v,
+                             const std::vector<std::string>& options, const char* doc) {
   std::string names;
   for (const auto& o : options) names += (names.empty() ? "" : "|") + o;
   fields.push_back(info(key, "choice " + names, v, "", doc));
@@ -277,8 +287,10 @@ void ConfigDescriber::path(const char* key, std::filesystem::path& v, const char
   fields.push_back(info(key, "path", v.string(), "", doc));
 }
 void ConfigDescriber::point(const char* key, Eigen::Vector3d& v, const char* doc) {
-  fields.push_back(info(key, "3 lengths", "[" + formatNumber(v.x()) + ", " + formatNumber(v.y()) + ", " +
-                                              formatNumber(v.z()) + "] m", "", doc));
+  fields.push_back(info(
+      key, "3 lengths",
+      "[" + formatNumber(v.x()) + ", " + formatNumber(v.y()) + ", " + formatNumber(v.z()) + "] m",
+      "", doc));
 }
 void ConfigDescriber::textList(const char* key, std::vector<std::string>& v, const char* doc) {
   fields.push_back(info(key, "list of text", v, "", doc));
@@ -293,13 +305,18 @@ void ConfigDumper::number(const char* key, double& v, const char*, Range) { valu
 void ConfigDumper::length(const char* key, double& v, const char*, Range) { values[key] = v; }
 void ConfigDumper::angle(const char* key, double& v, const char*, Range) { values[key] = v; }
 void ConfigDumper::text(const char* key, std::string& v, const char*) { values[key] = v; }
-void ConfigDumper::choice(const char* key, std::string& v, const std::vector<std::string>&, const char*) {
+void ConfigDumper::choice(const char* key, std::string& v, const std::vector<std::string>&,
+                          const char*) {
   values[key] = v;
 }
-void ConfigDumper::path(const char* key, std::filesystem::path& v, const char*) { values[key] = v.string(); }
+void ConfigDumper::path(const char* key, std::filesystem::path& v, const char*) {
+  values[key] = v.string();
+}
 void ConfigDumper::point(const char* key, Eigen::Vector3d& v, const char*) {
   values[key] = nlohmann::json::array({v.x(), v.y(), v.z()});
 }
-void ConfigDumper::textList(const char* key, std::vector<std::string>& v, const char*) { values[key] = v; }
+void ConfigDumper::textList(const char* key, std::vector<std::string>& v, const char*) {
+  values[key] = v;
+}
 
 }  // namespace cellmap

@@ -92,9 +92,9 @@ void checkOptions(ConfigCheck& check, const Options& options) {
 /// One key of a config, as `cellmap stages` lists it.
 struct FieldInfo {
   std::string key;
-  std::string type;           ///< "length", "number", "choice (a|b)", ...
+  std::string type;  ///< "length", "number", "choice (a|b)", ...
   nlohmann::json default_value;
-  std::string range;          ///< "> 0", "" for none
+  std::string range;  ///< "> 0", "" for none
   std::string doc;
 };
 
@@ -102,7 +102,8 @@ namespace detail {
 template <class T, class = void>
 struct HasCheck : std::false_type {};
 template <class T>
-struct HasCheck<T, std::void_t<decltype(std::declval<const T&>().check(std::declval<ConfigCheck&>()))>>
+struct HasCheck<T,
+                std::void_t<decltype(std::declval<const T&>().check(std::declval<ConfigCheck&>()))>>
     : std::true_type {};
 }  // namespace detail
 

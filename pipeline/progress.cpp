@@ -1,8 +1,8 @@
 #include "pipeline/progress.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <cstdio>
-#include <unistd.h>
 
 namespace cellmap {
 

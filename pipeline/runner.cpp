@@ -98,14 +98,18 @@ void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
     }
     if (matches.empty()) {
       std::string list;
-      for (std::size_t i = 0; i < stages.size(); ++i) list += (list.empty() ? "" : ", ") + stageNameOf(stages[i]);
-      throw ConfigError("no stage of this pipeline matches; expected dataset, output, "
-                        "<stage>.<key> or stages[N].<key> with a stage among: " + list,
-                        at);
+      for (std::size_t i = 0; i < stages.size(); ++i)
+        list += (list.empty() ? "" : ", ") + stageNameOf(stages[i]);
+      throw ConfigError(
+          "no stage of this pipeline matches; expected dataset, output, "
+          "<stage>.<key> or stages[N].<key> with a stage among: " +
+              list,
+          at);
     }
     if (matches.size() > 1) {
       std::string list;
-      for (const auto m : matches) list += (list.empty() ? "" : ", ") + ("stages[" + std::to_string(m) + "]");
+      for (const auto m : matches)
+        list += (list.empty() ? "" : ", ") + ("stages[" + std::to_string(m) + "]");
       throw ConfigError("stage " + name + " appears more than once (" + list +
                             "); say which, e.g. --set stages[" + std::to_string(matches[0]) + "]." +
                             o.key.substr(name.size() + 1) + "=" + o.value,
@@ -135,7 +139,9 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
               const std::vector<std::string>& overrides, const std::optional<fs::path>& output) {
   YamlNode root = YamlNode::loadFile(config_file);
   const std::string file = config_file.string();
-  if (!root.isMap()) throw ConfigError("a pipeline config must be a map with a list 'stages'", Location{file, 1, {}});
+  if (!root.isMap())
+    throw ConfigError("a pipeline config must be a map with a list 'stages'",
+                      Location{file, 1, {}});
 
   ConfigSource source(file);
   for (const auto& text : overrides) applyOverride(root.raw(), parseOverride(text), source);
@@ -160,9 +166,12 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   plan.overrides = overrides;
   plan.dataset = top.dataset;
   plan.output = output ? fs::absolute(*output).lexically_normal() : top.output;
-  if (plan.output.empty()) plan.output = (fs::current_path() / "out" / config_file.stem()).lexically_normal();
+  if (plan.output.empty())
+    plan.output = (fs::current_path() / "out" / config_file.stem()).lexically_normal();
 
-  if (!root.has("stages")) throw ConfigError("missing key 'stages': the list of stages to run", Location{file, 1, "stages"});
+  if (!root.has("stages"))
+    throw ConfigError("missing key 'stages': the list of stages to run",
+                      Location{file, 1, "stages"});
   const YamlNode stages = root["stages"];
   if (!stages.isSequence() || stages.size() == 0)
     throw ConfigError("expected a non-empty list of stages", stages.where());
@@ -174,7 +183,8 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
     Location at = entry.where();
     at.key = prefix;
     if (!entry.isMap() || !entry.has("stage"))
-      throw ConfigError("expected a map with the key 'stage' naming the stage, e.g. 'stage: map.octomap'", at);
+      throw ConfigError(
+          "expected a map with the key 'stage' naming the stage, e.g. 'stage: map.octomap'", at);
     const std::string name = entry["stage"].isScalar() ? entry["stage"].asString() : "";
     at.key = prefix + ".stage";
     const StageInfo& info = registry.get(name, at);
@@ -190,7 +200,8 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
     for (const auto& in : planned.stage->inputs()) {
       const auto it = produced.find(in.name);
       if (it == produced.end())
-        throw ConfigError("needs the " + in.type + " '" + in.name + "', which no earlier stage produces", at);
+        throw ConfigError(
+            "needs the " + in.type + " '" + in.name + "', which no earlier stage produces", at);
       if (it->second.first != in.type)
         throw ConfigError("needs '" + in.name + "' as a " + in.type + ", but " + it->second.second +
                               " produces it as a " + it->second.first,
@@ -232,14 +243,16 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     try {
       s.stage->run(context);
     } catch (const std::exception& e) {
-      entry["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      entry["seconds"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       entry["warnings"] = context.warnings();
       entry["stats"] = context.stats();
       entry["status"] = "failed";
       report["stages"].push_back(entry);
       report["status"] = "failed";
       report["failure"] = {{"stage", s.name}, {"index", s.index}, {"message", e.what()}};
-      report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      report["seconds"] =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       std::error_code ec;
       fs::remove_all(staging, ec);
       const fs::path failed = plan.output / "report.failed.json";
@@ -252,7 +265,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
                       " are untouched; this run's report is " + failed.string() + ")",
                   Location{{}, std::nullopt, s.label});
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json counts_out = nlohmann::json::object();
     for (const auto& out : s.stage->outputs()) counts_out[out.name] = artifacts.count(out.name);
     entry["outputs"] = counts_out;
@@ -265,8 +279,10 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     report["stages"].push_back(entry);
 
     std::string counts;
-    for (const auto& [k, v] : counts_in.items()) counts += " " + k + " in " + std::to_string(v.get<std::size_t>());
-    for (const auto& [k, v] : counts_out.items()) counts += " " + k + " out " + std::to_string(v.get<std::size_t>());
+    for (const auto& [k, v] : counts_in.items())
+      counts += " " + k + " in " + std::to_string(v.get<std::size_t>());
+    for (const auto& [k, v] : counts_out.items())
+      counts += " " + k + " out " + std::to_string(v.get<std::size_t>());
     spdlog::info("{:<22} {:8.3f} s {}", s.name, seconds, counts);
   }
 
@@ -276,7 +292,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
   for (const auto& name : staged) {
     const fs::path from = staging / name;
     const fs::path to = plan.output / name;
-    if (!fs::exists(from)) throw Error("a stage announced the output " + name + " but did not write it");
+    if (!fs::exists(from))
+      throw Error("a stage announced the output " + name + " but did not write it");
     fs::create_directories(to.parent_path());
     fs::rename(from, to);
     result.outputs.push_back(to);
@@ -286,7 +303,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
   fs::remove(plan.output / "report.failed.json", ec);
   report["status"] = "ok";
   report["files"] = staged;
-  report["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  report["seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   result.report_file = plan.output / "report.json";
   writeTextAtomically(result.report_file, report.dump(2) + "\n");
   result.report = std::move(report);

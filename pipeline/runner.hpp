@@ -24,9 +24,9 @@ namespace cellmap {
 struct PlannedStage {
   int index = 0;
   std::string name;
-  std::string label;            ///< "stages[3] (filter.voxel_grid)"
+  std::string label;  ///< "stages[3] (filter.voxel_grid)"
   std::unique_ptr<Stage> stage;
-  nlohmann::json config;        ///< the config it runs with
+  nlohmann::json config;  ///< the config it runs with
 };
 
 struct Plan {
@@ -45,7 +45,7 @@ struct Plan {
                             const std::optional<std::filesystem::path>& output = std::nullopt);
 
 struct RunOptions {
-  bool show_progress = true;   ///< progress on a terminal (never when stderr is not a TTY)
+  bool show_progress = true;  ///< progress on a terminal (never when stderr is not a TTY)
 };
 
 struct RunResult {

@@ -17,8 +17,8 @@ YamlNode YamlNode::loadFile(const std::filesystem::path& path) {
     return YamlNode(YAML::LoadFile(path.string()), path.string());
   } catch (const YAML::Exception& e) {
     throw InputError("not valid YAML: " + e.msg,
-                     Location{path.string(), e.mark.line >= 0 ? std::optional<int>(e.mark.line + 1)
-                                                              : std::nullopt,
+                     Location{path.string(),
+                              e.mark.line >= 0 ? std::optional<int>(e.mark.line + 1) : std::nullopt,
                               {}});
   }
 }
@@ -31,7 +31,9 @@ Location YamlNode::where() const {
 
 void YamlNode::fail(const std::string& message) const { throw InputError(message, where()); }
 
-bool YamlNode::has(const std::string& name) const { return node_.IsMap() && node_[name].IsDefined(); }
+bool YamlNode::has(const std::string& name) const {
+  return node_.IsMap() && node_[name].IsDefined();
+}
 
 YamlNode YamlNode::operator[](const std::string& name) const {
   if (!node_.IsMap()) fail("expected a map with key '" + name + "'");
@@ -108,22 +110,24 @@ bool YamlNode::asBool() const {
 double YamlNode::asLength(const std::string& default_unit) const {
   if (!node_.IsScalar()) fail("expected a length");
   const auto v = parseQuantity(node_.Scalar(), Quantity::Length, default_unit);
-  if (!v) fail("expected a length (a number, or a number with one of " +
-               unitNames(Quantity::Length) + "), got '" + node_.Scalar() + "'");
+  if (!v)
+    fail("expected a length (a number, or a number with one of " + unitNames(Quantity::Length) +
+         "), got '" + node_.Scalar() + "'");
   return *v;
 }
 
 double YamlNode::asAngle(const std::string& default_unit) const {
   if (!node_.IsScalar()) fail("expected an angle");
   const auto v = parseQuantity(node_.Scalar(), Quantity::Angle, default_unit);
-  if (!v) fail("expected an angle (a number, or a number with one of " +
-               unitNames(Quantity::Angle) + "), got '" + node_.Scalar() + "'");
+  if (!v)
+    fail("expected an angle (a number, or a number with one of " + unitNames(Quantity::Angle) +
+         "), got '" + node_.Scalar() + "'");
   return *v;
 }
 
 std::vector<double> YamlNode::asDoubles(std::size_t n) const {
-  if (!node_.IsSequence()) fail(n ? "expected a list of " + std::to_string(n) + " numbers"
-                                  : "expected a list of numbers");
+  if (!node_.IsSequence())
+    fail(n ? "expected a list of " + std::to_string(n) + " numbers" : "expected a list of numbers");
   if (n && node_.size() != n)
     fail("expected " + std::to_string(n) + " numbers, got " + std::to_string(node_.size()));
   std::vector<double> out;

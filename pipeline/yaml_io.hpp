@@ -43,7 +43,7 @@ class YamlNode {
   void expectOnlyKeys(const std::vector<std::string>& allowed) const;
 
   [[nodiscard]] std::string asString() const;
-  [[nodiscard]] double asDouble() const;   ///< finite number
+  [[nodiscard]] double asDouble() const;  ///< finite number
   [[nodiscard]] long long asInt() const;
   [[nodiscard]] bool asBool() const;
   /// A length: a number in `default_unit` (m if empty) or a string with a unit ("3.2 mm").

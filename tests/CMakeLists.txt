@@ -6,3 +6,11 @@ add_subdirectory(stages/mapping)
 add_subdirectory(stages/export)
 add_subdirectory(tools/simulator)
 add_subdirectory(e2e)
+
+# One .clang-format for every source (STYLE 15), checked with the rest of the tests.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME style.clang_format
+    COMMAND bash -c "git ls-files '*.cpp' '*.hpp' | xargs ${CLANG_FORMAT} --dry-run --Werror"
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()

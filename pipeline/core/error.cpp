@@ -19,6 +19,8 @@ std::string compose(const std::string& message, const Location& where) {
 }  // namespace
 
 Error::Error(std::string message, Location where)
-    : std::runtime_error(compose(message, where)), message_(std::move(message)), where_(std::move(where)) {}
+    : std::runtime_error(compose(message, where)),
+      message_(std::move(message)),
+      where_(std::move(where)) {}
 
 }  // namespace cellmap

@@ -12,9 +12,9 @@ namespace cellmap {
 
 /// Where in an input a problem is: any part may be absent.
 struct Location {
-  std::string file;          ///< path as the user gave it
-  std::optional<int> line;   ///< 1-based
-  std::string key;           ///< dotted key, e.g. "stages[3] (filter.voxel_grid).leaf_size"
+  std::string file;         ///< path as the user gave it
+  std::optional<int> line;  ///< 1-based
+  std::string key;          ///< dotted key, e.g. "stages[3] (filter.voxel_grid).leaf_size"
 
   [[nodiscard]] std::string str() const;  ///< "file:line" or "file" or ""
 };

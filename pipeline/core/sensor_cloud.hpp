@@ -12,25 +12,27 @@
 namespace cellmap {
 
 struct ProfileInfo {
-  std::uint32_t pass = 0;        ///< index into SensorCloud::passes
-  std::uint32_t index = 0;       ///< row of the profile in its pass
-  double stamp = 0.0;            ///< sensor time, s
+  std::uint32_t pass = 0;   ///< index into SensorCloud::passes
+  std::uint32_t index = 0;  ///< row of the profile in its pass
+  double stamp = 0.0;       ///< sensor time, s
   Eigen::Isometry3d T_world_sensor = Eigen::Isometry3d::Identity();
 
   [[nodiscard]] Eigen::Vector3d origin() const { return T_world_sensor.translation(); }
 };
 
 struct SensorCloud {
-  std::vector<std::string> passes;          ///< pass names
-  std::vector<ProfileInfo> profiles;        ///< every profile that any point refers to
-  std::vector<Eigen::Vector3f> points;      ///< world frame, m
-  std::vector<float> intensity;             ///< empty, or one per point
-  std::vector<std::uint32_t> profile;       ///< per point: index into profiles
+  std::vector<std::string> passes;      ///< pass names
+  std::vector<ProfileInfo> profiles;    ///< every profile that any point refers to
+  std::vector<Eigen::Vector3f> points;  ///< world frame, m
+  std::vector<float> intensity;         ///< empty, or one per point
+  std::vector<std::uint32_t> profile;   ///< per point: index into profiles
 
   [[nodiscard]] std::size_t size() const { return points.size(); }
   [[nodiscard]] bool empty() const { return points.empty(); }
   [[nodiscard]] bool hasIntensity() const { return !intensity.empty(); }
-  [[nodiscard]] Eigen::Vector3d origin(std::size_t i) const { return profiles[profile[i]].origin(); }
+  [[nodiscard]] Eigen::Vector3d origin(std::size_t i) const {
+    return profiles[profile[i]].origin();
+  }
 
   void reserve(std::size_t n) {
     points.reserve(n);

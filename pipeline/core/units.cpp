@@ -17,9 +17,12 @@ const std::vector<std::pair<std::string, double>>& table(Quantity q) {
   static const std::vector<std::pair<std::string, double>> time = {
       {"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}, {"min", 60.0}};
   switch (q) {
-    case Quantity::Length: return length;
-    case Quantity::Angle: return angle;
-    case Quantity::Time: return time;
+    case Quantity::Length:
+      return length;
+    case Quantity::Angle:
+      return angle;
+    case Quantity::Time:
+      return time;
   }
   return length;
 }

@@ -10,12 +10,13 @@ namespace cellmap {
 namespace {
 
 /// Output names are plain names inside the output folder, with one of the allowed extensions.
-void checkFiles(ConfigCheck& c, const std::vector<std::string>& files, const std::vector<std::string>& extensions) {
+void checkFiles(ConfigCheck& c, const std::vector<std::string>& files,
+                const std::vector<std::string>& extensions) {
   c.require(!files.empty(), "files", "must name at least one file");
   for (const auto& f : files) {
     const std::filesystem::path p(f);
-    c.require(!p.empty() && p.is_relative() && p.lexically_normal().string().rfind("..", 0) != 0, "files",
-              "'" + f + "' must be a file name inside the output folder");
+    c.require(!p.empty() && p.is_relative() && p.lexically_normal().string().rfind("..", 0) != 0,
+              "files", "'" + f + "' must be a file name inside the output folder");
     const auto ext = p.extension().string();
     std::string list;
     for (const auto& e : extensions) list += (list.empty() ? "" : ", ") + e;
@@ -29,7 +30,8 @@ class CloudExportStage final : public Stage {
   struct Config {
     std::vector<std::string> files{"cloud.pcd"};
     void visit(FieldVisitor& v) {
-      v.textList("files", files, "files to write in the output folder: .pcd (binary compressed) and/or .ply");
+      v.textList("files", files,
+                 "files to write in the output folder: .pcd (binary compressed) and/or .ply");
     }
     void check(ConfigCheck& c) const { checkFiles(c, files, {".pcd", ".ply"}); }
   };
@@ -38,7 +40,8 @@ class CloudExportStage final : public Stage {
   std::vector<Port> outputs() const override { return {}; }
   void run(StageContext& ctx) override {
     const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
-    if (cloud.empty()) throw InputError("export.cloud got an empty cloud; refusing to write an empty file");
+    if (cloud.empty())
+      throw InputError("export.cloud got an empty cloud; refusing to write an empty file");
     for (const auto& f : config_.files) writeCloud(cloud, ctx.output(f));
   }
 
@@ -51,7 +54,9 @@ class OctreeExportStage final : public Stage {
   struct Config {
     std::vector<std::string> files{"map.bt", "map.ot"};
     void visit(FieldVisitor& v) {
-      v.textList("files", files, "files to write in the output folder: .bt (binary, max-likelihood) and/or .ot (full probabilities)");
+      v.textList("files", files,
+                 "files to write in the output folder: .bt (binary, max-likelihood) and/or .ot "
+                 "(full probabilities)");
     }
     void check(ConfigCheck& c) const { checkFiles(c, files, {".bt", ".ot"}); }
   };
@@ -70,7 +75,8 @@ class OctreeExportStage final : public Stage {
 }  // namespace
 
 void registerExportStages(Registry& registry) {
-  registry.add(stageInfo<CloudExportStage>("export.cloud", "writes the cloud as .pcd / .ply, each point with its sensor origin"));
+  registry.add(stageInfo<CloudExportStage>(
+      "export.cloud", "writes the cloud as .pcd / .ply, each point with its sensor origin"));
   registry.add(stageInfo<OctreeExportStage>("export.octree", "writes the octree as .bt / .ot"));
 }
 

@@ -9,7 +9,9 @@ namespace {
 std::vector<Port> cloudPort() { return {port<SensorCloud>("cloud")}; }
 
 void requireCloud(const SensorCloud& cloud, const char* stage) {
-  if (cloud.empty()) throw InputError(std::string(stage) + " got an empty cloud: an earlier stage removed every point");
+  if (cloud.empty())
+    throw InputError(std::string(stage) +
+                     " got an empty cloud: an earlier stage removed every point");
 }
 
 class CropBoxStage final : public Stage {
@@ -32,7 +34,8 @@ class CropBoxStage final : public Stage {
     requireCloud(in, "filter.crop_box");
     CropBoxResult result = cropBox(in, config_.options);
     ctx.stats()["points_removed"] = result.points_removed;
-    if (result.cloud.empty()) ctx.warn("filter.crop_box removed every point: is the box where the scan is?");
+    if (result.cloud.empty())
+      ctx.warn("filter.crop_box removed every point: is the box where the scan is?");
     ctx.artifacts().put("cloud", std::move(result.cloud));
   }
 
@@ -46,9 +49,10 @@ class VoxelGridStage final : public Stage {
     VoxelGridOptions options;
     int min_points = 1;
     void visit(FieldVisitor& v) {
-      v.length("leaf_size", options.leaf_size_m, "edge of a voxel; one point (the centroid) is kept per voxel",
-               Range::positive());
-      v.integer("min_points_per_voxel", min_points, "voxels with fewer points are dropped", Range::atLeast(1));
+      v.length("leaf_size", options.leaf_size_m,
+               "edge of a voxel; one point (the centroid) is kept per voxel", Range::positive());
+      v.integer("min_points_per_voxel", min_points, "voxels with fewer points are dropped",
+                Range::atLeast(1));
       options.min_points_per_voxel = static_cast<std::size_t>(min_points);
     }
     void check(ConfigCheck& c) const { checkOptions(c, options); }
@@ -75,9 +79,11 @@ class VoxelGridStage final : public Stage {
 }  // namespace
 
 void registerFilteringStages(Registry& registry) {
-  registry.add(stageInfo<CropBoxStage>("filter.crop_box", "keeps the points inside (or outside) a world-frame box"));
+  registry.add(stageInfo<CropBoxStage>("filter.crop_box",
+                                       "keeps the points inside (or outside) a world-frame box"));
   registry.add(stageInfo<VoxelGridStage>(
-      "filter.voxel_grid", "one point per voxel (PCL VoxelGrid centroid), with the ray of the nearest input point"));
+      "filter.voxel_grid",
+      "one point per voxel (PCL VoxelGrid centroid), with the ray of the nearest input point"));
 }
 
 }  // namespace cellmap

@@ -12,16 +12,24 @@ class OctomapStage final : public Stage {
   struct Config {
     OctomapOptions options;
     void visit(FieldVisitor& v) {
-      v.length("resolution", options.resolution_m, "leaf voxel edge (the paper: 3.2 mm)", Range::positive());
-      v.length("max_range", options.max_range_m, "rays are cut at this length, their end not marked occupied; <= 0: unlimited");
-      v.number("prob_hit", options.prob_hit, "occupancy probability of a hit update", Range::open(0.5, 1.0));
-      v.number("prob_miss", options.prob_miss, "occupancy probability of a pass-through update", Range::open(0.0, 0.5));
-      v.number("clamping_min", options.clamping_min, "lower clamping bound of a voxel's probability", Range::open(0.0, 1.0));
-      v.number("clamping_max", options.clamping_max, "upper clamping bound of a voxel's probability", Range::open(0.0, 1.0));
-      v.number("occupancy_threshold", options.occupancy_threshold, "probability above which a voxel is occupied",
-               Range::open(0.0, 1.0));
-      v.flag("lazy_eval", options.lazy_eval, "update inner nodes once at the end instead of per profile (same tree, faster)");
-      v.flag("discretize", options.discretize, "one ray per distinct end voxel of a profile (faster, fewer hits)");
+      v.length("resolution", options.resolution_m, "leaf voxel edge (the paper: 3.2 mm)",
+               Range::positive());
+      v.length("max_range", options.max_range_m,
+               "rays are cut at this length, their end not marked occupied; <= 0: unlimited");
+      v.number("prob_hit", options.prob_hit, "occupancy probability of a hit update",
+               Range::open(0.5, 1.0));
+      v.number("prob_miss", options.prob_miss, "occupancy probability of a pass-through update",
+               Range::open(0.0, 0.5));
+      v.number("clamping_min", options.clamping_min,
+               "lower clamping bound of a voxel's probability", Range::open(0.0, 1.0));
+      v.number("clamping_max", options.clamping_max,
+               "upper clamping bound of a voxel's probability", Range::open(0.0, 1.0));
+      v.number("occupancy_threshold", options.occupancy_threshold,
+               "probability above which a voxel is occupied", Range::open(0.0, 1.0));
+      v.flag("lazy_eval", options.lazy_eval,
+             "update inner nodes once at the end instead of per profile (same tree, faster)");
+      v.flag("discretize", options.discretize,
+             "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
     }
     void check(ConfigCheck& c) const { checkOptions(c, options); }
@@ -33,9 +41,10 @@ class OctomapStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
     if (cloud.empty()) throw InputError("map.octomap got an empty cloud: there is nothing to map");
-    OctomapResult result = buildOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
-      ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
-    });
+    OctomapResult result =
+        buildOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
+          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+        });
     const auto& s = result.stats;
     auto& stats = ctx.stats();
     stats["profiles_inserted"] = s.profiles_inserted;
@@ -54,8 +63,9 @@ class OctomapStage final : public Stage {
 }  // namespace
 
 void registerMappingStages(Registry& registry) {
-  registry.add(stageInfo<OctomapStage>(
-      "map.octomap", "inserts the cloud into an OctoMap profile by profile, carving free space along the true rays"));
+  registry.add(stageInfo<OctomapStage>("map.octomap",
+                                       "inserts the cloud into an OctoMap profile by profile, "
+                                       "carving free space along the true rays"));
 }
 
 }  // namespace cellmap

@@ -18,16 +18,20 @@ class LoadStage final : public Stage {
   explicit LoadStage(Config config) : config_(std::move(config)) {}
 
   std::vector<Port> inputs() const override { return {}; }
-  std::vector<Port> outputs() const override { return {port<Dataset>("dataset"), port<SensorCloud>("cloud")}; }
+  std::vector<Port> outputs() const override {
+    return {port<Dataset>("dataset"), port<SensorCloud>("cloud")};
+  }
 
   void run(StageContext& ctx) override {
     if (ctx.dataset().empty())
-      throw ConfigError("profiles.load reads the config's dataset, and the config names none: add "
-                        "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
+      throw ConfigError(
+          "profiles.load reads the config's dataset, and the config names none: add "
+          "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
     Dataset dataset = readDataset(ctx.dataset());
-    LoadResult result = loadDataset(dataset, config_.options, [&ctx](std::size_t done, std::size_t total) {
-      ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
-    });
+    LoadResult result =
+        loadDataset(dataset, config_.options, [&ctx](std::size_t done, std::size_t total) {
+          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+        });
     auto& stats = ctx.stats();
     stats["dataset"] = dataset.name;
     stats["profiles"] = result.stats.profiles;
@@ -43,7 +47,8 @@ class LoadStage final : public Stage {
                                  {"empty_profiles", p.empty_profiles},
                                  {"seconds", p.seconds}});
       if (p.empty_profiles == p.profiles && p.profiles > 0)
-        ctx.warn("pass " + p.name + " has no valid point in any of its " + std::to_string(p.profiles) + " profiles");
+        ctx.warn("pass " + p.name + " has no valid point in any of its " +
+                 std::to_string(p.profiles) + " profiles");
     }
     if (result.cloud.empty())
       throw InputError("the dataset holds no valid point (every return is NaN)",
@@ -60,7 +65,8 @@ class LoadStage final : public Stage {
 
 void registerProfilesStages(Registry& registry) {
   registry.add(stageInfo<LoadStage>(
-      "profiles.load", "a dataset's passes -> one world-frame cloud; each point keeps its pass and sensor origin"));
+      "profiles.load",
+      "a dataset's passes -> one world-frame cloud; each point keeps its pass and sensor origin"));
 }
 
 }  // namespace cellmap

@@ -67,7 +67,8 @@ passes:
 }
 
 std::string configText(const fs::path& dataset) {
-  return "dataset: " + dataset.string() + "\noutput: out\nstages:\n"
+  return "dataset: " + dataset.string() +
+         "\noutput: out\nstages:\n"
          "  - stage: profiles.load\n"
          "  - stage: filter.crop_box\n"
          "    min: [-0.9, -0.7, -0.05]\n"
@@ -95,7 +96,8 @@ bool occupiedNear(const octomap::OcTree& tree, const Eigen::Vector3d& p) {
   for (int dx = -1; dx <= 1; ++dx)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dz = -1; dz <= 1; ++dz)
-        if (voxelAt(tree, p + kResolution * Eigen::Vector3d(dx, dy, dz)) == Voxel::Occupied) return true;
+        if (voxelAt(tree, p + kResolution * Eigen::Vector3d(dx, dy, dz)) == Voxel::Occupied)
+          return true;
   return false;
 }
 
@@ -166,7 +168,8 @@ TEST_F(TinyBoxOnPallet, InsideOfClosedPalletBlocksIsUnknown) {
       for (double x = xs[i] - 0.0725 + m; x <= xs[i] + 0.0725 - m; x += kResolution)
         for (double y = ys[j] - half_y[j] + m; y <= ys[j] + half_y[j] - m; y += kResolution)
           for (double z = 0.022 + m; z <= 0.100 - m; z += kResolution, ++checked)
-            ASSERT_EQ(voxelAt(tree, {x, y, z}), Voxel::Unknown) << "block " << i << "," << j << " at " << x << " " << y << " " << z;
+            ASSERT_EQ(voxelAt(tree, {x, y, z}), Voxel::Unknown)
+                << "block " << i << "," << j << " at " << x << " " << y << " " << z;
     }
   }
   EXPECT_GT(checked, 500);
@@ -195,7 +198,8 @@ TEST_F(TinyBoxOnPallet, ReportCountsEveryStage) {
   EXPECT_GT(loaded, 10000u);
   EXPECT_EQ(stages[0]["stats"]["points_kept"].get<std::size_t>(), loaded);
   EXPECT_EQ(stages[1]["inputs"]["cloud"].get<std::size_t>(), loaded);
-  EXPECT_LT(stages[2]["outputs"]["cloud"].get<std::size_t>(), stages[2]["inputs"]["cloud"].get<std::size_t>());
+  EXPECT_LT(stages[2]["outputs"]["cloud"].get<std::size_t>(),
+            stages[2]["inputs"]["cloud"].get<std::size_t>());
   EXPECT_EQ(stages[3]["stats"]["points_inserted"], stages[3]["inputs"]["cloud"]);
   EXPECT_DOUBLE_EQ(stages[3]["config"]["resolution"].get<double>(), kResolution);
   for (const auto& s : stages) EXPECT_GE(s["seconds"].get<double>(), 0.0) << s["name"];
@@ -219,7 +223,8 @@ TEST(DefaultConfig, MisspeltKeyNamesFileLineAndKeyAndWritesNothing) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 10, "leaf_sise:");
   const fs::path config = test::writeFile(dir / "config" / "default.yaml", text);
-  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  const int line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
   Registry registry;
   registerAllStages(registry);
   try {

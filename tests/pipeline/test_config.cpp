@@ -33,8 +33,8 @@ struct Example {
 };
 
 Example read(const std::string& yaml, const ConfigSource& source = ConfigSource("cfg.yaml")) {
-  ConfigReader reader(YamlNode(YAML::Load(yaml), "cfg.yaml"), source, "stages[1] (x.y)", "stages[1]",
-                      "/base");
+  ConfigReader reader(YamlNode(YAML::Load(yaml), "cfg.yaml"), source, "stages[1] (x.y)",
+                      "stages[1]", "/base");
   return readConfig<Example>(reader);
 }
 
@@ -48,8 +48,9 @@ std::string errorOf(const std::string& yaml) {
 }
 
 TEST(Config, ReadsValuesWithUnitsAndDefaults) {
-  const Example e = read("leaf_size: 2 mm\ncount: 5\nflag: true\nmode: exact\nmin: [0, 0, 0]\n"
-                         "max: [1 m, 200 mm, 3]\nangle: 10 deg\nfile: sub/b.txt\n");
+  const Example e = read(
+      "leaf_size: 2 mm\ncount: 5\nflag: true\nmode: exact\nmin: [0, 0, 0]\n"
+      "max: [1 m, 200 mm, 3]\nangle: 10 deg\nfile: sub/b.txt\n");
   EXPECT_DOUBLE_EQ(e.leaf_size_m, 0.002);
   EXPECT_EQ(e.count, 5);
   EXPECT_TRUE(e.flag);
@@ -72,7 +73,8 @@ TEST(Config, UnknownKeyNamesKeyAndLine) {
 }
 
 TEST(Config, WrongTypeNamesKeyAndLine) {
-  EXPECT_THAT(errorOf("count: many\n"), HasSubstr("stages[1] (x.y).count: expected an integer, got 'many' (cfg.yaml:1)"));
+  EXPECT_THAT(errorOf("count: many\n"),
+              HasSubstr("stages[1] (x.y).count: expected an integer, got 'many' (cfg.yaml:1)"));
   EXPECT_THAT(errorOf("a: 1\nflag: 3\n"), HasSubstr("flag: expected true or false"));
   EXPECT_THAT(errorOf("\n\nmin: [1, 2]\n"), HasSubstr("min: expected three lengths"));
   EXPECT_THAT(errorOf("\n\nmin: [1, 2]\n"), HasSubstr("cfg.yaml:3"));

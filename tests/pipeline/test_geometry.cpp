@@ -61,8 +61,11 @@ TEST(Units, ParsesLengthsAnglesAndRejectsTheRest) {
 }
 
 TEST(ErrorMessage, NamesKeyFileAndLine) {
-  const Error e("must be > 0, got -1", Location{"config/default.yaml", 21, "stages[3] (filter.voxel_grid).leaf_size"});
-  EXPECT_STREQ(e.what(), "stages[3] (filter.voxel_grid).leaf_size: must be > 0, got -1 (config/default.yaml:21)");
+  const Error e("must be > 0, got -1",
+                Location{"config/default.yaml", 21, "stages[3] (filter.voxel_grid).leaf_size"});
+  EXPECT_STREQ(
+      e.what(),
+      "stages[3] (filter.voxel_grid).leaf_size: must be > 0, got -1 (config/default.yaml:21)");
 }
 
 }  // namespace

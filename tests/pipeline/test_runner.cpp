@@ -17,7 +17,9 @@ class SourceStage final : public Stage {
  public:
   struct Config {
     int points = 10;
-    void visit(FieldVisitor& v) { v.integer("points", points, "points to make", Range::atLeast(0)); }
+    void visit(FieldVisitor& v) {
+      v.integer("points", points, "points to make", Range::atLeast(0));
+    }
   };
   explicit SourceStage(Config c) : config_(c) {}
   std::vector<Port> inputs() const override { return {}; }
@@ -81,7 +83,9 @@ Registry testRegistry() {
 
 class Runner : public ::testing::Test {
  protected:
-  fs::path config(const std::string& text) { return test::writeFile(dir_ / "cfg" / "pipe.yaml", text); }
+  fs::path config(const std::string& text) {
+    return test::writeFile(dir_ / "cfg" / "pipe.yaml", text);
+  }
   std::string planError(const std::string& text, const std::vector<std::string>& sets = {}) {
     try {
       (void)loadPlan(registry_, config(text), sets);
@@ -123,21 +127,26 @@ TEST_F(Runner, RunsStagesInOrderAndWritesOutputsAndReport) {
 }
 
 TEST_F(Runner, SetOverridesByStageNameAndIndex) {
-  Plan plan = loadPlan(registry_, config(kPipeline), {"test.source.points=40", "stages[2].file=n.txt"});
+  Plan plan =
+      loadPlan(registry_, config(kPipeline), {"test.source.points=40", "stages[2].file=n.txt"});
   (void)runPlan(plan, RunOptions{false});
   EXPECT_EQ(test::readFile(dir_ / "out/n.txt"), "20");
   EXPECT_EQ(plan.stages[0].config["points"], 40);
 }
 
 TEST_F(Runner, SetErrorsNameTheOverride) {
-  EXPECT_THAT(planError(kPipeline, {"test.source.points=-1"}),
-              HasSubstr("stages[0] (test.source).points: must be >= 0, got -1 (--set test.source.points=-1)"));
+  EXPECT_THAT(
+      planError(kPipeline, {"test.source.points=-1"}),
+      HasSubstr(
+          "stages[0] (test.source).points: must be >= 0, got -1 (--set test.source.points=-1)"));
   EXPECT_THAT(planError(kPipeline, {"test.source.pionts=3"}), HasSubstr("pionts: unknown key"));
-  EXPECT_THAT(planError(kPipeline, {"nothing.here.x=3"}), HasSubstr("no stage of this pipeline matches"));
+  EXPECT_THAT(planError(kPipeline, {"nothing.here.x=3"}),
+              HasSubstr("no stage of this pipeline matches"));
   EXPECT_THAT(planError(kPipeline, {"points"}), HasSubstr("expected KEY=VALUE"));
   EXPECT_THAT(planError(kPipeline, {"stages[9].x=1"}), HasSubstr("the pipeline has 3 stages"));
   const std::string twice = std::string(kPipeline) + "  - stage: test.write\n";
-  EXPECT_THAT(planError(twice, {"test.write.file=a"}), HasSubstr("appears more than once (stages[2], stages[3])"));
+  EXPECT_THAT(planError(twice, {"test.write.file=a"}),
+              HasSubstr("appears more than once (stages[2], stages[3])"));
 }
 
 TEST_F(Runner, MisspeltKeyFailsWithFileLineAndWritesNothing) {
@@ -157,14 +166,17 @@ TEST_F(Runner, UnknownStageListsTheStages) {
 
 TEST_F(Runner, MissingInputNamesBothStageAndArtifact) {
   const std::string msg = planError("stages:\n  - stage: test.halve\n");
-  EXPECT_THAT(msg, HasSubstr("stages[0] (test.halve): needs the SensorCloud 'cloud', which no earlier stage produces"));
+  EXPECT_THAT(msg, HasSubstr("stages[0] (test.halve): needs the SensorCloud 'cloud', which no "
+                             "earlier stage produces"));
 }
 
 TEST_F(Runner, TopLevelErrors) {
   EXPECT_THAT(planError("stages: []\n"), HasSubstr("expected a non-empty list of stages"));
   EXPECT_THAT(planError("output: x\n"), HasSubstr("missing key 'stages'"));
-  EXPECT_THAT(planError("outptu: x\nstages:\n  - stage: test.source\n"), HasSubstr("outptu: unknown key"));
-  EXPECT_THAT(planError("stages:\n  - test.source\n"), HasSubstr("expected a map with the key 'stage'"));
+  EXPECT_THAT(planError("outptu: x\nstages:\n  - stage: test.source\n"),
+              HasSubstr("outptu: unknown key"));
+  EXPECT_THAT(planError("stages:\n  - test.source\n"),
+              HasSubstr("expected a map with the key 'stage'"));
   EXPECT_THAT(planError("stages: [\n"), HasSubstr("not valid YAML"));
   try {
     (void)loadPlan(registry_, dir_ / "missing.yaml");
@@ -179,7 +191,8 @@ TEST_F(Runner, FailedStageLeavesEarlierOutputsUntouched) {
   (void)runPlan(good, RunOptions{false});
   const std::string report_before = test::readFile(dir_ / "out/report.json");
 
-  Plan bad = loadPlan(registry_, config(kPipeline), {"test.source.points=2", "test.write.fail=true"});
+  Plan bad =
+      loadPlan(registry_, config(kPipeline), {"test.source.points=2", "test.write.fail=true"});
   try {
     (void)runPlan(bad, RunOptions{false});
     FAIL() << "expected the run to fail";

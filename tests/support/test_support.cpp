@@ -49,9 +49,9 @@ fs::path sharedData(const std::string& name) {
   const double dt = translationDistance(estimate, truth);
   const double dr = rotationAngle(estimate, truth);
   if (dt <= max_m && dr <= max_rad) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "pose off by " << dt * 1e3 << " mm (allowed "
-                                       << max_m * 1e3 << ") and " << dr * 180.0 / M_PI
-                                       << " deg (allowed " << max_rad * 180.0 / M_PI << ")";
+  return ::testing::AssertionFailure()
+         << "pose off by " << dt * 1e3 << " mm (allowed " << max_m * 1e3 << ") and "
+         << dr * 180.0 / M_PI << " deg (allowed " << max_rad * 180.0 / M_PI << ")";
 }
 
 }  // namespace cellmap::test

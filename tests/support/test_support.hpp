@@ -21,7 +21,9 @@ class TempDir {
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+  [[nodiscard]] std::filesystem::path operator/(const std::string& name) const {
+    return path_ / name;
+  }
 
  private:
   std::filesystem::path path_;
@@ -43,9 +45,9 @@ std::filesystem::path writeFile(const std::filesystem::path& path, const std::st
 }  // namespace cellmap::test
 
 /// Skips the test with a clear message when a folder of ../shared/data is absent.
-#define CELLMAP_REQUIRE_SHARED_DATA(var, name)                                              \
-  const std::filesystem::path var = ::cellmap::test::sharedData(name);                      \
-  if (var.empty())                                                                          \
-  GTEST_SKIP() << "../shared/data/" << (name)                                               \
-               << " is absent beside this checkout (it exists only in the project's "      \
+#define CELLMAP_REQUIRE_SHARED_DATA(var, name)                                        \
+  const std::filesystem::path var = ::cellmap::test::sharedData(name);                \
+  if (var.empty())                                                                    \
+  GTEST_SKIP() << "../shared/data/" << (name)                                         \
+               << " is absent beside this checkout (it exists only in the project's " \
                   "workplace); skipping the test on real data"

@@ -39,12 +39,17 @@ int listStages(bool json) {
     for (const auto& s : registry.all()) {
       nlohmann::json stage{{"name", s.name}, {"doc", s.doc}};
       const auto made = s.make_default();
-      for (const auto& p : made->inputs()) stage["inputs"].push_back({{"name", p.name}, {"type", p.type}});
-      for (const auto& p : made->outputs()) stage["outputs"].push_back({{"name", p.name}, {"type", p.type}});
+      for (const auto& p : made->inputs())
+        stage["inputs"].push_back({{"name", p.name}, {"type", p.type}});
+      for (const auto& p : made->outputs())
+        stage["outputs"].push_back({{"name", p.name}, {"type", p.type}});
       stage["keys"] = nlohmann::json::array();
       for (const auto& f : s.describe())
-        stage["keys"].push_back({{"key", f.key}, {"type", f.type}, {"default", f.default_value},
-                                 {"range", f.range}, {"doc", f.doc}});
+        stage["keys"].push_back({{"key", f.key},
+                                 {"type", f.type},
+                                 {"default", f.default_value},
+                                 {"range", f.range},
+                                 {"doc", f.doc}});
       out.push_back(stage);
     }
     std::cout << out.dump(2) << "\n";
@@ -53,15 +58,20 @@ int listStages(bool json) {
   for (const auto& s : registry.all()) {
     const auto made = s.make_default();
     std::string in, out;
-    for (const auto& p : made->inputs()) in += (in.empty() ? "" : ", ") + p.name + " (" + p.type + ")";
-    for (const auto& p : made->outputs()) out += (out.empty() ? "" : ", ") + p.name + " (" + p.type + ")";
+    for (const auto& p : made->inputs())
+      in += (in.empty() ? "" : ", ") + p.name + " (" + p.type + ")";
+    for (const auto& p : made->outputs())
+      out += (out.empty() ? "" : ", ") + p.name + " (" + p.type + ")";
     std::cout << s.name << " — " << s.doc << "\n";
-    std::cout << "  reads: " << (in.empty() ? "-" : in) << "; writes: " << (out.empty() ? "-" : out) << "\n";
+    std::cout << "  reads: " << (in.empty() ? "-" : in) << "; writes: " << (out.empty() ? "-" : out)
+              << "\n";
     for (const auto& f : s.describe()) {
-      std::string def = f.default_value.is_string() ? f.default_value.get<std::string>() : f.default_value.dump();
+      std::string def =
+          f.default_value.is_string() ? f.default_value.get<std::string>() : f.default_value.dump();
       if (def.empty() || def == "\"\"") def = "(none)";
-      std::cout << "    " << padRight(f.key, 22) << padRight(f.type, 24) << padRight("default " + def, 26) << "  "
-                << f.doc << (f.range.empty() ? "" : " [" + f.range + "]") << "\n";
+      std::cout << "    " << padRight(f.key, 22) << padRight(f.type, 24)
+                << padRight("default " + def, 26) << "  " << f.doc
+                << (f.range.empty() ? "" : " [" + f.range + "]") << "\n";
     }
     std::cout << "\n";
   }
@@ -75,10 +85,12 @@ int runPipeline(const fs::path& config, const std::vector<std::string>& sets,
   std::optional<fs::path> out;
   if (!output.empty()) out = fs::path(output);
   cellmap::Plan plan = cellmap::loadPlan(registry, config, sets, out);
-  spdlog::info("cellmap {}: {} stages, output {}", cellmap::version(), plan.stages.size(), plan.output.string());
+  spdlog::info("cellmap {}: {} stages, output {}", cellmap::version(), plan.stages.size(),
+               plan.output.string());
   const auto result = cellmap::runPlan(plan, cellmap::RunOptions{!quiet});
   for (const auto& f : result.outputs) spdlog::info("wrote {}", f.string());
-  spdlog::info("wrote {} ({:.2f} s in all)", result.report_file.string(), result.report["seconds"].get<double>());
+  spdlog::info("wrote {} ({:.2f} s in all)", result.report_file.string(),
+               result.report["seconds"].get<double>());
   return 0;
 }
 
@@ -98,16 +110,19 @@ int printStats(const fs::path& map, bool json) {
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
   cellmap::ProgressLine line("simulate", !quiet);
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
-  spdlog::info("simulated {} passes, {} profiles, {} points ({} dropouts, {} outliers) in {:.2f} s -> {}",
-               summary.passes, summary.profiles, summary.points, summary.dropouts, summary.outliers,
-               summary.seconds, out.string());
+  spdlog::info(
+      "simulated {} passes, {} profiles, {} points ({} dropouts, {} outliers) in {:.2f} s -> {}",
+      summary.passes, summary.profiles, summary.points, summary.dropouts, summary.outliers,
+      summary.seconds, out.string());
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"cellmap: recorded line-laser scans of a robot cell -> the maps a path planner collides against"};
+  CLI::App app{
+      "cellmap: recorded line-laser scans of a robot cell -> the maps a path planner collides "
+      "against"};
   app.set_version_flag("--version", "cellmap " + cellmap::version());
   app.require_subcommand(1);
   bool quiet = false;
@@ -118,15 +133,19 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets;
   std::string output;
   run->add_option("CONFIG", config, "the pipeline config (YAML)")->required();
-  run->add_option("--set", sets, "override a config key: stage.key=value, stages[N].key=value, dataset=, output= (repeatable)");
+  run->add_option("--set", sets,
+                  "override a config key: stage.key=value, stages[N].key=value, dataset=, output= "
+                  "(repeatable)");
   run->add_option("--output,-o", output, "the output folder (instead of the config's)");
   run->add_flag("-q,--quiet", quiet, "only warnings and errors; no progress bars");
 
-  auto* stages = app.add_subcommand("stages", "every stage with its keys, types, defaults and docs");
+  auto* stages =
+      app.add_subcommand("stages", "every stage with its keys, types, defaults and docs");
   bool stages_json = false;
   stages->add_flag("--json", stages_json, "as JSON");
 
-  auto* stats = app.add_subcommand("stats", "an octree's resolution, extent, nodes and leaves per depth, memory");
+  auto* stats = app.add_subcommand(
+      "stats", "an octree's resolution, extent, nodes and leaves per depth, memory");
   std::string map;
   bool stats_json = false;
   stats->add_option("MAP", map, "an OctoMap file (.bt or .ot)")->required();

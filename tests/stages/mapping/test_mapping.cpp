@@ -144,7 +144,8 @@ TEST(BuildOctree, LazyEvaluationBuildsTheSameTree) {
   EXPECT_EQ(last, 30u);
   ASSERT_EQ(lazy.tree->size(), eager.tree->size());
   std::size_t leaves = 0;
-  for (auto it = lazy.tree->begin_leafs(), end = lazy.tree->end_leafs(); it != end; ++it, ++leaves) {
+  for (auto it = lazy.tree->begin_leafs(), end = lazy.tree->end_leafs(); it != end;
+       ++it, ++leaves) {
     const auto* node = eager.tree->search(it.getKey(), static_cast<unsigned>(it.getDepth()));
     ASSERT_NE(node, nullptr);
     EXPECT_FLOAT_EQ(node->getLogOdds(), it->getLogOdds());
