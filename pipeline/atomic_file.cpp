@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 #include <atomic>
+#include <cctype>
 #include <fstream>
 #include <system_error>
 
@@ -46,6 +47,12 @@ void writeAtomically(const std::filesystem::path& target,
     fs::remove(tmp, ec);
     throw Error("could not move the finished file into place: " + ec.message(), at);
   }
+}
+
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 void writeTextAtomically(const std::filesystem::path& target, const std::string& text) {

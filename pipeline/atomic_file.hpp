@@ -13,6 +13,9 @@ namespace cellmap {
 void writeAtomically(const std::filesystem::path& target,
                      const std::function<bool(const std::filesystem::path& tmp)>& write);
 
+/// The file's extension in lower case (".bt" for "MAP.BT"), for choosing a format by name.
+[[nodiscard]] std::string lowerExtension(const std::filesystem::path& path);
+
 /// Writes text atomically.
 void writeTextAtomically(const std::filesystem::path& target, const std::string& text);
 

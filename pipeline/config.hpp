@@ -56,6 +56,20 @@ class FieldVisitor {
   virtual void textList(const char* key, std::vector<std::string>& value, const char* doc) = 0;
 };
 
+/// Declares every FieldVisitor method as an override (the reader, describer and dumper).
+#define CELLMAP_FIELD_VISITOR_OVERRIDES                                                     \
+  void flag(const char* key, bool& value, const char* doc) override;                        \
+  void integer(const char* key, int& value, const char* doc, Range range) override;         \
+  void number(const char* key, double& value, const char* doc, Range range) override;       \
+  void length(const char* key, double& metres, const char* doc, Range range) override;      \
+  void angle(const char* key, double& radians, const char* doc, Range range) override;      \
+  void text(const char* key, std::string& value, const char* doc) override;                 \
+  void choice(const char* key, std::string& value, const std::vector<std::string>& options, \
+              const char* doc) override;                                                    \
+  void path(const char* key, std::filesystem::path& value, const char* doc) override;       \
+  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;           \
+  void textList(const char* key, std::vector<std::string>& value, const char* doc) override;
+
 /// Where a config value came from: the YAML file's line, or a --set override.
 class ConfigSource {
  public:
@@ -114,17 +128,7 @@ class ConfigReader final : public FieldVisitor {
   ConfigReader(YamlNode map, const ConfigSource& source, std::string label, std::string key_prefix,
                std::filesystem::path base_dir, std::vector<std::string> ignore_keys = {});
 
-  void flag(const char* key, bool& value, const char* doc) override;
-  void integer(const char* key, int& value, const char* doc, Range range) override;
-  void number(const char* key, double& value, const char* doc, Range range) override;
-  void length(const char* key, double& metres, const char* doc, Range range) override;
-  void angle(const char* key, double& radians, const char* doc, Range range) override;
-  void text(const char* key, std::string& value, const char* doc) override;
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options,
-              const char* doc) override;
-  void path(const char* key, std::filesystem::path& value, const char* doc) override;
-  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;
-  void textList(const char* key, std::vector<std::string>& value, const char* doc) override;
+  CELLMAP_FIELD_VISITOR_OVERRIDES
 
   /// Throws for the first key in the map that no visit consumed, listing the known keys.
   void finish() const;
@@ -174,33 +178,13 @@ template <class Config>
 
 class ConfigDescriber final : public FieldVisitor {
  public:
-  void flag(const char* key, bool& value, const char* doc) override;
-  void integer(const char* key, int& value, const char* doc, Range range) override;
-  void number(const char* key, double& value, const char* doc, Range range) override;
-  void length(const char* key, double& metres, const char* doc, Range range) override;
-  void angle(const char* key, double& radians, const char* doc, Range range) override;
-  void text(const char* key, std::string& value, const char* doc) override;
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options,
-              const char* doc) override;
-  void path(const char* key, std::filesystem::path& value, const char* doc) override;
-  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;
-  void textList(const char* key, std::vector<std::string>& value, const char* doc) override;
+  CELLMAP_FIELD_VISITOR_OVERRIDES
   std::vector<FieldInfo> fields;
 };
 
 class ConfigDumper final : public FieldVisitor {
  public:
-  void flag(const char* key, bool& value, const char* doc) override;
-  void integer(const char* key, int& value, const char* doc, Range range) override;
-  void number(const char* key, double& value, const char* doc, Range range) override;
-  void length(const char* key, double& metres, const char* doc, Range range) override;
-  void angle(const char* key, double& radians, const char* doc, Range range) override;
-  void text(const char* key, std::string& value, const char* doc) override;
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options,
-              const char* doc) override;
-  void path(const char* key, std::filesystem::path& value, const char* doc) override;
-  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;
-  void textList(const char* key, std::vector<std::string>& value, const char* doc) override;
+  CELLMAP_FIELD_VISITOR_OVERRIDES
   nlohmann::json values = nlohmann::json::object();
 };
 

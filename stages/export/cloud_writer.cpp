@@ -113,9 +113,7 @@ bool writePcd(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob
 }  // namespace
 
 void writeCloud(const SensorCloud& cloud, const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowerExtension(path);
   if (ext != ".pcd" && ext != ".ply")
     throw Error("unknown point cloud file extension '" + path.extension().string() +
                     "'; allowed: .pcd, .ply",

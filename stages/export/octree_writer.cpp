@@ -10,9 +10,7 @@
 namespace cellmap {
 
 void writeOctree(const octomap::OcTree& tree, const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
+  const std::string ext = lowerExtension(path);
   if (ext != ".bt" && ext != ".ot")
     throw Error("unknown OctoMap file extension '" + path.extension().string() +
                     "'; allowed: .bt (binary), .ot (full)",

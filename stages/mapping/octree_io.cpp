@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 
 namespace cellmap {
@@ -99,9 +100,7 @@ std::string checkNodes(const std::string& bytes, const Header& h, bool binary, u
 
 std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
   const Location at{path.string(), std::nullopt, {}};
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   if (ext != ".bt" && ext != ".ot")
     throw InputError("unknown OctoMap file extension '" + path.extension().string() +
                          "'; expected .bt (binary) or .ot (full)",
