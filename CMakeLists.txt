@@ -6,7 +6,7 @@ option(CELLMAP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(CELLMAP_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(CELLMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 
-include(cmake/cellmap_target.cmake)
+include(tools/cmake/cellmap_target.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

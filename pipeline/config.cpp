@@ -102,7 +102,9 @@ void ConfigReader::fail(const std::string& key, const std::string& message) cons
 std::optional<YamlNode> ConfigReader::child(const char* key) {
   known_.emplace_back(key);
   const YAML::Node node = map_.raw()[key];
-  if (!node.IsDefined() || node.IsNull()) return std::nullopt;
+  if (!node.IsDefined()) return std::nullopt;
+  // `key:` with nothing after it must not quietly mean "the default".
+  if (node.IsNull()) fail(key, "has no value; give one, or remove the key to get the default");
   return YamlNode(node, source_.file(), key);
 }
 
@@ -237,6 +239,11 @@ void ConfigReader::textList(const char* key, std::vector<std::string>& value, co
 }
 
 void ConfigReader::finish() const {
+  try {
+    checkPlainUniqueKeys(map_, label_);
+  } catch (const InputError& e) {
+    throw ConfigError(e.message(), e.where());
+  }
   for (const auto& kv : map_.raw()) {
     const auto name = kv.first.as<std::string>();
     if (std::find(known_.begin(), known_.end(), name) != known_.end()) continue;

@@ -1,18 +1,54 @@
 #include "pipeline/progress.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
 
 namespace cellmap {
+
+namespace {
+std::ostream& nullStream() {
+  static std::ofstream sink("/dev/null");
+  return sink;
+}
+}  // namespace
+
+SilenceStderr::SilenceStderr() {
+  std::fflush(stderr);
+  std::cerr.flush();
+  saved_cerr_ = std::cerr.rdbuf(nullStream().rdbuf());
+  saved_fd_ = ::dup(STDERR_FILENO);
+  const int devnull = ::open("/dev/null", O_WRONLY);
+  if (devnull >= 0) {
+    ::dup2(devnull, STDERR_FILENO);
+    ::close(devnull);
+  }
+}
+
+SilenceStderr::~SilenceStderr() {
+  std::fflush(stderr);
+  std::cerr.rdbuf(saved_cerr_);
+  if (saved_fd_ >= 0) {
+    ::dup2(saved_fd_, STDERR_FILENO);
+    ::close(saved_fd_);
+  }
+}
 
 bool stderrIsTerminal() { return ::isatty(STDERR_FILENO) == 1; }
 
 ProgressLine::ProgressLine(std::string label, bool enabled)
     : label_(std::move(label)), enabled_(enabled && stderrIsTerminal()) {}
 
-ProgressLine::~ProgressLine() {
+ProgressLine::~ProgressLine() { finish(); }
+
+void ProgressLine::finish() {
   if (drawn_) std::fprintf(stderr, "\r\033[K");
+  drawn_ = false;
+  enabled_ = false;
 }
 
 void ProgressLine::update(double fraction) {

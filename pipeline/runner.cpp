@@ -28,6 +28,19 @@ void StageContext::warn(const std::string& message) {
   warnings_.push_back(message);
 }
 
+void PipelineConfig::visit(FieldVisitor& v) {
+  v.path("dataset", dataset, "the dataset folder the stages read (format: datasets/README.md)");
+  v.path("output", output, "the folder outputs and report.json go to; default out/<config name>");
+  v.text("name", name, "a name for this pipeline, for the report");
+}
+
+void PipelineConfig::check(ConfigCheck& c) const {
+  c.require(dataset.empty() || fs::is_directory(dataset), "dataset",
+            "no such folder: " + dataset.string());
+  c.require(output.empty() || !fs::exists(output) || fs::is_directory(output), "output",
+            "is a file, not a folder: " + output.string());
+}
+
 namespace {
 
 struct Override {
@@ -61,7 +74,7 @@ std::string stageNameOf(const YAML::Node& entry) {
 /// Applies one --set to the YAML tree and records where the value came from.
 void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
   const Location at{"--set " + o.text, std::nullopt, o.key};
-  if (o.key == "dataset" || o.key == "output") {
+  if (o.key == "dataset" || o.key == "output" || o.key == "name") {
     root[o.key] = parseValue(o.value);
     source.addOverride(o.key, o.text);
     return;
@@ -101,7 +114,7 @@ void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
       for (std::size_t i = 0; i < stages.size(); ++i)
         list += (list.empty() ? "" : ", ") + stageNameOf(stages[i]);
       throw ConfigError(
-          "no stage of this pipeline matches; expected dataset, output, "
+          "no stage of this pipeline matches; expected dataset, output, name, "
           "<stage>.<key> or stages[N].<key> with a stage among: " +
               list,
           at);
@@ -146,26 +159,19 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   ConfigSource source(file);
   for (const auto& text : overrides) applyOverride(root.raw(), parseOverride(text), source);
 
-  // Top-level keys.
-  struct Top {
-    fs::path dataset;
-    fs::path output;
-    std::string name;
-    void visit(FieldVisitor& v) {
-      v.path("dataset", dataset, "the dataset folder the stages read");
-      v.path("output", output, "the folder outputs are written to");
-      v.text("name", name, "a name for this pipeline, for the report");
-    }
-  };
   const fs::path base = fs::absolute(config_file).parent_path();
   ConfigReader top_reader(root, source, "", "", base, {"stages"});
-  const Top top = readConfig<Top>(top_reader);
+  const PipelineConfig top = readConfig<PipelineConfig>(top_reader);
 
   Plan plan;
   plan.config_file = config_file;
   plan.overrides = overrides;
   plan.dataset = top.dataset;
+  plan.name = top.name.empty() ? config_file.stem().string() : top.name;
   plan.output = output ? fs::absolute(*output).lexically_normal() : top.output;
+  if (output && fs::exists(plan.output) && !fs::is_directory(plan.output))
+    throw ConfigError("is a file, not a folder",
+                      Location{"--output " + output->string(), std::nullopt, "output"});
   if (plan.output.empty())
     plan.output = (fs::current_path() / "out" / config_file.stem()).lexically_normal();
 
@@ -221,10 +227,18 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
   report["cellmap_version"] = version();
   report["config"] = fs::absolute(plan.config_file).lexically_normal().string();
   report["overrides"] = plan.overrides;
+  report["name"] = plan.name;
   report["dataset"] = plan.dataset.string();
   report["output"] = plan.output.string();
   report["started"] = isoNow();
   report["stages"] = nlohmann::json::array();
+
+  // Staging folders of runs that were killed are never used again.
+  std::error_code ec_stale;
+  if (fs::is_directory(plan.output))
+    for (const auto& e : fs::directory_iterator(plan.output, ec_stale))
+      if (e.is_directory() && e.path().filename().string().rfind(".staging-", 0) == 0)
+        fs::remove_all(e.path(), ec_stale);
 
   Artifacts artifacts;
   std::vector<std::string> staged;
@@ -242,7 +256,9 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     const auto t0 = std::chrono::steady_clock::now();
     try {
       s.stage->run(context);
+      line.finish();
     } catch (const std::exception& e) {
+      line.finish();
       entry["seconds"] =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       entry["warnings"] = context.warnings();
@@ -256,13 +272,15 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
       std::error_code ec;
       fs::remove_all(staging, ec);
       const fs::path failed = plan.output / "report.failed.json";
+      std::string where_report;
       try {
         writeTextAtomically(failed, report.dump(2) + "\n");
-      } catch (const std::exception& w) {
-        spdlog::error("could not write {}: {}", failed.string(), w.what());
+        where_report = "; this run's report is " + failed.string();
+      } catch (const std::exception&) {
+        where_report = "; no report could be written there";
       }
       throw Error(std::string(e.what()) + "\n(the earlier outputs in " + plan.output.string() +
-                      " are untouched; this run's report is " + failed.string() + ")",
+                      " are untouched" + where_report + ")",
                   Location{{}, std::nullopt, s.label});
     }
     const double seconds =
@@ -288,15 +306,31 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
 
   // Everything succeeded: move the staged files into place, then the report.
   RunResult result;
-  fs::create_directories(plan.output);
-  for (const auto& name : staged) {
-    const fs::path from = staging / name;
-    const fs::path to = plan.output / name;
-    if (!fs::exists(from))
-      throw Error("a stage announced the output " + name + " but did not write it");
-    fs::create_directories(to.parent_path());
-    fs::rename(from, to);
-    result.outputs.push_back(to);
+  try {
+    fs::create_directories(plan.output);
+    // Check every target first, so that a blocked one stops the commit before anything moves.
+    for (const auto& name : staged) {
+      const fs::path to = plan.output / name;
+      if (!fs::exists(staging / name))
+        throw Error("a stage announced the output " + name + " but did not write it");
+      if (fs::exists(to) && fs::is_directory(to))
+        throw Error("cannot replace " + to.string() + ": it is a folder");
+    }
+    for (const auto& name : staged) {
+      const fs::path to = plan.output / name;
+      fs::create_directories(to.parent_path());
+      fs::rename(staging / name, to);
+      result.outputs.push_back(to);
+    }
+  } catch (const fs::filesystem_error& e) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw Error(std::string("could not move the outputs into place: ") + e.what(),
+                Location{plan.output.string(), std::nullopt, {}});
+  } catch (const Error&) {
+    std::error_code ec;
+    fs::remove_all(staging, ec);
+    throw;
   }
   std::error_code ec;
   fs::remove_all(staging, ec);

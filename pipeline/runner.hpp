@@ -21,6 +21,15 @@
 
 namespace cellmap {
 
+/// The top level of a pipeline config (besides `stages`).
+struct PipelineConfig {
+  std::filesystem::path dataset;
+  std::filesystem::path output;
+  std::string name;
+  void visit(FieldVisitor& v);
+  void check(ConfigCheck& c) const;
+};
+
 struct PlannedStage {
   int index = 0;
   std::string name;
@@ -32,6 +41,7 @@ struct PlannedStage {
 struct Plan {
   std::filesystem::path config_file;
   std::vector<std::string> overrides;  ///< as given, "key=value"
+  std::string name;                    ///< `name:`, or the config file's stem
   std::filesystem::path dataset;       ///< empty if the config names none
   std::filesystem::path output;
   std::vector<PlannedStage> stages;

@@ -13,6 +13,9 @@ YamlNode::YamlNode(YAML::Node node, std::string file, std::string key)
 YamlNode YamlNode::loadFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path))
     throw InputError("file does not exist", Location{path.string(), std::nullopt, {}});
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError("is not a file (a YAML file was expected here)",
+                     Location{path.string(), std::nullopt, {}});
   try {
     return YamlNode(YAML::LoadFile(path.string()), path.string());
   } catch (const YAML::Exception& e) {
@@ -56,13 +59,33 @@ std::size_t YamlNode::size() const {
 
 std::vector<std::string> YamlNode::keys() const {
   if (!node_.IsMap()) fail("expected a map");
+  checkPlainUniqueKeys(*this);
   std::vector<std::string> out;
   for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
   return out;
 }
 
+void checkPlainUniqueKeys(const YamlNode& map, const std::string& label) {
+  std::vector<std::pair<std::string, int>> seen;
+  for (const auto& kv : map.raw()) {
+    const int line = kv.first.Mark().line + 1;
+    const std::string prefix = label.empty() ? map.key() : label;
+    if (!kv.first.IsScalar())
+      throw InputError("a key must be a plain name", Location{map.file(), line, prefix});
+    const std::string name = kv.first.Scalar();
+    const std::string key = prefix.empty() ? name : prefix + "." + name;
+    for (const auto& [other, other_line] : seen)
+      if (other == name)
+        throw InputError(
+            "appears twice (first on line " + std::to_string(other_line) + "); say it once",
+            Location{map.file(), line, key});
+    seen.emplace_back(name, line);
+  }
+}
+
 void YamlNode::expectOnlyKeys(const std::vector<std::string>& allowed) const {
   if (!node_.IsMap()) fail("expected a map");
+  checkPlainUniqueKeys(*this);
   for (const auto& kv : node_) {
     const auto name = kv.first.as<std::string>();
     bool known = false;

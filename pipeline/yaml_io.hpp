@@ -65,6 +65,10 @@ class YamlNode {
   std::string key_;
 };
 
+/// Throws InputError if a key of the map is not a plain name or appears twice (YAML parsers keep
+/// the first and drop the second silently). `label` prefixes the key in the message.
+void checkPlainUniqueKeys(const YamlNode& map, const std::string& label = {});
+
 /// Writes a pose as {position: [...], orientation: [qx, qy, qz, qw]} into an emitter.
 void emitPose(YAML::Emitter& out, const Pose& T);
 

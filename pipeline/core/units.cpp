@@ -43,11 +43,29 @@ std::string unitNames(Quantity q) {
 
 std::optional<double> parseQuantity(const std::string& text, Quantity q,
                                     const std::string& default_unit) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  const double value = std::strtod(begin, &end);
-  if (end == begin || !std::isfinite(value)) return std::nullopt;
-  std::string rest(end);
+  // A plain decimal number only: strtod would also take "0x10", "inf" and "nan".
+  std::size_t i = 0;
+  while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+  const std::size_t start = i;
+  if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+  std::size_t digits = 0;
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return std::nullopt;
+  if (i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    std::size_t j = i + 1;
+    if (j < text.size() && (text[j] == '+' || text[j] == '-')) ++j;
+    if (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) {
+      while (j < text.size() && std::isdigit(static_cast<unsigned char>(text[j]))) ++j;
+      i = j;
+    }
+  }
+  const double value = std::strtod(text.substr(start, i - start).c_str(), nullptr);
+  if (!std::isfinite(value)) return std::nullopt;
+  std::string rest = text.substr(i);
   std::size_t a = 0;
   while (a < rest.size() && std::isspace(static_cast<unsigned char>(rest[a]))) ++a;
   std::size_t b = rest.size();

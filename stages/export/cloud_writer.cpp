@@ -27,7 +27,7 @@ pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud) {
                                                               {"y", pcl::PCLPointField::FLOAT32},
                                                               {"z", pcl::PCLPointField::FLOAT32}};
   if (cloud.hasIntensity()) fields.emplace_back("intensity", pcl::PCLPointField::FLOAT32);
-  for (const char* name : {"origin_x", "origin_y", "origin_z"})
+  for (const char* name : {"vp_x", "vp_y", "vp_z"})
     fields.emplace_back(name, pcl::PCLPointField::FLOAT32);
   fields.emplace_back("pass", pcl::PCLPointField::UINT32);
   fields.emplace_back("profile", pcl::PCLPointField::UINT32);

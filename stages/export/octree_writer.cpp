@@ -6,6 +6,7 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/progress.hpp"
 
 namespace cellmap {
 
@@ -20,7 +21,11 @@ void writeOctree(const octomap::OcTree& tree, const std::filesystem::path& path)
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) return false;
     // OctoMap's file-name writers do not report stream failures; check the stream ourselves.
-    const bool ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+    bool ok = false;
+    {
+      const SilenceStderr quiet;
+      ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+    }
     out.close();
     return ok && static_cast<bool>(out);
   });

@@ -20,7 +20,7 @@ void VoxelGridOptions::validate() const {
   if (!(leaf_size_m > 0.0) || !std::isfinite(leaf_size_m)) {
     std::ostringstream msg;
     msg << "must be > 0, got " << leaf_size_m;
-    throw ConfigError(msg.str(), Location{{}, {}, "leaf_size_m"});
+    throw ConfigError(msg.str(), Location{{}, {}, "leaf_size"});
   }
   if (min_points_per_voxel < 1 || min_points_per_voxel > std::numeric_limits<unsigned>::max())
     throw ConfigError("must be >= 1, got " + std::to_string(min_points_per_voxel),

@@ -52,7 +52,15 @@ class OctomapStage final : public Stage {
     stats["points_inserted"] = s.points_inserted;
     stats["points_beyond_range"] = s.points_beyond_range;
     stats["points_per_second"] = s.points_per_second;
-    stats["octree"] = toJson(octreeStats(*result.tree));
+    const OctreeStats tree_stats = octreeStats(*result.tree);
+    stats["octree"] = toJson(tree_stats);
+    if (s.points_beyond_range * 10 > s.points_inserted)
+      ctx.warn(
+          std::to_string(s.points_beyond_range) + " of " + std::to_string(s.points_inserted) +
+          " points lie beyond max_range: their rays were cut and their ends not marked occupied");
+    if (tree_stats.occupied_leaves == 0)
+      ctx.warn(
+          "no voxel is occupied in the map: check max_range, prob_hit and occupancy_threshold");
     ctx.artifacts().put("octree", std::shared_ptr<octomap::OcTree>(std::move(result.tree)));
   }
 

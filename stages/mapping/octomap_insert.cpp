@@ -1,5 +1,6 @@
 #include "stages/mapping/octomap_insert.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -20,9 +21,8 @@ bool inOpen(double v, double lo, double hi) { return v > lo && v < hi; }
 
 void OctomapOptions::validate() const {
   if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
-    badOption("resolution_m", resolution_m, "> 0");
-  if (!std::isfinite(max_range_m))
-    badOption("max_range_m", max_range_m, "finite (<= 0: unlimited)");
+    badOption("resolution", resolution_m, "> 0");
+  if (!std::isfinite(max_range_m)) badOption("max_range", max_range_m, "finite (<= 0: unlimited)");
   if (!inOpen(prob_hit, 0.5, 1.0)) badOption("prob_hit", prob_hit, "in (0.5, 1)");
   if (!inOpen(prob_miss, 0.0, 0.5)) badOption("prob_miss", prob_miss, "in (0, 0.5)");
   if (!inOpen(clamping_min, 0.0, 1.0)) badOption("clamping_min", clamping_min, "in (0, 1)");
@@ -30,12 +30,33 @@ void OctomapOptions::validate() const {
     badOption("clamping_max", clamping_max, "in (clamping_min, 1)");
   if (!inOpen(occupancy_threshold, 0.0, 1.0))
     badOption("occupancy_threshold", occupancy_threshold, "in (0, 1)");
+  // Outside (clamping_min, clamping_max) nothing could ever become occupied, or everything would.
+  if (!inOpen(occupancy_threshold, clamping_min, clamping_max))
+    badOption("occupancy_threshold", occupancy_threshold,
+              "between clamping_min and clamping_max, or no voxel could change its state");
+}
+
+void checkKeyRange(const SensorCloud& cloud, double resolution_m) {
+  // OctoMap's 16-bit keys reach +-resolution * 2^15 around the origin; beyond, it drops rays
+  // with a warning per point. Refuse instead, naming the resolution that would fit.
+  double extent = 0.0;
+  for (const auto& p : cloud.points) extent = std::max(extent, double(p.cwiseAbs().maxCoeff()));
+  for (const auto& info : cloud.profiles)
+    extent = std::max(extent, info.origin().cwiseAbs().maxCoeff());
+  const double reach = resolution_m * 32768.0 * (1.0 - 1e-6);
+  if (extent < reach) return;
+  std::ostringstream msg;
+  msg << "the cloud and its sensor origins reach " << extent << " m from the world origin, but an "
+      << "OctoMap at " << resolution_m * 1e3 << " mm covers only +-" << resolution_m * 32768.0
+      << " m; use a resolution of at least " << std::ceil(extent / 32768.0 * 1e7) / 1e4 << " mm";
+  throw ConfigError(msg.str(), Location{{}, {}, "resolution"});
 }
 
 OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& options,
                           const OctomapProgress& progress) {
   options.validate();
   checkConsistent(cloud);
+  checkKeyRange(cloud, options.resolution_m);
   const auto start = std::chrono::steady_clock::now();
 
   OctomapResult result;

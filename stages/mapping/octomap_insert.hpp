@@ -57,6 +57,10 @@ struct OctomapResult {
   OctomapInsertStats stats;
 };
 
+/// Throws ConfigError at `resolution` if the cloud or a sensor origin lies beyond the reach of
+/// OctoMap's keys at that resolution (+-resolution * 2^15 around the world origin).
+void checkKeyRange(const SensorCloud& cloud, double resolution_m);
+
 /// Called after each profile with the number done and the total.
 using OctomapProgress = std::function<void(std::size_t profiles_done, std::size_t profiles_total)>;
 

@@ -10,6 +10,7 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/progress.hpp"
 
 namespace cellmap {
 namespace fs = std::filesystem;
@@ -135,11 +136,19 @@ std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
   // The structure is sound: let OctoMap read it.
   std::istringstream in(std::move(bytes));
   if (binary) {
-    if (!tree->readBinary(in) || tree->size() != header.size)
-      throw InputError("could not read the " + kind, at);
+    bool read_ok = false;
+    {
+      const SilenceStderr quiet;
+      read_ok = tree->readBinary(in);
+    }
+    if (!read_ok || tree->size() != header.size) throw InputError("could not read the " + kind, at);
     return tree;
   }
-  std::unique_ptr<octomap::AbstractOcTree> abstract(octomap::AbstractOcTree::read(in));
+  std::unique_ptr<octomap::AbstractOcTree> abstract;
+  {
+    const SilenceStderr quiet;
+    abstract.reset(octomap::AbstractOcTree::read(in));
+  }
   auto* octree = dynamic_cast<octomap::OcTree*>(abstract.get());
   if (octree == nullptr || octree->size() != header.size)
     throw InputError("could not read the " + kind + " as an OcTree", at);

@@ -1,6 +1,7 @@
 #include "stages/profiles/load.hpp"
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
 #include <algorithm>
@@ -393,6 +394,7 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
     cloud.passes.push_back(pass.name);
 
     pcl::PCLPointCloud2 pcd;
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // our message says what went wrong
     if (pcl::io::loadPCDFile(pass.profiles.string(), pcd) < 0)
       throw InputError("not a readable PCD file",
                        Location{pass.profiles.string(), {}, key + ".profiles"});

@@ -92,6 +92,22 @@ TEST(Config, OutOfRangeValuesNameTheRule) {
   EXPECT_THAT(errorOf("leaf_size: .nan\n"), HasSubstr("leaf_size: expected a length"));
 }
 
+TEST(Config, EmptyValueAndDuplicateKeyAreErrorsNotDefaults) {
+  EXPECT_THAT(errorOf("count: 2\nleaf_size:\n"),
+              HasSubstr("stages[1] (x.y).leaf_size: has no value; give one, or remove the key"));
+  EXPECT_THAT(errorOf("leaf_size: 1 mm\ncount: 2\nleaf_size: -2 mm\n"),
+              HasSubstr("leaf_size: appears twice (first on line 1); say it once (cfg.yaml:3)"));
+  EXPECT_THAT(errorOf("? [a, b]\n: 3\n"), HasSubstr("a key must be a plain name"));
+}
+
+TEST(Config, NumbersAreDecimalOnly) {
+  EXPECT_THAT(errorOf("leaf_size: 0x10\n"), HasSubstr("expected a length"));
+  EXPECT_THAT(errorOf("leaf_size: inf\n"), HasSubstr("expected a length"));
+  EXPECT_THAT(errorOf("leaf_size: 1e\n"), HasSubstr("expected a length"));
+  EXPECT_DOUBLE_EQ(read("leaf_size: 2e-3\n").leaf_size_m, 0.002);
+  EXPECT_DOUBLE_EQ(read("leaf_size: .5 mm\n").leaf_size_m, 0.0005);
+}
+
 TEST(Config, CrossFieldCheckNamesTheKey) {
   EXPECT_THAT(errorOf("min: [0, 0, 0]\nmax: [1, -1, 1]\n"),
               HasSubstr("stages[1] (x.y).max: must be above min in every axis (cfg.yaml:2)"));

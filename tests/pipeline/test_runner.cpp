@@ -186,6 +186,41 @@ TEST_F(Runner, TopLevelErrors) {
   }
 }
 
+TEST_F(Runner, TopLevelKeysAreCheckedBeforeAnythingRuns) {
+  EXPECT_THAT(planError("dataset: nowhere\nstages:\n  - stage: test.source\n"),
+              HasSubstr("dataset: no such folder"));
+  EXPECT_THAT(planError("dataset: nowhere\nstages:\n  - stage: test.source\n"),
+              HasSubstr("pipe.yaml:1"));
+  EXPECT_THAT(
+      planError(kPipeline, {"dataset=/no/such/folder"}),
+      HasSubstr("dataset: no such folder: /no/such/folder (--set dataset=/no/such/folder)"));
+  const Plan plan = loadPlan(registry_, config(kPipeline), {"name=nightly"});
+  EXPECT_EQ(plan.name, "nightly");
+  try {
+    (void)loadPlan(registry_, dir_.path());
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is not a file"));
+  }
+}
+
+TEST_F(Runner, StaleStagingIsRemovedAndABlockedTargetStopsTheCommit) {
+  fs::create_directories(dir_ / "out" / ".staging-999999" / "junk");
+  Plan plan = loadPlan(registry_, config(kPipeline));
+  (void)runPlan(plan, RunOptions{false});
+  EXPECT_FALSE(fs::exists(dir_ / "out" / ".staging-999999"));
+
+  // A folder where an output file should go: nothing is replaced, no staging is left.
+  Plan two = loadPlan(
+      registry_, config(std::string(kPipeline) + "  - stage: test.write\n    file: blocked.txt\n"),
+      {"test.source.points=2"});
+  fs::create_directories(dir_ / "out" / "blocked.txt");
+  EXPECT_THROW((void)runPlan(two, RunOptions{false}), Error);
+  EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
+  for (const auto& e : fs::directory_iterator(dir_ / "out"))
+    EXPECT_EQ(e.path().filename().string().find(".staging"), std::string::npos) << e.path();
+}
+
 TEST_F(Runner, FailedStageLeavesEarlierOutputsUntouched) {
   Plan good = loadPlan(registry_, config(kPipeline));
   (void)runPlan(good, RunOptions{false});

@@ -55,6 +55,11 @@ int listStages(bool json) {
     std::cout << out.dump(2) << "\n";
     return 0;
   }
+  std::cout << "The top level of a pipeline config:\n";
+  for (const auto& f : cellmap::describeConfig<cellmap::PipelineConfig>())
+    std::cout << "    " << padRight(f.key, 22) << padRight(f.type, 24) << f.doc << "\n";
+  std::cout << "    " << padRight("stages", 22) << padRight("list", 24)
+            << "the stages in order, each '- stage: <name>' with its keys:\n\n";
   for (const auto& s : registry.all()) {
     const auto made = s.make_default();
     std::string in, out;
@@ -166,6 +171,9 @@ int main(int argc, char** argv) {
     if (*stats) return printStats(map, stats_json);
     if (*sim) return simulate(scene, sim_out, quiet);
   } catch (const cellmap::Error& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
     spdlog::error("{}", e.what());
     return 1;
   } catch (const std::exception& e) {

@@ -218,6 +218,9 @@ std::string readme(const SceneConfig& scene, const SimulatedDataset& data,
 
 void writeProfilesPcd(const fs::path& path, const std::vector<Profile>& profiles,
                       std::size_t points_per_profile) {
+  if (profiles.empty())
+    throw Error("a pass recorded no profile: its sweep is shorter than one profile period",
+                Location{path.string(), std::nullopt, {}});
   pcl::PointCloud<pcl::PointXYZ> cloud(static_cast<std::uint32_t>(points_per_profile),
                                        static_cast<std::uint32_t>(profiles.size()));
   cloud.is_dense = false;
@@ -228,7 +231,7 @@ void writeProfilesPcd(const fs::path& path, const std::vector<Profile>& profiles
                   std::to_string(points_per_profile));
     for (std::size_t c = 0; c < points_per_profile; ++c) {
       const Eigen::Vector3f& p = profiles[r].points[c];
-      auto& q = cloud.at(static_cast<int>(c), static_cast<int>(r));
+      auto& q = cloud[r * points_per_profile + c];  // at(c, r) refuses a single-row cloud
       q.x = p.x();
       q.y = p.y();
       q.z = p.z();

@@ -54,8 +54,7 @@ void expectCloudFile(const fs::path& file, const SensorCloud& cloud) {
   for (const auto& f : blob.fields) names.push_back(f.name);
   std::vector<std::string> expected = {"x", "y", "z"};
   if (cloud.hasIntensity()) expected.push_back("intensity");
-  for (const char* n : {"origin_x", "origin_y", "origin_z", "pass", "profile"})
-    expected.push_back(n);
+  for (const char* n : {"vp_x", "vp_y", "vp_z", "pass", "profile"}) expected.push_back(n);
   ASSERT_EQ(names, expected) << file;
   const auto offsetOf = [&](const std::string& name) {
     for (const auto& f : blob.fields)
@@ -67,7 +66,7 @@ void expectCloudFile(const fs::path& file, const SensorCloud& cloud) {
     float x, oz;
     std::uint32_t pass, profile;
     std::memcpy(&x, p + offsetOf("x"), 4);
-    std::memcpy(&oz, p + offsetOf("origin_z"), 4);
+    std::memcpy(&oz, p + offsetOf("vp_z"), 4);
     std::memcpy(&pass, p + offsetOf("pass"), 4);
     std::memcpy(&profile, p + offsetOf("profile"), 4);
     const ProfileInfo& info = cloud.profiles[cloud.profile[i]];

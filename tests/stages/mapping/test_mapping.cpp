@@ -170,7 +170,7 @@ TEST(BuildOctree, RejectsBadOptions) {
   };
   OctomapOptions o = options();
   o.resolution_m = 0.0;
-  EXPECT_EQ(keyOf(o), "resolution_m");
+  EXPECT_EQ(keyOf(o), "resolution");
   o = options();
   o.prob_hit = 0.4;
   EXPECT_EQ(keyOf(o), "prob_hit");

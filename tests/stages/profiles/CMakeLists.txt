@@ -2,5 +2,6 @@ cellmap_test(test_profiles
   SOURCES
     test_dataset.cpp
     test_load.cpp
-  DEPS cellmap::profiles pcl_io pcl_common)
+    test_profiles_stages.cpp
+  DEPS cellmap::profiles GTest::gmock pcl_io pcl_common)
 target_include_directories(test_profiles SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

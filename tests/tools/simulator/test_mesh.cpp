@@ -37,7 +37,7 @@ double polygonArea(const std::vector<Eigen::Vector2d>& p) {
   return a / 2;
 }
 
-TEST(MeshGen, EurPalletHasItsDimensionsAndSeventeenPieces) {
+TEST(MeshGen, EurPalletHasItsDimensionsAndTwentyPieces) {
   const TriangleMesh pallet = makeEurPallet();
   const auto [lo, hi] = pallet.bounds();
   EXPECT_NEAR(hi.x() - lo.x(), 1.200, 1e-6);
