@@ -5,6 +5,7 @@ cellmap_library(pipeline
   SOURCES
     atomic_file.cpp
     config.cpp
+    process_path_io.cpp
     progress.cpp
     registry.cpp
     runner.cpp

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/process_path.hpp"
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
@@ -21,6 +22,12 @@ template <>
 struct ArtifactTraits<SensorCloud> {
   static constexpr const char* name = "SensorCloud";
   static std::size_t count(const SensorCloud& c) { return c.size(); }
+};
+
+template <>
+struct ArtifactTraits<ProcessPath> {
+  static constexpr const char* name = "ProcessPath";
+  static std::size_t count(const ProcessPath& p) { return p.waypoints.size(); }
 };
 
 /// A named, typed slot a stage reads or writes.

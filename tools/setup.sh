@@ -15,7 +15,7 @@ build_type="${CELLMAP_BUILD_TYPE:-Release}"
 packages=(
   build-essential cmake pkg-config ninja-build
   libeigen3-dev libyaml-cpp-dev libpcl-dev liboctomap-dev
-  libassimp-dev libembree-dev
+  libassimp-dev libembree-dev libopencv-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev clang-format
 )

@@ -1,5 +1,6 @@
 #include "stages/profiles/profiles_stages.hpp"
 
+#include "pipeline/process_path_io.hpp"
 #include "stages/profiles/load.hpp"
 
 namespace cellmap {
@@ -61,9 +62,50 @@ class LoadStage final : public Stage {
   Config config_;
 };
 
+/// profiles.path: the process path, from a file or the dataset's process_path.
+class PathStage final : public Stage {
+ public:
+  struct Config {
+    std::filesystem::path file;
+    void visit(FieldVisitor& v) {
+      v.path("file", file,
+             "a process path YAML (datasets/README.md); empty: the dataset's process_path");
+    }
+  };
+  explicit PathStage(Config config) : config_(std::move(config)) {}
+
+  std::vector<Port> inputs() const override {
+    if (config_.file.empty()) return {port<Dataset>("dataset")};
+    return {};
+  }
+  std::vector<Port> outputs() const override { return {port<ProcessPath>("path")}; }
+
+  void run(StageContext& ctx) override {
+    std::filesystem::path file = config_.file;
+    if (file.empty()) {
+      const auto& dataset = ctx.artifacts().get<Dataset>("dataset");
+      if (!dataset.process_path)
+        throw InputError(
+            "the dataset names no process_path; add one there or give profiles.path a file",
+            Location{dataset.yaml.string(), std::nullopt, "process_path"});
+      file = *dataset.process_path;
+    }
+    ProcessPath path = readProcessPath(file);
+    ctx.stats()["file"] = file.string();
+    ctx.stats()["frame"] = frameName(path.frame);
+    ctx.stats()["waypoints"] = path.waypoints.size();
+    ctx.artifacts().put("path", std::move(path));
+  }
+
+ private:
+  Config config_;
+};
+
 }  // namespace
 
 void registerProfilesStages(Registry& registry) {
+  registry.add(stageInfo<PathStage>("profiles.path",
+                                    "reads a process path (part or world frame) for the Multimap"));
   registry.add(stageInfo<LoadStage>(
       "profiles.load",
       "a dataset's passes -> one world-frame cloud; each point keeps its pass and sensor origin"));
