@@ -17,6 +17,7 @@ find_package(octomap REQUIRED)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree search)
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(Threads REQUIRED)
 
 # The data beside the checkout (../shared/data): tests that need it skip where it is absent.

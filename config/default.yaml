@@ -1,5 +1,6 @@
 # The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
-# the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm.
+# the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm -> the
+# Multimap around the paper's first test case.
 # tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
 name: default
 dataset: ../datasets/box_on_pallet
@@ -21,8 +22,19 @@ stages:
   - stage: map.octomap
     resolution: 3.2 mm
 
+  # The paper's Multimap 1 around test case 1 (along the box's top edge): full 25.6 mm voxels
+  # within 70 mm of the path, 51.2 mm within 140 mm, 102.4 mm within 250 mm, 204.8 mm elsewhere.
+  - stage: profiles.path
+    file: ../datasets/box_on_pallet/paths/case1_edge_world.yaml
+  - stage: multimap.build
+    radii: [70 mm, 140 mm, 250 mm]
+    min_voxel: 40 mm
+    max_voxel: 300 mm
+
   - stage: export.cloud
     files: [cloud.pcd]
 
   - stage: export.octree
     files: [map.bt, map.ot]
+
+  - stage: export.multimap

@@ -238,6 +238,30 @@ void ConfigReader::textList(const char* key, std::vector<std::string>& value, co
   value = out;
 }
 
+void ConfigReader::lengthList(const char* key, std::vector<double>& metres, const char*,
+                              Range each) {
+  const auto n = child(key);
+  if (!n) return;
+  std::vector<double> out;
+  const auto parseOne = [&](const YAML::Node& e) {
+    const auto v = e.IsScalar() ? parseQuantity(e.Scalar(), Quantity::Length) : std::nullopt;
+    if (!v)
+      fail(key, "expected a list of lengths (m, or each with a unit, e.g. [70 mm, 140 mm]), got '" +
+                    (e.IsScalar() ? e.Scalar() : std::string("a nested list")) + "'");
+    if (!each.contains(*v))
+      fail(key, "every element must be " + each.describe(1e-3, "mm") + ", got " + e.Scalar());
+    out.push_back(*v);
+  };
+  if (n->isScalar()) {
+    parseOne(n->raw());
+  } else if (n->isSequence()) {
+    for (const auto& e : n->raw()) parseOne(e);
+  } else {
+    fail(key, "expected a list of lengths");
+  }
+  metres = out;
+}
+
 void ConfigReader::finish() const {
   try {
     checkPlainUniqueKeys(map_, label_);
@@ -303,6 +327,14 @@ void ConfigDescriber::textList(const char* key, std::vector<std::string>& v, con
   fields.push_back(info(key, "list of text", v, "", doc));
 }
 
+void ConfigDescriber::lengthList(const char* key, std::vector<double>& v, const char* doc,
+                                 Range r) {
+  std::string def = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) def += (i ? ", " : "") + formatNumber(v[i] * 1e3);
+  def += v.empty() ? "]" : "] mm";
+  fields.push_back(info(key, "list of lengths", def, r.describe(1e-3, "mm"), doc));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Dumper
 
@@ -323,6 +355,10 @@ void ConfigDumper::point(const char* key, Eigen::Vector3d& v, const char*) {
   values[key] = nlohmann::json::array({v.x(), v.y(), v.z()});
 }
 void ConfigDumper::textList(const char* key, std::vector<std::string>& v, const char*) {
+  values[key] = v;
+}
+
+void ConfigDumper::lengthList(const char* key, std::vector<double>& v, const char*, Range) {
   values[key] = v;
 }
 

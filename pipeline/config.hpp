@@ -54,21 +54,26 @@ class FieldVisitor {
   /// A point or extent: three lengths.
   virtual void point(const char* key, Eigen::Vector3d& metres, const char* doc) = 0;
   virtual void textList(const char* key, std::vector<std::string>& value, const char* doc) = 0;
+  /// A list of lengths (m, or each with a unit: [70 mm, 140 mm]).
+  virtual void lengthList(const char* key, std::vector<double>& metres, const char* doc,
+                          Range each = {}) = 0;
 };
 
 /// Declares every FieldVisitor method as an override (the reader, describer and dumper).
-#define CELLMAP_FIELD_VISITOR_OVERRIDES                                                     \
-  void flag(const char* key, bool& value, const char* doc) override;                        \
-  void integer(const char* key, int& value, const char* doc, Range range) override;         \
-  void number(const char* key, double& value, const char* doc, Range range) override;       \
-  void length(const char* key, double& metres, const char* doc, Range range) override;      \
-  void angle(const char* key, double& radians, const char* doc, Range range) override;      \
-  void text(const char* key, std::string& value, const char* doc) override;                 \
-  void choice(const char* key, std::string& value, const std::vector<std::string>& options, \
-              const char* doc) override;                                                    \
-  void path(const char* key, std::filesystem::path& value, const char* doc) override;       \
-  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;           \
-  void textList(const char* key, std::vector<std::string>& value, const char* doc) override;
+#define CELLMAP_FIELD_VISITOR_OVERRIDES                                                      \
+  void flag(const char* key, bool& value, const char* doc) override;                         \
+  void integer(const char* key, int& value, const char* doc, Range range) override;          \
+  void number(const char* key, double& value, const char* doc, Range range) override;        \
+  void length(const char* key, double& metres, const char* doc, Range range) override;       \
+  void angle(const char* key, double& radians, const char* doc, Range range) override;       \
+  void text(const char* key, std::string& value, const char* doc) override;                  \
+  void choice(const char* key, std::string& value, const std::vector<std::string>& options,  \
+              const char* doc) override;                                                     \
+  void path(const char* key, std::filesystem::path& value, const char* doc) override;        \
+  void point(const char* key, Eigen::Vector3d& metres, const char* doc) override;            \
+  void textList(const char* key, std::vector<std::string>& value, const char* doc) override; \
+  void lengthList(const char* key, std::vector<double>& metres, const char* doc, Range each) \
+      override;
 
 /// Where a config value came from: the YAML file's line, or a --set override.
 class ConfigSource {

@@ -3,8 +3,11 @@ add_subdirectory(profiles)
 add_subdirectory(filtering)
 add_subdirectory(mapping)
 add_subdirectory(export)
+add_subdirectory(multimap)
+add_subdirectory(multimap/stage)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages
   SOURCES all_stages.cpp
-  PUBLIC_DEPS cellmap::profiles cellmap::filtering cellmap::mapping cellmap::export)
+  PUBLIC_DEPS cellmap::profiles cellmap::filtering cellmap::mapping cellmap::export
+    cellmap::multimap_stage)

@@ -3,6 +3,7 @@
 #include "stages/export/export_stages.hpp"
 #include "stages/filtering/filtering_stages.hpp"
 #include "stages/mapping/mapping_stages.hpp"
+#include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/profiles_stages.hpp"
 
 namespace cellmap {
@@ -12,6 +13,7 @@ void registerAllStages(Registry& registry) {
   registerFilteringStages(registry);
   registerMappingStages(registry);
   registerExportStages(registry);
+  registerMultimapStages(registry);
 }
 
 }  // namespace cellmap

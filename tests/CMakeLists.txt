@@ -4,7 +4,9 @@ add_subdirectory(stages/profiles)
 add_subdirectory(stages/filtering)
 add_subdirectory(stages/mapping)
 add_subdirectory(stages/export)
+add_subdirectory(stages/multimap)
 add_subdirectory(tools/simulator)
+add_subdirectory(tools/render)
 add_subdirectory(e2e)
 
 # One .clang-format for every source (STYLE 15), checked with the rest of the tests.

@@ -1,6 +1,6 @@
 cellmap_test(test_e2e
   SOURCES test_pipeline_e2e.cpp
-  DEPS cellmap::stages cellmap::simulator GTest::gmock)
+  DEPS cellmap::stages cellmap::multimap cellmap::simulator GTest::gmock)
 
 # The command line itself: exit codes and messages a user sees.
 set(cellmap_exe $<TARGET_FILE:cellmap>)
@@ -15,3 +15,8 @@ add_test(NAME cli.run_missing_config COMMAND ${cellmap_exe} run ${PROJECT_BINARY
 set_tests_properties(cli.run_missing_config PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.usage_error COMMAND ${cellmap_exe} frobnicate)
 set_tests_properties(cli.usage_error PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.multimap_missing_map COMMAND ${cellmap_exe} multimap ${PROJECT_BINARY_DIR}/no_such_map.bt
+  --path ${PROJECT_SOURCE_DIR}/datasets/box_on_pallet/paths/case1_edge_world.yaml -o ${PROJECT_BINARY_DIR}/mm.bt)
+set_tests_properties(cli.multimap_missing_map PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.render_help COMMAND ${cellmap_exe} render --help)
+set_tests_properties(cli.render_help PROPERTIES PASS_REGULAR_EXPRESSION "--azimuth")

@@ -8,6 +8,8 @@
 #include "pipeline/runner.hpp"
 #include "stages/all_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
+#include "stages/multimap/guarantees.hpp"
+#include "stages/multimap/multimap.hpp"
 #include "tests/support/test_support.hpp"
 #include "tools/simulator/mesh_gen.hpp"
 #include "tools/simulator/simulate.hpp"
@@ -205,11 +207,54 @@ TEST_F(TinyBoxOnPallet, ReportCountsEveryStage) {
   for (const auto& s : stages) EXPECT_GE(s["seconds"].get<double>(), 0.0) << s["name"];
 }
 
+// The Multimap's guarantees on the simulated recording's map, for the paper's three
+// parametrizations around both of its test cases, in both area tests and unknown policies.
+TEST_F(TinyBoxOnPallet, MultimapGuaranteesHoldOnTheSimulatedMap) {
+  using namespace multimap;
+  const octomap::OcTree& tree = *tree_;
+  const std::vector<std::vector<Eigen::Vector3d>> paths = {
+      {box(-0.17, -0.145, 0.27), box(0.17, -0.145, 0.27)},  // along the top edge
+      {box(0.0, 0.0, 0.32), box(0.0, 0.0, 0.08)}};          // down into the box
+  struct Params {
+    std::vector<double> radii;
+    double min, max;
+  };
+  const std::vector<Params> params = {
+      {{0.07, 0.14, 0.25}, 0.04, 0.30}, {{0.14}, 0.04, 0.30}, {{0.10, 0.25}, 0.04, 0.15}};
+  for (const auto& points : paths) {
+    ProcessPath path;
+    for (const auto& p : points) path.waypoints.push_back(Waypoint{p, std::nullopt, 0.002});
+    for (const auto& p : params) {
+      for (const auto test : {AreaTest::Intersects, AreaTest::Center}) {
+        for (const auto unknown : {UnknownPolicy::Keep, UnknownPolicy::Occupied}) {
+          MultimapConfig config;
+          config.radii_m = p.radii;
+          config.min_voxel_m = p.min;
+          config.max_voxel_m = p.max;
+          config.area_test = test;
+          config.unknown = unknown;
+          const Multimap m = build(tree, path, config);
+          const auto report =
+              checkGuarantees(tree, *m.tree, pathAreas(path, p.radii, m.plan), m.plan.d_out, test);
+          EXPECT_EQ(report.lost_occupied, 0u) << report.summary();
+          EXPECT_EQ(report.invented_nodes, 0u) << report.summary();
+          EXPECT_EQ(report.unjustified_nodes, 0u) << report.summary();
+          if (test == AreaTest::Intersects) {
+            EXPECT_EQ(report.tube_coarser, 0u) << report.summary();
+          }
+          EXPECT_GT(report.tube_leaves, 0u);
+          EXPECT_LT(m.tree->size(), tree.size());
+        }
+      }
+    }
+  }
+}
+
 TEST(DefaultConfig, IsValid) {
   Registry registry;
   registerAllStages(registry);
   const Plan plan = loadPlan(registry, test::sourceDir() / "config" / "default.yaml");
-  ASSERT_EQ(plan.stages.size(), 6u);
+  ASSERT_EQ(plan.stages.size(), 9u);
   EXPECT_TRUE(fs::exists(plan.dataset / "dataset.yaml")) << plan.dataset;
   EXPECT_EQ(plan.output, (test::sourceDir() / "out" / "default").lexically_normal());
 }

@@ -6,13 +6,20 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/units.hpp"
+#include "pipeline/process_path_io.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/runner.hpp"
 #include "stages/all_stages.hpp"
+#include "stages/export/octree_writer.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
+#include "stages/multimap/stage/multimap_stages.hpp"
+#include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
 
 namespace {
@@ -112,6 +119,95 @@ int printStats(const fs::path& map, bool json) {
   return 0;
 }
 
+/// "0.07,0.14,0.25" -> metres (times `scale`); throws naming the option.
+std::vector<double> parseList(const std::string& text, const char* option, double scale) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const auto v = cellmap::parseQuantity(item, cellmap::Quantity::Length);
+    if (!v)
+      throw cellmap::ConfigError("expected comma-separated numbers, got '" + item + "'",
+                                 cellmap::Location{std::string("--") + option, std::nullopt, {}});
+    out.push_back(*v * scale);
+  }
+  return out;
+}
+
+struct MultimapArgs {
+  std::string map, path, out, radii = "0.07,0.14,0.25", units = "m", area_test = "intersects",
+                              unknown = "keep";
+  double min_voxel = 0.04, max_voxel = 0.30;
+  bool json = false, allow_outside = false;
+};
+
+int multimapCommand(const MultimapArgs& a) {
+  const double scale = a.units == "mm" ? 1e-3 : 1.0;
+  cellmap::multimap::MultimapConfig config;
+  config.radii_m = parseList(a.radii, "radii", scale);
+  config.min_voxel_m = a.min_voxel * scale;
+  config.max_voxel_m = a.max_voxel * scale;
+  config.area_test = a.area_test == "center" ? cellmap::multimap::AreaTest::Center
+                                             : cellmap::multimap::AreaTest::Intersects;
+  config.unknown = a.unknown == "occupied" ? cellmap::multimap::UnknownPolicy::Occupied
+                                           : cellmap::multimap::UnknownPolicy::Keep;
+  config.allow_path_outside_map = a.allow_outside;
+  try {
+    config.validate();
+  } catch (const cellmap::ConfigError& e) {
+    throw cellmap::ConfigError(e.message(),
+                               cellmap::Location{"--" + e.where().key, std::nullopt, {}});
+  }
+  const fs::path out(a.out);
+  const auto ext = cellmap::lowerExtension(out);
+  if (ext != ".bt" && ext != ".ot")
+    throw cellmap::ConfigError("the output must end in .bt or .ot",
+                               cellmap::Location{a.out, std::nullopt, "-o"});
+  const auto tree = cellmap::readOctree(a.map);
+  const cellmap::ProcessPath path = cellmap::readProcessPath(a.path);
+  if (path.frame != cellmap::ProcessPath::Frame::World)
+    throw cellmap::InputError(
+        "the path is in the part frame; the map is in the world: give a "
+        "frame: world path (or localize the part first)",
+        cellmap::Location{a.path, std::nullopt, "frame"});
+  cellmap::multimap::Multimap m = cellmap::multimap::build(*tree, path, config);
+  cellmap::multimap::addSourceStats(m.stats, *tree, *m.tree);
+  for (const auto& w : m.warnings) spdlog::warn("{}", w);
+  cellmap::writeOctree(*m.tree, out);
+  if (a.json) {
+    auto j = cellmap::toJson(m);
+    j["source"] = a.map;
+    j["path"] = a.path;
+    j["output"] = a.out;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << cellmap::multimap::formatMultimapTable(m.stats);
+  }
+  return 0;
+}
+
+struct RenderArgs {
+  std::string map, path, out;
+  cellmap::render::RenderOptions options;
+  std::vector<double> look_at;
+};
+
+int renderCommand(RenderArgs a) {
+  const auto tree = cellmap::readOctree(a.map);
+  std::optional<cellmap::ProcessPath> path;
+  if (!a.path.empty()) path = cellmap::readProcessPath(a.path);
+  if (!a.look_at.empty()) {
+    if (a.look_at.size() != 3)
+      throw cellmap::ConfigError("expected three numbers x y z",
+                                 cellmap::Location{"--look-at", std::nullopt, {}});
+    a.options.look_at = Eigen::Vector3d(a.look_at[0], a.look_at[1], a.look_at[2]);
+  }
+  const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);
+  spdlog::info("drew {} of {} occupied leaves in {} voxel sizes in {:.2f} s -> {}",
+               stats.leaves_drawn, stats.leaves_occupied, stats.sizes.size(), stats.seconds, a.out);
+  return 0;
+}
+
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
   cellmap::ProgressLine line("simulate", !quiet);
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
@@ -163,6 +259,53 @@ int main(int argc, char** argv) {
   sim->add_option("-o,--output", sim_out, "the dataset folder to write")->required();
   sim->add_flag("-q,--quiet", quiet, "only warnings and errors; no progress bars");
 
+  auto* mm = app.add_subcommand(
+      "multimap", "one planning request on an existing map: the paper's Multimap around a path");
+  MultimapArgs margs;
+  mm->add_option("MAP", margs.map, "the source OctoMap (.bt or .ot)")->required();
+  mm->add_option("--path", margs.path, "the process path (YAML, frame: world)")->required();
+  mm->add_option("--radii", margs.radii, "area radii, innermost first, comma-separated")
+      ->capture_default_str();
+  mm->add_option("--min-voxel", margs.min_voxel, "requested voxel of the innermost area")
+      ->capture_default_str();
+  mm->add_option("--max-voxel", margs.max_voxel, "requested voxel outside every area")
+      ->capture_default_str();
+  mm->add_option("--units", margs.units, "units of radii and voxels")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  mm->add_option("--area-test", margs.area_test,
+                 "intersects (guarantees the tube) or center (the paper's point test)")
+      ->check(CLI::IsMember({"intersects", "center"}))
+      ->capture_default_str();
+  mm->add_option("--unknown", margs.unknown,
+                 "keep, or occupied: cut voxels over unscanned space are occupied")
+      ->check(CLI::IsMember({"keep", "occupied"}))
+      ->capture_default_str();
+  mm->add_flag("--allow-outside", margs.allow_outside,
+               "a path outside the map is a warning, not an error");
+  mm->add_option("-o,--output", margs.out, "the Multimap to write (.bt or .ot)")->required();
+  mm->add_flag("--json", margs.json, "statistics as JSON instead of the table");
+
+  auto* rd = app.add_subcommand(
+      "render",
+      "a picture of a map: occupied voxels as cubes coloured by size (the paper's Fig. 3)");
+  RenderArgs rargs;
+  rd->add_option("MAP", rargs.map, "an OctoMap (.bt or .ot)")->required();
+  rd->add_option("--path", rargs.path, "a process path to draw on top (frame: world)");
+  rd->add_option("-o,--output", rargs.out, "the picture (.png)")->required();
+  rd->add_option("--width", rargs.options.width, "px")->capture_default_str();
+  rd->add_option("--height", rargs.options.height, "px")->capture_default_str();
+  rd->add_option("--azimuth", rargs.options.azimuth_deg, "view direction about z, degrees")
+      ->capture_default_str();
+  rd->add_option("--elevation", rargs.options.elevation_deg,
+                 "view elevation, degrees (90: from above)")
+      ->capture_default_str();
+  rd->add_option("--zoom", rargs.options.zoom, "magnification over the automatic fit")
+      ->capture_default_str();
+  rd->add_option("--look-at", rargs.look_at, "the world point at the picture's centre: x y z (m)")
+      ->expected(3);
+  rd->add_option("--title", rargs.options.title, "a title at the top");
+
   CLI11_PARSE(app, argc, argv);
   setUpLogging(quiet);
   try {
@@ -170,6 +313,8 @@ int main(int argc, char** argv) {
     if (*stages) return listStages(stages_json);
     if (*stats) return printStats(map, stats_json);
     if (*sim) return simulate(scene, sim_out, quiet);
+    if (*mm) return multimapCommand(margs);
+    if (*rd) return renderCommand(rargs);
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -1,0 +1,95 @@
+#include "stages/multimap/multimap_stats.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "stages/multimap/depth_plan.hpp"
+
+namespace cellmap::multimap {
+
+namespace {
+
+using octomap::OcTree;
+using octomap::OcTreeNode;
+
+void countDepths(const OcTree& tree, const OcTreeNode* node, std::size_t depth,
+                 std::vector<MultimapDepthRow>& rows, bool source) {
+  auto& row = rows[depth];
+  const bool leaf = !tree.nodeHasChildren(node);
+  (source ? row.source_nodes : row.multimap_nodes) += 1;
+  if (leaf) {
+    (source ? row.source_leaves : row.multimap_leaves) += 1;
+    return;
+  }
+  for (unsigned i = 0; i < 8; ++i) {
+    if (tree.nodeChildExists(node, i))
+      countDepths(tree, tree.getNodeChild(node, i), depth + 1, rows, source);
+  }
+}
+
+}  // namespace
+
+void addSourceStats(MultimapStats& stats, const OcTree& source, const OcTree& multimap) {
+  stats.resolution_m = source.getResolution();
+  stats.per_depth.assign(kTreeDepth + 1, MultimapDepthRow{});
+  for (int d = 0; d <= kTreeDepth; ++d) {
+    auto& row = stats.per_depth[static_cast<std::size_t>(d)];
+    row.depth = d;
+    row.voxel_size_m = voxelSizeAtDepth(source.getResolution(), d);
+  }
+  if (source.getRoot()) countDepths(source, source.getRoot(), 0, stats.per_depth, true);
+  if (multimap.getRoot()) countDepths(multimap, multimap.getRoot(), 0, stats.per_depth, false);
+  stats.source_nodes = stats.multimap_nodes = stats.source_leaves = stats.multimap_leaves = 0;
+  for (auto& row : stats.per_depth) {
+    stats.source_nodes += row.source_nodes;
+    stats.multimap_nodes += row.multimap_nodes;
+    stats.source_leaves += row.source_leaves;
+    stats.multimap_leaves += row.multimap_leaves;
+    row.reduction_percent = row.source_nodes == 0
+                                ? 0.0
+                                : 100.0 * (1.0 - static_cast<double>(row.multimap_nodes) /
+                                                     static_cast<double>(row.source_nodes));
+  }
+  stats.source_memory_bytes = source.memoryUsage();
+  stats.multimap_memory_bytes = multimap.memoryUsage();
+  stats.has_source = true;
+}
+
+std::string formatMultimapTable(const MultimapStats& stats) {
+  std::ostringstream out;
+  char line[200];
+  std::snprintf(line, sizeof line, "%5s  %12s  %12s  %12s  %10s  %12s\n", "depth", "voxel [mm]",
+                "source", "multimap", "reduction", "mm leaves");
+  out << line;
+  for (const auto& row : stats.per_depth) {
+    if (row.source_nodes == 0 && row.multimap_nodes == 0) continue;
+    char reduction[32] = "-";
+    if (stats.has_source && row.source_nodes > 0)
+      std::snprintf(reduction, sizeof reduction, "%.1f %%", row.reduction_percent);
+    char source[32] = "-";
+    if (stats.has_source) std::snprintf(source, sizeof source, "%zu", row.source_nodes);
+    std::snprintf(line, sizeof line, "%5d  %12.1f  %12s  %12zu  %10s  %12zu\n", row.depth,
+                  row.voxel_size_m * 1000.0, source, row.multimap_nodes, reduction,
+                  row.multimap_leaves);
+    out << line;
+  }
+  if (stats.has_source) {
+    std::snprintf(line, sizeof line, "%5s  %12s  %12zu  %12zu  %10s  %12zu\n", "all", "",
+                  stats.source_nodes, stats.multimap_nodes, "", stats.multimap_leaves);
+    out << line;
+    std::snprintf(line, sizeof line, "memory: source %.2f MB, multimap %.2f MB (%.1f %%)\n",
+                  static_cast<double>(stats.source_memory_bytes) / 1e6,
+                  static_cast<double>(stats.multimap_memory_bytes) / 1e6,
+                  stats.source_memory_bytes == 0
+                      ? 0.0
+                      : 100.0 * static_cast<double>(stats.multimap_memory_bytes) /
+                            static_cast<double>(stats.source_memory_bytes));
+    out << line;
+  }
+  std::snprintf(line, sizeof line, "build time: %.3f ms, cut leaves %zu\n",
+                stats.build_time_s * 1000.0, stats.cut_leaves);
+  out << line;
+  return out.str();
+}
+
+}  // namespace cellmap::multimap

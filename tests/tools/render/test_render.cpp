@@ -1,0 +1,472 @@
+// The picture of an octree: sizes and colours, the painter's order, the path on top, the
+// legend, errors that name the key or the file, and real maps.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "pipeline/core/error.hpp"
+#include "tests/support/test_support.hpp"
+#include "tools/render/render.hpp"
+
+namespace cellmap::render {
+namespace {
+
+using cellmap::test::TempDir;
+using Eigen::Vector3d;
+using Rgb = std::array<std::uint8_t, 3>;
+
+constexpr double kRes = 0.1;
+
+void occupy(octomap::OcTree& tree, const Vector3d& p) {
+  for (int i = 0; i < 4; ++i) tree.updateNode(octomap::point3d(p.x(), p.y(), p.z()), true);
+}
+
+/// Occupies the aligned 2x2x2 block of finest voxels [0, 0.2)^3 + offset and prunes it into one
+/// leaf of depth 15 (200 mm).
+void occupyBlock(octomap::OcTree& tree, const Vector3d& corner) {
+  for (int i = 0; i < 8; ++i)
+    occupy(tree,
+           corner + Vector3d((i & 1) ? 0.15 : 0.05, (i & 2) ? 0.15 : 0.05, (i & 4) ? 0.15 : 0.05));
+}
+
+/// One 200 mm leaf and three 100 mm leaves, plus a free voxel that must not be drawn.
+octomap::OcTree twoSizeTree() {
+  octomap::OcTree tree(kRes);
+  occupyBlock(tree, Vector3d::Zero());
+  occupy(tree, {0.55, 0.05, 0.05});
+  occupy(tree, {0.45, 0.45, 0.05});
+  occupy(tree, {0.05, 0.55, 0.25});
+  tree.updateNode(octomap::point3d(-0.35f, -0.35f, 0.05f), false);
+  tree.updateInnerOccupancy();
+  tree.prune();
+  return tree;
+}
+
+std::size_t countPixels(const RenderResult& r, const Rgb& c) {
+  std::size_t n = 0;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) n += r.rgbAt(x, y) == c;
+  return n;
+}
+
+std::size_t countAnyFace(const RenderResult& r, const VoxelSize& s) {
+  std::size_t n = 0;
+  for (const auto& c : s.face_rgb) n += countPixels(r, c);
+  return n;
+}
+
+bool nearColour(const RenderResult& r, const Eigen::Vector2d& px, const Rgb& c, int radius) {
+  for (int dy = -radius; dy <= radius; ++dy)
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const int x = static_cast<int>(std::lround(px.x())) + dx;
+      const int y = static_cast<int>(std::lround(px.y())) + dy;
+      if (x >= 0 && y >= 0 && x < r.width && y < r.height && r.rgbAt(x, y) == c) return true;
+    }
+  return false;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+/// Occupied leaves whose centre projects into the legend box.
+std::size_t leavesUnder(const octomap::OcTree& tree, const RenderResult& r) {
+  const auto [x, y, w, h] = r.stats.legend_px;
+  std::size_t n = 0;
+  for (auto it = tree.begin_leafs(); it != tree.end_leafs(); ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const Eigen::Vector2d p = r.camera.project({it.getX(), it.getY(), it.getZ()});
+    n += p.x() >= x && p.x() < x + w && p.y() >= y && p.y() < y + h;
+  }
+  return n;
+}
+
+TEST(Render, TwoSizesAreCountedColouredAndDrawn) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  const RenderResult r = render(tree, nullptr, opt);
+
+  ASSERT_EQ(r.width, 640);
+  ASSERT_EQ(r.height, 480);
+  ASSERT_EQ(r.bgr.size(), 640u * 480u * 3u);
+  EXPECT_EQ(r.stats.leaves_occupied, 4u);
+  EXPECT_EQ(r.stats.leaves_drawn, 4u);
+  ASSERT_EQ(r.stats.sizes.size(), 2u);
+  EXPECT_EQ(r.stats.sizes[0].depth, 16u);  // finest first
+  EXPECT_NEAR(r.stats.sizes[0].size_m, 0.1, 1e-9);
+  EXPECT_EQ(r.stats.sizes[0].leaves, 3u);
+  EXPECT_EQ(r.stats.sizes[1].depth, 15u);
+  EXPECT_NEAR(r.stats.sizes[1].size_m, 0.2, 1e-9);
+  EXPECT_EQ(r.stats.sizes[1].leaves, 1u);
+  EXPECT_NE(r.stats.sizes[0].rgb, r.stats.sizes[1].rgb);
+  EXPECT_EQ(r.stats.sizes[0].face_rgb.size(), 3u);  // an oblique view shows three faces
+
+  // Both sizes show up in their own colours, and each of the three faces is distinct.
+  for (const auto& s : r.stats.sizes) {
+    EXPECT_GT(countAnyFace(r, s), 200u) << formatSizeMm(s.size_m);
+    EXPECT_NE(s.face_rgb[0], s.face_rgb[1]);
+    EXPECT_NE(s.face_rgb[1], s.face_rgb[2]);
+    EXPECT_NE(s.face_rgb[0], s.face_rgb[2]);
+  }
+  // The big cube is drawn where the centre of its top face projects.
+  const auto& big = r.stats.sizes[1];
+  const Eigen::Vector2d c = r.camera.project({0.1, 0.1, 0.2});
+  const Rgb at =
+      r.rgbAt(static_cast<int>(std::lround(c.x())), static_cast<int>(std::lround(c.y())));
+  EXPECT_TRUE(at == big.face_rgb[0] || at == big.face_rgb[1] || at == big.face_rgb[2]);
+
+  // The background dominates the corners away from the legend (top left).
+  for (const auto& [x, y] : std::vector<std::pair<int, int>>{{639, 0}, {0, 479}, {639, 479}})
+    EXPECT_EQ(r.rgbAt(x, y), kBackgroundRgb) << x << "," << y;
+  EXPECT_GT(countPixels(r, kBackgroundRgb), r.width * r.height / 3u);
+  // The free voxel is not drawn: the scene fits the occupied leaves only, so it is off the picture
+  // or background where it would be.
+  const Eigen::Vector2d free_px = r.camera.project({-0.35, -0.35, 0.05});
+  if (free_px.x() >= 0 && free_px.y() >= 0 && free_px.x() < r.width && free_px.y() < r.height) {
+    EXPECT_EQ(r.rgbAt(static_cast<int>(free_px.x()), static_cast<int>(free_px.y())),
+              kBackgroundRgb);
+  }
+}
+
+TEST(Render, DefaultViewFitsTheMapWithAMargin) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 800;
+  opt.height = 600;
+  opt.legend = false;
+  const RenderResult r = render(tree, nullptr, opt);
+  int x_lo = r.width, x_hi = -1, y_lo = r.height, y_hi = -1;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x)
+      if (r.rgbAt(x, y) != kBackgroundRgb) {
+        x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+        y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+      }
+  ASSERT_GE(x_hi, 0);
+  EXPECT_GT(x_lo, 5);
+  EXPECT_GT(y_lo, 5);
+  EXPECT_LT(x_hi, r.width - 6);
+  EXPECT_LT(y_hi, r.height - 6);
+  // It fills the picture in at least one direction.
+  EXPECT_TRUE(x_hi - x_lo > 0.85 * r.width || y_hi - y_lo > 0.85 * r.height);
+}
+
+TEST(Render, NearerSmallCubesCoverAFartherBigOneAndFartherOnesHide) {
+  // The big 200 mm cube at [0, 0.2)^3 and one 100 mm cube on its top face near the far edge:
+  // a sort by cube centres would draw the big cube last and hide it.
+  RenderOptions opt;
+  opt.width = 400;
+  opt.height = 400;
+  opt.legend = false;
+  {
+    octomap::OcTree tree(kRes);
+    occupyBlock(tree, Vector3d::Zero());
+    occupy(tree, {0.05, 0.05, 0.25});
+    tree.prune();
+    const RenderResult r = render(tree, nullptr, opt);
+    ASSERT_EQ(r.stats.sizes.size(), 2u);
+    EXPECT_GT(countAnyFace(r, r.stats.sizes[0]), 100u) << "the small cube on top is hidden";
+  }
+  {
+    // A small cube behind the big one's far corner is hidden by it.
+    octomap::OcTree tree(kRes);
+    occupyBlock(tree, Vector3d::Zero());
+    occupy(tree, {-0.05, -0.05, -0.05});
+    tree.prune();
+    opt.look_at = Vector3d(0.1, 0.1, 0.1);
+    const RenderResult r = render(tree, nullptr, opt);
+    ASSERT_EQ(r.stats.sizes.size(), 2u);
+    EXPECT_EQ(countAnyFace(r, r.stats.sizes[0]), 0u) << "the small cube behind shows through";
+    EXPECT_GT(countAnyFace(r, r.stats.sizes[1]), 1000u);
+  }
+}
+
+TEST(Render, PathIsDrawnOnTopWhereItProjects) {
+  const auto tree = twoSizeTree();
+  ProcessPath path;
+  path.frame = ProcessPath::Frame::World;
+  for (const Vector3d& p : {Vector3d(0.0, -0.1, 0.1), Vector3d(0.1, 0.1, 0.1),  // through the cube
+                            Vector3d(0.6, 0.5, 0.3)}) {
+    Waypoint w;
+    w.position = p;
+    path.waypoints.push_back(w);
+  }
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  opt.legend = false;
+  const RenderResult r = render(tree, &path, opt);
+  EXPECT_EQ(r.stats.waypoints_drawn, 3u);
+  for (const auto& w : path.waypoints)
+    EXPECT_TRUE(nearColour(r, r.camera.project(w.position), kPathRgb, 1)) << w.position.transpose();
+  // Mid-segment too, even the part inside the big cube: the path is never occluded.
+  for (int s = 0; s + 1 < 3; ++s)
+    for (double t : {0.25, 0.5, 0.75}) {
+      const Vector3d p = (1 - t) * path.waypoints[s].position + t * path.waypoints[s + 1].position;
+      EXPECT_TRUE(nearColour(r, r.camera.project(p), kPathRgb, 1)) << p.transpose();
+    }
+  // No path, no path colour.
+  EXPECT_EQ(countPixels(render(tree, nullptr, opt), kPathRgb), 0u);
+}
+
+TEST(Render, LegendAndTitleAddText) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  opt.legend = false;
+  const RenderResult bare = render(tree, nullptr, opt);
+  EXPECT_EQ(bare.stats.legend_px, (std::array<int, 4>{0, 0, 0, 0}));
+  opt.legend = true;
+  opt.title = "two sizes";
+  const RenderResult full = render(tree, nullptr, opt);
+  auto dark = [](const RenderResult& r, int x0, int x1, int y0, int y1) {
+    std::size_t n = 0;
+    for (int y = std::max(0, y0); y < std::min(r.height, y1); ++y)
+      for (int x = std::max(0, x0); x < std::min(r.width, x1); ++x) {
+        const Rgb c = r.rgbAt(x, y);
+        n += c[0] < 90 && c[1] < 90 && c[2] < 90;
+      }
+    return n;
+  };
+  // The legend sits in a corner, inside the picture, and holds dark text; the title adds text at
+  // the top centre.
+  const auto [x, y, w, h] = full.stats.legend_px;
+  EXPECT_GT(w, 50);
+  EXPECT_GT(h, 30);
+  EXPECT_GE(x, 0);
+  EXPECT_GE(y, 0);
+  EXPECT_LE(x + w, full.width);
+  EXPECT_LE(y + h, full.height);
+  EXPECT_TRUE(x < full.width / 4 || x + w > 3 * full.width / 4);
+  EXPECT_TRUE(y < full.height / 4 || y + h > 3 * full.height / 4);
+  EXPECT_GT(dark(full, x, x + w, y, y + h), dark(bare, x, x + w, y, y + h) + 50);
+  EXPECT_GT(dark(full, 240, 400, 0, 40), dark(bare, 240, 400, 0, 40) + 20);
+  EXPECT_EQ(leavesUnder(tree, full), 0u);
+}
+
+TEST(Render, LegendNeverHidesTheMapInASmallPicture) {
+  // At 200 x 150 px the legend is large beside the map: the map is fitted beside it instead.
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 200;
+  opt.height = 150;
+  const RenderResult r = render(tree, nullptr, opt);
+  EXPECT_GT(r.stats.legend_px[2], 0);
+  EXPECT_EQ(leavesUnder(tree, r), 0u);
+  EXPECT_EQ(r.stats.leaves_drawn, 4u);
+}
+
+TEST(Render, ManyViewpointsDrawEveryLeaf) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 320;
+  opt.height = 240;
+  for (double az : {0.0, 90.0, 200.0, -30.0})
+    for (double el : {-90.0, -20.0, 0.0, 60.0, 90.0}) {
+      opt.azimuth_deg = az;
+      opt.elevation_deg = el;
+      const RenderResult r = render(tree, nullptr, opt);
+      EXPECT_EQ(r.stats.leaves_drawn, 4u) << az << " " << el;
+      EXPECT_GT(countAnyFace(r, r.stats.sizes[1]), 50u) << az << " " << el;
+    }
+}
+
+TEST(Render, ZoomAndLookAtCullWhatIsOutside) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 320;
+  opt.height = 240;
+  opt.zoom = 8.0;
+  opt.look_at = Vector3d(0.1, 0.1, 0.1);
+  const RenderResult r = render(tree, nullptr, opt);
+  EXPECT_EQ(r.stats.leaves_occupied, 4u);
+  EXPECT_LT(r.stats.leaves_drawn, 4u);
+  EXPECT_GE(r.stats.leaves_drawn, 1u);
+  const Eigen::Vector2d c = r.camera.project(*opt.look_at);
+  EXPECT_NEAR(c.x(), 0.5 * (opt.width - 1), 1e-6);
+  EXPECT_NEAR(c.y(), 0.5 * (opt.height - 1), 1e-6);
+  // Huge cubes take the polygon path rather than a sprite; the picture is still mostly cube.
+  EXPECT_GT(countAnyFace(r, r.stats.sizes[1]), r.width * r.height / 2u);
+}
+
+TEST(Render, SolidSurfacesHaveNoCracks) {
+  // One layer of 60 x 60 finest voxels: at a non-integer number of pixels per voxel, whole-pixel
+  // sprite placement must not open background cracks between neighbours.
+  octomap::OcTree tree(kRes);
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j) occupy(tree, {0.05 + 0.1 * i, 0.05 + 0.1 * j, 0.05});
+  RenderOptions opt;
+  opt.legend = false;
+  for (int width : {176, 215, 331})
+    for (double el : {90.0, 35.0, 10.0}) {
+      opt.width = width;
+      opt.height = width * 3 / 4;
+      opt.elevation_deg = el;
+      const RenderResult r = render(tree, nullptr, opt);
+      std::size_t cracks = 0, inside = 0;
+      for (int i = 20; i < 580; ++i)  // every pixel of the top surface, away from its rim
+        for (int j = 20; j < 580; ++j) {
+          const Eigen::Vector2d p = r.camera.project({0.01 * i, 0.01 * j, 0.1});
+          const int x = static_cast<int>(std::lround(p.x()));
+          const int y = static_cast<int>(std::lround(p.y()));
+          if (x < 0 || y < 0 || x >= r.width || y >= r.height) continue;
+          ++inside;
+          cracks += r.rgbAt(x, y) == kBackgroundRgb;
+        }
+      EXPECT_GT(inside, 100000u);
+      EXPECT_EQ(cracks, 0u) << "width " << width << ", elevation " << el;
+    }
+}
+
+TEST(Render, AMillionLeavesInWellUnderAMinute) {
+  // A 3-D checkerboard of finest voxels never prunes: 127^3 / 2 = 1,024,192 occupied leaves.
+  octomap::OcTree tree(0.02);
+  std::size_t n = 0;
+  for (int x = 0; x < 127; ++x)
+    for (int y = 0; y < 127; ++y)
+      for (int z = 0; z < 127; ++z)
+        if ((x + y + z) % 2 == 0) {
+          tree.updateNode(octomap::OcTreeKey(32768 + x, 32768 + y, 32768 + z), true, true);
+          ++n;
+        }
+  tree.updateInnerOccupancy();
+  const RenderResult r = render(tree, nullptr, {});
+  EXPECT_EQ(r.stats.leaves_drawn, n);
+  std::cout << n << " occupied leaves drawn in " << r.stats.seconds
+            << " s (measured, not asserted)\n";
+}
+
+TEST(Render, EmptyTreeIsAnError) {
+  octomap::OcTree none(kRes);
+  EXPECT_NE(errorOf([&] { (void)render(none, nullptr, {}); }).find("no occupied voxel to draw"),
+            std::string::npos);
+  octomap::OcTree free_only(kRes);
+  free_only.updateNode(octomap::point3d(0.05f, 0.05f, 0.05f), false);
+  const std::string msg = errorOf([&] { (void)render(free_only, nullptr, {}); });
+  EXPECT_NE(msg.find("no occupied voxel to draw"), std::string::npos) << msg;
+  EXPECT_THROW((void)render(free_only, nullptr, {}), InputError);
+}
+
+TEST(Render, BadOptionsNameTheKey) {
+  const auto tree = twoSizeTree();
+  auto expectKey = [&](RenderOptions opt, const std::string& key) {
+    const std::string msg = errorOf([&] { (void)render(tree, nullptr, opt); });
+    EXPECT_EQ(msg.rfind(key + ":", 0), 0u) << msg;
+    EXPECT_THROW(opt.validate(), ConfigError);
+  };
+  RenderOptions o;
+  o.width = 0;
+  expectKey(o, "width");
+  o = {};
+  o.height = -3;
+  expectKey(o, "height");
+  o = {};
+  o.elevation_deg = 91;
+  expectKey(o, "elevation_deg");
+  o = {};
+  o.elevation_deg = std::nan("");
+  expectKey(o, "elevation_deg");
+  o = {};
+  o.zoom = 0;
+  expectKey(o, "zoom");
+  o = {};
+  o.azimuth_deg = INFINITY;
+  expectKey(o, "azimuth_deg");
+  o = {};
+  o.path_width_px = 0;
+  expectKey(o, "path_width_px");
+  EXPECT_NO_THROW(RenderOptions{}.validate());
+}
+
+TEST(Render, PartFramePathIsRefused) {
+  const auto tree = twoSizeTree();
+  ProcessPath path;
+  path.frame = ProcessPath::Frame::Part;
+  path.waypoints.resize(2);
+  const std::string msg = errorOf([&] { (void)render(tree, &path, {}); });
+  EXPECT_NE(msg.find("part frame"), std::string::npos) << msg;
+}
+
+TEST(Render, PngReadsBackAtTheRequestedSizeAndOtherNamesAreRefused) {
+  const TempDir dir;
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 300;
+  opt.height = 200;
+  const auto file = dir / "out/map.png";
+  const RenderStats stats = renderToPng(tree, nullptr, opt, file);
+  EXPECT_EQ(stats.leaves_drawn, 4u);
+  const cv::Mat back = cv::imread(file.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(back.empty());
+  EXPECT_EQ(back.cols, 300);
+  EXPECT_EQ(back.rows, 200);
+  // Lossless: the file holds exactly the pixels rendered.
+  const RenderResult r = render(tree, nullptr, opt);
+  ASSERT_TRUE(back.isContinuous());
+  EXPECT_EQ(std::vector<std::uint8_t>(back.data, back.data + back.total() * 3), r.bgr);
+  // No temporary is left beside it.
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "out"))
+    files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+
+  for (const std::string name : {"map.jpg", "map", "map.png.tmp"}) {
+    const std::string msg = errorOf([&] { writePng(r, dir / name); });
+    EXPECT_NE(msg.find(name), std::string::npos) << msg;
+    EXPECT_NE(msg.find(".png"), std::string::npos) << msg;
+    EXPECT_FALSE(std::filesystem::exists(dir / name));
+    EXPECT_THROW(renderToPng(tree, nullptr, opt, dir / name), ConfigError);
+  }
+  EXPECT_NO_THROW(writePng(r, dir / "UPPER.PNG"));
+}
+
+TEST(Render, SizesAreWrittenInMillimetres) {
+  EXPECT_EQ(formatSizeMm(0.0256), "25.6 mm");
+  EXPECT_EQ(formatSizeMm(0.2048), "204.8 mm");
+  EXPECT_EQ(formatSizeMm(0.05), "50 mm");
+  EXPECT_EQ(formatSizeMm(0.0032), "3.2 mm");
+  EXPECT_EQ(formatSizeMm(0.00125), "1.25 mm");
+}
+
+std::unique_ptr<octomap::OcTree> readTree(const std::filesystem::path& file) {
+  auto tree = std::make_unique<octomap::OcTree>(0.1);
+  if (!tree->readBinary(file.string())) return nullptr;
+  return tree;
+}
+
+TEST(RenderRealMap, Geb079IsDrawn) {
+  CELLMAP_REQUIRE_SHARED_DATA(data, "octomaps");
+  const auto tree = readTree(data / "geb079.bt");
+  ASSERT_TRUE(tree);
+  const TempDir dir;
+  const RenderStats s = renderToPng(*tree, nullptr, {}, dir / "geb079.png");
+  EXPECT_GT(s.leaves_drawn, 0u);
+  EXPECT_EQ(s.leaves_drawn, s.leaves_occupied);  // the default view fits the whole map
+  EXPECT_TRUE(std::filesystem::exists(dir / "geb079.png"));
+  std::cout << "geb079.bt: " << tree->size() << " nodes, " << s.leaves_drawn
+            << " occupied leaves drawn in " << s.seconds << " s\n";
+}
+
+TEST(RenderRealMap, Fr078TidyupTime) {
+  CELLMAP_REQUIRE_SHARED_DATA(data, "octomaps");
+  const auto tree = readTree(data / "fr_078_tidyup.bt");
+  ASSERT_TRUE(tree);
+  const RenderResult r = render(*tree, nullptr, {});
+  EXPECT_GT(r.stats.leaves_drawn, 0u);
+  std::cout << "fr_078_tidyup.bt: " << tree->size() << " nodes, " << r.stats.leaves_drawn
+            << " occupied leaves drawn in " << r.stats.seconds << " s (measured, not asserted)\n";
+}
+
+}  // namespace
+}  // namespace cellmap::render

@@ -1,0 +1,608 @@
+#include "tools/render/render.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "pipeline/atomic_file.hpp"
+#include "pipeline/core/error.hpp"
+
+namespace cellmap::render {
+
+namespace {
+
+using Rgb = std::array<std::uint8_t, 3>;
+constexpr unsigned kMaxDepth = 16;  // octomap's tree depth; deeper leaves do not exist
+
+// A qualitative palette (Okabe-Ito first, then a few more), finest size first. Red is left out:
+// it is the path's colour.
+constexpr std::array<Rgb, 12> kPalette{{{0, 114, 178},
+                                        {230, 159, 0},
+                                        {0, 158, 115},
+                                        {86, 180, 233},
+                                        {240, 228, 66},
+                                        {204, 121, 167},
+                                        {140, 140, 140},
+                                        {153, 102, 51},
+                                        {102, 194, 165},
+                                        {31, 78, 121},
+                                        {166, 216, 84},
+                                        {90, 60, 140}}};
+
+constexpr int kSubPixelShift = 4;  // cv::fillConvexPoly fixed-point bits
+constexpr double kSubPixel = 1 << kSubPixelShift;
+// Cubes whose picture is wider than this are drawn polygon by polygon instead of from a sprite.
+constexpr int kMaxSpriteRadiusPx = 600;
+// Sprites are drawn at whole pixels: growing every cube by this much hides the cracks rounding
+// would open between neighbours (a nearer neighbour overdraws the excess anyway).
+constexpr double kCrackFillPx = 0.55;
+// Cubes at least this many pixels wide get dark edges so neighbouring voxels stay distinguishable.
+constexpr double kEdgeMinPx = 5.0;
+
+cv::Scalar bgr(const Rgb& c) { return {double(c[2]), double(c[1]), double(c[0])}; }
+
+Rgb scaled(const Rgb& c, double f) {
+  Rgb out{};
+  for (int i = 0; i < 3; ++i)
+    out[i] = static_cast<std::uint8_t>(std::clamp(std::lround(c[i] * f), 0L, 255L));
+  return out;
+}
+
+// The camera's axes from azimuth and elevation; world z is up.
+Camera orientCamera(double azimuth_deg, double elevation_deg) {
+  const double az = azimuth_deg * M_PI / 180.0, el = elevation_deg * M_PI / 180.0;
+  Camera cam;
+  cam.towards_camera = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+  cam.right = {-std::sin(az), std::cos(az), 0.0};
+  cam.up = cam.right.cross(-cam.towards_camera).normalized();
+  return cam;
+}
+
+// One face of a cube that faces the camera: its outward axis and sign, and its shaded colour.
+struct Face {
+  int axis = 0;
+  double sign = 1.0;
+  double shade = 1.0;
+};
+
+// Faces facing the camera (all cubes show the same ones under an orthographic camera), with
+// Lambert shading from a light fixed to the camera: from above, a little left, towards the viewer.
+std::vector<Face> visibleFaces(const Camera& cam) {
+  const Eigen::Vector3d light =
+      (-0.3 * cam.right + 0.75 * cam.up + 0.6 * cam.towards_camera).normalized();
+  std::vector<Face> faces;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(cam.towards_camera[k]) < 1e-9) continue;
+    Face f;
+    f.axis = k;
+    f.sign = cam.towards_camera[k] > 0 ? 1.0 : -1.0;
+    const double lambert = std::max(0.0, f.sign * light[k]);
+    f.shade = 0.45 + 0.6 * lambert;
+    faces.push_back(f);
+  }
+  return faces;
+}
+
+// The four corners of a face, as offsets (in units of the half edge) from the cube's centre.
+std::array<Eigen::Vector3d, 4> faceCorners(const Face& f) {
+  const int a = (f.axis + 1) % 3, b = (f.axis + 2) % 3;
+  std::array<Eigen::Vector3d, 4> out;
+  const double sa[4] = {-1, 1, 1, -1}, sb[4] = {-1, -1, 1, 1};
+  for (int i = 0; i < 4; ++i) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    c[f.axis] = f.sign;
+    c[a] = sa[i];
+    c[b] = sb[i];
+    out[i] = c;
+  }
+  return out;
+}
+
+// How one cube size is drawn: the face colours, the projected face polygons relative to the
+// cube's centre (px), and for all but huge cubes a prerendered sprite copied row span by row span.
+struct CubeLook {
+  std::vector<Rgb> face_rgb;
+  std::vector<std::array<Eigen::Vector2d, 4>> polygons;  // px, relative to the centre
+  bool edges = false;
+  double radius_px = 0.0;  // bounding half extent of the picture of the cube
+  // The sprite: (2R+1)² pixels, the cube's centre at (R, R); per row the span [begin, end).
+  bool sprite = false;
+  int R = 0;
+  cv::Mat pixels;
+  std::vector<int> begin, end;
+};
+
+std::vector<cv::Point> fixedPoint(const std::array<Eigen::Vector2d, 4>& poly, double cx,
+                                  double cy) {
+  std::vector<cv::Point> pts;
+  for (const auto& p : poly)
+    pts.emplace_back(static_cast<int>(std::lround((cx + p.x()) * kSubPixel)),
+                     static_cast<int>(std::lround((cy + p.y()) * kSubPixel)));
+  return pts;
+}
+
+void drawCube(cv::Mat& image, const CubeLook& look, double cx, double cy, cv::Mat* mask) {
+  for (std::size_t i = 0; i < look.polygons.size(); ++i) {
+    const auto pts = fixedPoint(look.polygons[i], cx, cy);
+    cv::fillConvexPoly(image, pts, bgr(look.face_rgb[i]), cv::LINE_8, kSubPixelShift);
+    if (mask) cv::fillConvexPoly(*mask, pts, cv::Scalar(255), cv::LINE_8, kSubPixelShift);
+  }
+  if (!look.edges) return;
+  for (std::size_t i = 0; i < look.polygons.size(); ++i) {
+    const std::vector<std::vector<cv::Point>> pts{fixedPoint(look.polygons[i], cx, cy)};
+    cv::polylines(image, pts, true, bgr(scaled(look.face_rgb[i], 0.5)), 1, cv::LINE_8,
+                  kSubPixelShift);
+    if (mask) cv::polylines(*mask, pts, true, cv::Scalar(255), 1, cv::LINE_8, kSubPixelShift);
+  }
+}
+
+CubeLook makeLook(const Camera& cam, const std::vector<Face>& faces, const Rgb& base, double size_m,
+                  bool allow_sprite) {
+  CubeLook look;
+  const double half_px = 0.5 * size_m * cam.pixels_per_m;
+  look.edges = 2.0 * half_px >= kEdgeMinPx;
+  // Whole-pixel placement needs the crack fill; polygons drawn in place do not.
+  const double grown = half_px + (allow_sprite ? kCrackFillPx : 0.0);
+  for (const auto& f : faces) {
+    look.face_rgb.push_back(scaled(base, f.shade));
+    std::array<Eigen::Vector2d, 4> poly;
+    const auto corners = faceCorners(f);
+    for (int i = 0; i < 4; ++i) {
+      poly[i] = {grown * cam.right.dot(corners[i]), -grown * cam.up.dot(corners[i])};
+      look.radius_px = std::max(look.radius_px, poly[i].cwiseAbs().maxCoeff());
+    }
+    look.polygons.push_back(poly);
+  }
+  look.R = static_cast<int>(std::ceil(look.radius_px)) + 2;
+  if (!allow_sprite || look.R > kMaxSpriteRadiusPx) return look;
+
+  look.sprite = true;
+  const int n = 2 * look.R + 1;
+  look.pixels = cv::Mat(n, n, CV_8UC3, cv::Scalar::all(0));
+  cv::Mat mask(n, n, CV_8U, cv::Scalar(0));
+  drawCube(look.pixels, look, look.R, look.R, &mask);
+  if (cv::countNonZero(mask) == 0) {  // smaller than a pixel: one pixel of the brightest face
+    const auto brightest = std::max_element(faces.begin(), faces.end(),
+                                            [](auto& a, auto& b) { return a.shade < b.shade; });
+    const Rgb& c = look.face_rgb[brightest - faces.begin()];
+    look.pixels.at<cv::Vec3b>(look.R, look.R) = cv::Vec3b(c[2], c[1], c[0]);
+    mask.at<std::uint8_t>(look.R, look.R) = 255;
+  }
+  look.begin.assign(n, 0);
+  look.end.assign(n, 0);
+  for (int y = 0; y < n; ++y) {
+    const auto* m = mask.ptr<std::uint8_t>(y);
+    int b = n, e = 0;
+    for (int x = 0; x < n; ++x)
+      if (m[x]) {
+        b = std::min(b, x);
+        e = x + 1;
+      }
+    if (b < e) {
+      look.begin[y] = b;
+      look.end[y] = e;
+    }
+  }
+  return look;
+}
+
+// Copies a sprite with its centre at pixel (cx, cy), clipped to the image.
+void blit(cv::Mat& image, const CubeLook& look, int cx, int cy) {
+  const int y_lo = std::max(0, cy - look.R), y_hi = std::min(image.rows - 1, cy + look.R);
+  for (int y = y_lo; y <= y_hi; ++y) {
+    const int row = y - cy + look.R;
+    int b = look.begin[row], e = look.end[row];
+    if (b >= e) continue;
+    int x0 = cx - look.R + b, x1 = cx - look.R + e;
+    if (x0 < 0) {
+      b -= x0;
+      x0 = 0;
+    }
+    if (x1 > image.cols) x1 = image.cols;
+    if (x0 >= x1) continue;
+    std::memcpy(image.ptr<std::uint8_t>(y) + 3 * x0, look.pixels.ptr<std::uint8_t>(row) + 3 * b,
+                3 * static_cast<std::size_t>(x1 - x0));
+  }
+}
+
+// What the first pass over the tree finds: occupied leaves per depth and the extent of their
+// picture along the camera's right and up axes (m), for the fit.
+struct Census {
+  std::array<std::size_t, kMaxDepth + 1> per_depth{};
+  std::size_t leaves = 0;  // all leaves, occupied or not
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+};
+
+// Child i of an octomap node lies on the + side of x, y, z where bits 0, 1, 2 of i are set.
+Eigen::Vector3d childSign(unsigned i) {
+  return {(i & 1) ? 1.0 : -1.0, (i & 2) ? 1.0 : -1.0, (i & 4) ? 1.0 : -1.0};
+}
+
+void survey(const octomap::OcTree& tree, const Camera& cam, const octomap::OcTreeNode* node,
+            const Eigen::Vector3d& centre, unsigned depth, Census& census) {
+  if (!tree.nodeHasChildren(node)) {
+    ++census.leaves;
+    if (!tree.isNodeOccupied(node)) return;
+    ++census.per_depth[depth];
+    const double half = 0.5 * tree.getNodeSize(depth);
+    const Eigen::Vector2d p(cam.right.dot(centre), cam.up.dot(centre));
+    const Eigen::Vector2d reach(half * cam.right.cwiseAbs().sum(), half * cam.up.cwiseAbs().sum());
+    census.lo = census.lo.cwiseMin(p - reach);
+    census.hi = census.hi.cwiseMax(p + reach);
+    return;
+  }
+  const double quarter = 0.25 * tree.getNodeSize(depth);
+  for (unsigned i = 0; i < 8; ++i)
+    if (tree.nodeChildExists(node, i))
+      survey(tree, cam, tree.getNodeChild(node, i), centre + quarter * childSign(i), depth + 1,
+             census);
+}
+
+// The second pass: leaves back to front. For an orthographic camera, visiting an octree's
+// children in order of their offset along the viewing direction (farthest first) is an exact
+// painter's order: along a viewing ray every coordinate changes monotonically, so a ray can meet
+// a later sibling only before an earlier one.
+struct Painter {
+  const octomap::OcTree& tree;
+  const Camera& cam;
+  std::array<unsigned, 8> order{};
+  std::array<std::optional<CubeLook>, kMaxDepth + 1> looks;
+  std::array<double, kMaxDepth + 1> reach_px{};  // half extent of a node's picture, px
+  cv::Mat& image;
+  std::size_t drawn = 0;
+
+  void paint(const octomap::OcTreeNode* node, const Eigen::Vector3d& centre, unsigned depth) {
+    const Eigen::Vector2d px = cam.project(centre);
+    const double r = reach_px[depth];
+    if (px.x() + r < 0 || px.y() + r < 0 || px.x() - r > image.cols || px.y() - r > image.rows)
+      return;  // the whole subtree is outside the picture
+    if (!tree.nodeHasChildren(node)) {
+      if (!tree.isNodeOccupied(node)) return;
+      const CubeLook& look = *looks[depth];
+      if (look.sprite)
+        blit(image, look, static_cast<int>(std::lround(px.x())),
+             static_cast<int>(std::lround(px.y())));
+      else
+        drawCube(image, look, px.x(), px.y(), nullptr);
+      ++drawn;
+      return;
+    }
+    const double quarter = 0.25 * tree.getNodeSize(depth);
+    for (unsigned i : order)
+      if (tree.nodeChildExists(node, i))
+        paint(tree.getNodeChild(node, i), centre + quarter * childSign(i), depth + 1);
+  }
+};
+
+std::string thousands(std::size_t n) {
+  std::string digits = std::to_string(n), out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+const cv::Scalar kTextColour(40, 40, 40);
+
+// Pixels of a rectangle that are not background.
+std::size_t inkIn(const cv::Mat& image, const cv::Rect& rect) {
+  const cv::Mat roi = image(rect & cv::Rect(0, 0, image.cols, image.rows));
+  cv::Mat background;
+  cv::inRange(roi, bgr(kBackgroundRgb), bgr(kBackgroundRgb), background);
+  return roi.total() - static_cast<std::size_t>(cv::countNonZero(background));
+}
+
+// The legend box: per voxel size a small shaded cube, the size and the leaf count; then the path,
+// if drawn. Laid out first (its size decides where it goes), drawn last.
+struct Legend {
+  double font = 0.5;
+  int thick = 1, row_h = 0, pad = 0, swatch = 0, gap = 0, w_size = 0, w_count = 0;
+  std::vector<std::pair<std::string, std::string>> rows;  // size, leaf count
+  std::string path_label;                                 // empty without a path
+  cv::Size size;
+
+  Legend(const std::vector<VoxelSize>& sizes, std::size_t waypoints, double font_scale)
+      : font(font_scale), thick(std::max(1, static_cast<int>(std::lround(font_scale * 1.6)))) {
+    const cv::Size em = textSize("0");
+    row_h = static_cast<int>(em.height * 2.1);
+    pad = em.height;
+    swatch = row_h * 3 / 4;
+    gap = em.width * 2;
+    rows.emplace_back("voxel size", "leaves");
+    for (const auto& s : sizes) rows.emplace_back(formatSizeMm(s.size_m), thousands(s.leaves));
+    for (const auto& [a, b] : rows) {
+      w_size = std::max(w_size, textSize(a).width);
+      w_count = std::max(w_count, textSize(b).width);
+    }
+    int content_w = swatch + gap + w_size + gap + w_count;
+    if (waypoints > 0) {
+      path_label = "path, " + thousands(waypoints) + (waypoints == 1 ? " waypoint" : " waypoints");
+      content_w = std::max(content_w, swatch + gap + textSize(path_label).width);
+    }
+    const int n_rows = static_cast<int>(rows.size()) + (path_label.empty() ? 0 : 1);
+    size = {content_w + 2 * pad, n_rows * row_h + pad};
+  }
+
+  [[nodiscard]] cv::Size textSize(const std::string& s) const {
+    int baseline = 0;
+    return cv::getTextSize(s, kFont, font, thick, &baseline);
+  }
+
+  void draw(cv::Mat& image, const cv::Point& at, const Camera& cam, const std::vector<Face>& faces,
+            const std::vector<VoxelSize>& sizes, double path_width_px) const {
+    const cv::Rect box(at, size);
+    cv::Mat roi = image(box & cv::Rect(0, 0, image.cols, image.rows));
+    cv::addWeighted(roi, 0.15, cv::Mat(roi.size(), roi.type(), cv::Scalar::all(255)), 0.85, 0, roi);
+    cv::rectangle(image, box, cv::Scalar::all(160), 1, cv::LINE_AA);
+
+    const int x_swatch = box.x + pad, x_size = x_swatch + swatch + gap,
+              x_count_right = x_size + w_size + gap + w_count;
+    const int em_h = textSize("0").height;
+    auto text = [&](const std::string& s, int x, int y_row, bool right_aligned) {
+      const int y = y_row + (row_h + em_h) / 2;
+      cv::putText(image, s, {right_aligned ? x - textSize(s).width : x, y}, kFont, font,
+                  kTextColour, thick, cv::LINE_AA);
+    };
+    int y = box.y + pad / 2;
+    for (std::size_t i = 0; i < rows.size(); ++i, y += row_h) {
+      if (i > 0) {
+        // The swatch: a cube of this size's colours seen by the same camera, scaled to the row.
+        Camera icon = cam;
+        icon.pixels_per_m = 1.0;
+        CubeLook look = makeLook(icon, faces, sizes[i - 1].rgb, 1.0, false);
+        const double fit = 0.5 * swatch / std::max(1e-9, look.radius_px);
+        for (auto& poly : look.polygons)
+          for (auto& p : poly) p *= fit;
+        look.edges = true;
+        drawCube(image, look, x_swatch + 0.5 * swatch, y + 0.5 * row_h, nullptr);
+      }
+      text(rows[i].first, x_size, y, false);
+      text(rows[i].second, x_count_right, y, true);
+    }
+    if (!path_label.empty()) {
+      const int yc = y + row_h / 2;
+      const int lw = std::max(2, static_cast<int>(std::lround(path_width_px)));
+      cv::line(image, {x_swatch, yc}, {x_swatch + swatch, yc}, bgr(kPathRgb), lw, cv::LINE_AA);
+      cv::circle(image, {x_swatch + swatch / 2, yc}, lw, bgr(kPathRgb), cv::FILLED, cv::LINE_AA);
+      text(path_label, x_size, y, false);
+    }
+  }
+};
+
+void requirePngName(const std::filesystem::path& file) {
+  if (lowerExtension(file) != ".png")
+    throw ConfigError("the picture is written as PNG: the file name must end in .png, got \"" +
+                          file.extension().string() + "\"",
+                      Location{file.string(), std::nullopt, {}});
+}
+
+}  // namespace
+
+void RenderOptions::validate() const {
+  auto fail = [](const std::string& key, const std::string& rule, double got) {
+    std::ostringstream msg;
+    msg << rule << ", got " << got;
+    throw ConfigError(msg.str(), Location{{}, {}, key});
+  };
+  if (width < 16 || width > 16384) fail("width", "must be in [16, 16384] px", width);
+  if (height < 16 || height > 16384) fail("height", "must be in [16, 16384] px", height);
+  if (!std::isfinite(azimuth_deg)) fail("azimuth_deg", "must be finite", azimuth_deg);
+  if (!(elevation_deg >= -90.0 && elevation_deg <= 90.0))
+    fail("elevation_deg", "must be in [-90, 90] deg", elevation_deg);
+  if (!(zoom > 0.0) || !std::isfinite(zoom)) fail("zoom", "must be > 0", zoom);
+  if (!(path_width_px > 0.0) || !std::isfinite(path_width_px))
+    fail("path_width_px", "must be > 0", path_width_px);
+  if (look_at && !look_at->allFinite())
+    throw ConfigError("must be finite", Location{{}, {}, "look_at"});
+}
+
+std::string formatSizeMm(double size_m) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f", size_m * 1000.0);
+  std::string s = buf;
+  while (!s.empty() && s.back() == '0') s.pop_back();
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s + " mm";
+}
+
+RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
+                    const RenderOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  options.validate();
+  if (path && path->frame == ProcessPath::Frame::Part)
+    throw InputError(
+        "the process path is in the part frame; move it into the world first "
+        "(ProcessPath::transformed with T_world_part)",
+        Location{{}, {}, "path"});
+
+  // Survey: occupied leaves per depth and the extent of their picture.
+  Camera cam = orientCamera(options.azimuth_deg, options.elevation_deg);
+  Census census;
+  if (tree.getRoot()) survey(tree, cam, tree.getRoot(), Eigen::Vector3d::Zero(), 0, census);
+  std::size_t occupied = 0;
+  for (auto n : census.per_depth) occupied += n;
+  if (occupied == 0)
+    throw InputError("no occupied voxel to draw: the map has " + thousands(census.leaves) +
+                     " leaves, none of them occupied");
+
+  RenderResult out;
+  out.width = options.width;
+  out.height = options.height;
+  out.stats.leaves_occupied = occupied;
+  int rank = 0;
+  for (int d = static_cast<int>(kMaxDepth); d >= 0; --d) {
+    if (census.per_depth[d] == 0) continue;
+    VoxelSize vs;
+    vs.depth = static_cast<unsigned>(d);
+    vs.size_m = tree.getNodeSize(vs.depth);
+    vs.leaves = census.per_depth[d];
+    vs.rgb = kPalette[rank++ % kPalette.size()];  // finest first
+    out.stats.sizes.push_back(vs);
+  }
+  std::vector<Eigen::Vector3d> waypoints;
+  if (path)
+    for (const auto& w : path->waypoints)
+      if (w.position.allFinite()) waypoints.push_back(w.position);
+  out.stats.waypoints_drawn = waypoints.size();
+
+  // Layout: a title band on top, a margin all round, the legend in a corner.
+  const double font = std::max(0.4, 0.75 * std::min(options.width, options.height) / 1200.0);
+  const int margin = static_cast<int>(0.04 * std::min(options.width, options.height));
+  int title_h = 0;
+  if (!options.title.empty()) {
+    int baseline = 0;
+    title_h = static_cast<int>(
+        cv::getTextSize(options.title, kFont, 1.4 * font, 2, &baseline).height * 2.2);
+  }
+  const Legend legend(out.stats.sizes, waypoints.size(), font);
+  const int legend_gap = margin / 2;
+
+  // The picture of the leaves and the path, along the camera's right and up axes (m).
+  Eigen::Vector2d lo = census.lo, hi = census.hi;
+  for (const auto& w : waypoints) {
+    const Eigen::Vector2d p(cam.right.dot(w), cam.up.dot(w));
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double smallest = tree.getResolution();
+  const Eigen::Vector2d extent_m = (hi - lo).cwiseMax(Eigen::Vector2d::Constant(smallest));
+  const std::vector<Face> faces = visibleFaces(cam);
+
+  out.bgr.resize(static_cast<std::size_t>(options.width) * options.height * 3);
+  cv::Mat image(options.height, options.width, CV_8UC3, out.bgr.data());
+
+  // Fits the scene into the picture less a strip kept free on the left or the top, and paints the
+  // leaves back to front, then the path on top.
+  auto paint = [&](int keep_left, int keep_top) {
+    image.setTo(bgr(kBackgroundRgb));
+    const double top = title_h + keep_top;
+    const double avail_w = std::max(1, options.width - 2 * margin - keep_left);
+    const double avail_h = std::max(1.0, options.height - 2 * margin - top);
+    cam.pixels_per_m = options.zoom * std::min(avail_w / extent_m.x(), avail_h / extent_m.y());
+    // The world point at the picture's centre; any point along the viewing direction would do.
+    cam.origin = options.look_at ? *options.look_at
+                                 : Eigen::Vector3d(0.5 * (lo.x() + hi.x()) * cam.right +
+                                                   0.5 * (lo.y() + hi.y()) * cam.up);
+    cam.centre_px = {keep_left + 0.5 * (options.width - keep_left - 1),
+                     top + 0.5 * (options.height - top - 1)};
+
+    // One look per size present: all cubes of a size have the same picture.
+    Painter painter{tree, cam, {}, {}, {}, image};
+    for (auto& vs : out.stats.sizes) {
+      painter.looks[vs.depth] = makeLook(cam, faces, vs.rgb, vs.size_m, true);
+      vs.face_rgb = painter.looks[vs.depth]->face_rgb;
+    }
+    const double reach_per_m =
+        0.5 * cam.pixels_per_m * std::max(cam.right.cwiseAbs().sum(), cam.up.cwiseAbs().sum());
+    for (unsigned d = 0; d <= kMaxDepth; ++d)
+      painter.reach_px[d] = reach_per_m * tree.getNodeSize(d) + kCrackFillPx + 2.0;
+    for (unsigned i = 0; i < 8; ++i) painter.order[i] = i;
+    std::stable_sort(painter.order.begin(), painter.order.end(), [&](unsigned a, unsigned b) {
+      return childSign(a).dot(cam.towards_camera) < childSign(b).dot(cam.towards_camera);
+    });
+    painter.paint(tree.getRoot(), Eigen::Vector3d::Zero(), 0);
+    out.stats.leaves_drawn = painter.drawn;
+
+    // The path on top: a white halo, the line, a dot per waypoint.
+    if (waypoints.empty()) return;
+    std::vector<cv::Point> pts;
+    for (const auto& w : waypoints) {
+      const Eigen::Vector2d p = cam.project(w);
+      pts.emplace_back(static_cast<int>(std::lround(p.x() * kSubPixel)),
+                       static_cast<int>(std::lround(p.y() * kSubPixel)));
+    }
+    const int lw = std::max(1, static_cast<int>(std::lround(options.path_width_px)));
+    const std::vector<std::vector<cv::Point>> line{pts};
+    cv::polylines(image, line, false, bgr(kBackgroundRgb), lw + 4, cv::LINE_AA, kSubPixelShift);
+    cv::polylines(image, line, false, bgr(kPathRgb), lw, cv::LINE_AA, kSubPixelShift);
+    const int dot = static_cast<int>(std::lround(0.9 * lw * kSubPixel)) + (2 << kSubPixelShift);
+    for (const auto& p : pts) {
+      cv::circle(image, p, dot + (1 << kSubPixelShift), bgr(kBackgroundRgb), cv::FILLED,
+                 cv::LINE_AA, kSubPixelShift);
+      cv::circle(image, p, dot, bgr(kPathRgb), cv::FILLED, cv::LINE_AA, kSubPixelShift);
+    }
+  };
+  paint(0, 0);
+
+  // The legend goes into the corner where it hides the least. If every corner would hide more
+  // than a trace of the map, paint again with a strip kept free for it, on the side that costs
+  // the less scale.
+  std::optional<cv::Point> legend_at;
+  if (options.legend) {
+    const int x_right = options.width - legend_gap - legend.size.width;
+    const int y_top = title_h + legend_gap,
+              y_bottom = options.height - legend_gap - legend.size.height;
+    std::size_t least = std::numeric_limits<std::size_t>::max();
+    for (const cv::Point corner : {cv::Point(legend_gap, y_top), cv::Point(x_right, y_top),
+                                   cv::Point(legend_gap, y_bottom), cv::Point(x_right, y_bottom)}) {
+      const std::size_t ink = inkIn(image, cv::Rect(corner, legend.size));
+      if (ink < least) least = ink, legend_at = corner;
+    }
+    if (least > static_cast<std::size_t>(legend.size.area()) / 100 && !options.look_at &&
+        options.zoom <= 1.0) {
+      const int keep_left = legend.size.width + legend_gap;
+      const int keep_top = legend.size.height + legend_gap;
+      const double avail_w = options.width - 2.0 * margin,
+                   avail_h = options.height - 2.0 * margin - title_h;
+      const double scale_left =
+          std::min((avail_w - keep_left) / extent_m.x(), avail_h / extent_m.y());
+      const double scale_top =
+          std::min(avail_w / extent_m.x(), (avail_h - keep_top) / extent_m.y());
+      if (scale_left >= scale_top)
+        paint(keep_left, 0);
+      else
+        paint(0, keep_top);
+      legend_at = cv::Point(legend_gap, y_top);
+    }
+  }
+  out.camera = cam;
+
+  // Title and legend.
+  if (!options.title.empty()) {
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(options.title, kFont, 1.4 * font, 2, &baseline);
+    cv::putText(image, options.title, {(options.width - ts.width) / 2, margin / 2 + ts.height},
+                kFont, 1.4 * font, kTextColour, 2, cv::LINE_AA);
+  }
+  if (legend_at) {
+    legend.draw(image, *legend_at, cam, faces, out.stats.sizes, options.path_width_px);
+    out.stats.legend_px = {legend_at->x, legend_at->y, legend.size.width, legend.size.height};
+  }
+
+  out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+void writePng(const RenderResult& picture, const std::filesystem::path& file) {
+  requirePngName(file);
+  if (picture.width <= 0 || picture.height <= 0 ||
+      picture.bgr.size() != static_cast<std::size_t>(picture.width) * picture.height * 3)
+    throw Error("the picture is empty or inconsistent: " + std::to_string(picture.width) + "x" +
+                    std::to_string(picture.height) + " px with " +
+                    std::to_string(picture.bgr.size()) + " bytes",
+                Location{file.string(), std::nullopt, {}});
+  const cv::Mat image(picture.height, picture.width, CV_8UC3,
+                      const_cast<std::uint8_t*>(picture.bgr.data()));
+  writeAtomically(file, [&](const std::filesystem::path& tmp) {
+    return cv::imwrite(tmp.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 3});
+  });
+}
+
+RenderStats renderToPng(const octomap::OcTree& tree, const ProcessPath* path,
+                        const RenderOptions& options, const std::filesystem::path& file) {
+  requirePngName(file);  // before the work, not after
+  RenderResult picture = render(tree, path, options);
+  writePng(picture, file);
+  return picture.stats;
+}
+
+}  // namespace cellmap::render
