@@ -22,6 +22,16 @@ std::unique_ptr<Stage> makeStage(const Registry& registry, const std::string& na
   return make(registry, name, yaml, used);
 }
 
+std::string configErrorOf(const Registry& registry, const std::string& name,
+                          const std::string& yaml) {
+  try {
+    (void)makeStage(registry, name, yaml);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 StageRun runStage(const Registry& registry, const std::string& name, const std::string& yaml,
                   Artifacts& artifacts, const std::filesystem::path& work_dir,
                   const std::filesystem::path& dataset) {

@@ -30,4 +30,8 @@ StageRun runStage(const Registry& registry, const std::string& name, const std::
 std::unique_ptr<Stage> makeStage(const Registry& registry, const std::string& name,
                                  const std::string& yaml);
 
+/// The ConfigError message of making the stage from `yaml`, or "no error".
+[[nodiscard]] std::string configErrorOf(const Registry& registry, const std::string& name,
+                                        const std::string& yaml);
+
 }  // namespace cellmap::test

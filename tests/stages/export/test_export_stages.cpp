@@ -22,12 +22,7 @@ Registry registry() {
 }
 
 std::string configError(const std::string& name, const std::string& yaml) {
-  try {
-    (void)test::makeStage(registry(), name, yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::configErrorOf(registry(), name, yaml);
 }
 
 TEST(ExportStages, WriteEveryNamedFile) {

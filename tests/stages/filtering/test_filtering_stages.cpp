@@ -30,12 +30,7 @@ SensorCloud grid() {
 }
 
 std::string configError(const std::string& name, const std::string& yaml) {
-  try {
-    (void)test::makeStage(registry(), name, yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::configErrorOf(registry(), name, yaml);
 }
 
 TEST(CropBoxStage, KeepsTheInsideWithItsRays) {

@@ -41,12 +41,7 @@ TEST(OctomapStage, BuildsTheTreeWithTheConfiguredResolution) {
 
 TEST(OctomapStage, ConfigErrorsNameTheKey) {
   const auto error = [](const std::string& yaml) {
-    try {
-      (void)test::makeStage(registry(), "map.octomap", yaml);
-    } catch (const ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
+    return test::configErrorOf(registry(), "map.octomap", yaml);
   };
   EXPECT_THAT(error("resolution: 0"),
               HasSubstr("(map.octomap).resolution: must be > 0 mm, got 0 (stage.yaml:1)"));

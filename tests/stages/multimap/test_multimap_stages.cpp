@@ -41,12 +41,7 @@ ProcessPath worldPath() {
 }
 
 std::string configError(const std::string& name, const std::string& yaml) {
-  try {
-    (void)test::makeStage(registry(), name, yaml);
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return test::configErrorOf(registry(), name, yaml);
 }
 
 const char* kParams = "radii: [40 mm, 80 mm]\nmin_voxel: 20 mm\nmax_voxel: 160 mm\n";

@@ -86,14 +86,7 @@ TEST(ProfilesLoadStage, AllNaNDatasetIsAnErrorNotAnEmptyCloud) {
 
 TEST(ProfilesLoadStage, ConfigErrorsNameTheKey) {
   EXPECT_THAT(
-      [] {
-        try {
-          (void)test::makeStage(registry(), "profiles.load", "keep_intensity: maybe");
-        } catch (const ConfigError& e) {
-          return std::string(e.what());
-        }
-        return std::string();
-      }(),
+      test::configErrorOf(registry(), "profiles.load", "keep_intensity: maybe"),
       HasSubstr("stages[0] (profiles.load).keep_intensity: expected true or false, got 'maybe' "
                 "(stage.yaml:1)"));
   EXPECT_THROW((void)test::makeStage(registry(), "profiles.load", "pases: [a]"), ConfigError);
