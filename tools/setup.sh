@@ -35,13 +35,13 @@ if [[ "${CELLMAP_SKIP_INSTALL:-0}" != 1 ]]; then
   fi
 fi
 
-werror=OFF
-[[ "${CI:-}" == true ]] && werror=ON
+# -Werror in CI; elsewhere the cached choice stays (switching it would rebuild everything).
+werror_arg=()
+[[ "${CI:-}" == true ]] && werror_arg=(-DCELLMAP_WERROR=ON)
 
 if [[ ! -f "$build_dir/CMakeCache.txt" ]]; then
-  cmake -S "$root" -B "$build_dir" -G Ninja \
-    -DCMAKE_BUILD_TYPE="$build_type" -DCELLMAP_WERROR="$werror"
-else
-  cmake "$build_dir" -DCELLMAP_WERROR="$werror" >/dev/null
+  cmake -S "$root" -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE="$build_type" "${werror_arg[@]}"
+elif ((${#werror_arg[@]})); then
+  cmake "$build_dir" "${werror_arg[@]}" >/dev/null
 fi
 cmake --build "$build_dir" --parallel "$(nproc)"
