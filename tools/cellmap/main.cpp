@@ -33,8 +33,9 @@ void setUpLogging(bool quiet) {
   spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::info);
 }
 
+/// Pads to n columns, and always leaves at least two spaces before the next column.
 std::string padRight(std::string s, std::size_t n) {
-  if (s.size() < n) s.append(n - s.size(), ' ');
+  s.append(s.size() + 2 < n ? n - s.size() : 2, ' ');
   return s;
 }
 
