@@ -5,6 +5,7 @@ add_subdirectory(mapping)
 add_subdirectory(export)
 add_subdirectory(multimap)
 add_subdirectory(multimap/stage)
+add_subdirectory(localization)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages

@@ -1,0 +1,48 @@
+#pragma once
+/// The part's CAD model: a triangle mesh loaded through Assimp, and an area-weighted uniform sample
+/// of its surface with face normals, which is what ICP aligns the scan to.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+namespace cellmap {
+
+/// A triangle mesh in the part frame (m). Triangles index `vertices`; their winding gives the
+/// outward normal (counter-clockwise seen from outside).
+struct TriangleModel {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+};
+
+/// Loads every triangle of an STL, PLY or OBJ file, multiplying coordinates by `scale` (e.g. 1e-3
+/// for a mesh in millimetres). Throws InputError naming the file if it is missing, unreadable or
+/// holds no triangles, and ConfigError if scale is not a positive finite number.
+[[nodiscard]] TriangleModel loadModel(const std::filesystem::path& path, double scale = 1.0);
+
+struct SamplingOptions {
+  /// Mean distance between samples (m): a face of area A gets A / spacing_m^2 samples on average.
+  double spacing_m = 0.001;
+  /// Seed of the sampler; equal seeds give equal samples.
+  unsigned seed = 0;
+  /// Viewing rays (part frame, from the sensor towards the part). When set, only faces seen from
+  /// at least one of them (outward normal . ray < 0) are sampled: a scan from above never sees the
+  /// bottom, and samples there would bias ICP.
+  std::optional<std::vector<Eigen::Vector3d>> view_directions;
+
+  /// Throws ConfigError naming the key if a value is out of range.
+  void validate() const;
+};
+
+/// Surface samples in the part frame (m), each with the unit outward normal of its face.
+struct SampledModel {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;
+};
+
+/// Area-weighted uniform samples of the model's surface; round(area / spacing^2) of them, where
+/// area counts the sampled (visible) faces only. Degenerate faces are never sampled.
+[[nodiscard]] SampledModel sampleSurface(const TriangleModel& model,
+                                         const SamplingOptions& options);
+
+}  // namespace cellmap

@@ -1,0 +1,4 @@
+# Localization core: model loading and sampling, ICP on a synthetic part and the real bunny scans.
+cellmap_test(test_localization
+  SOURCES test_model.cpp test_icp.cpp
+  DEPS cellmap::localization)

@@ -1,0 +1,82 @@
+#pragma once
+/// Small geometry for the localization tests: an L-shaped prism (no rotational symmetry) written
+/// as ASCII STL, and a reader for the Stanford scans' vertices.
+#include <Eigen/Geometry>
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace cellmap::test {
+
+/// An L profile (legs 80 mm and 50 mm, 20 mm thick) extruded 30 mm along z, outward winding.
+inline std::vector<Eigen::Matrix3d> lShapeTriangles() {
+  const double a = 0.08, b = 0.05, t = 0.02, h = 0.03;
+  const std::vector<Eigen::Vector2d> profile = {{0, 0}, {a, 0}, {a, t}, {t, t}, {t, b}, {0, b}};
+  std::vector<Eigen::Matrix3d> triangles;  // columns are the corners
+  const auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                       const Eigen::Vector3d& r) {
+    Eigen::Matrix3d m;
+    m << p, q, r;
+    triangles.push_back(m);
+  };
+  // Sides: the profile is counter-clockwise, so (edge x z) points outwards.
+  for (std::size_t i = 0; i < profile.size(); ++i) {
+    const Eigen::Vector2d& u = profile[i];
+    const Eigen::Vector2d& v = profile[(i + 1) % profile.size()];
+    add({u.x(), u.y(), 0}, {v.x(), v.y(), 0}, {v.x(), v.y(), h});
+    add({u.x(), u.y(), 0}, {v.x(), v.y(), h}, {u.x(), u.y(), h});
+  }
+  // Top and bottom as two rectangles each.
+  for (const auto& [x0, y0, x1, y1] : {std::array<double, 4>{0, 0, a, t}, {0, t, t, b}}) {
+    add({x0, y0, h}, {x1, y0, h}, {x1, y1, h});
+    add({x0, y0, h}, {x1, y1, h}, {x0, y1, h});
+    add({x0, y0, 0}, {x1, y1, 0}, {x1, y0, 0});
+    add({x0, y0, 0}, {x0, y1, 0}, {x1, y1, 0});
+  }
+  return triangles;
+}
+
+/// Writes triangles as ASCII STL, coordinates multiplied by scale.
+inline void writeAsciiStl(const std::filesystem::path& path,
+                          const std::vector<Eigen::Matrix3d>& triangles, double scale = 1.0) {
+  std::ofstream out(path);
+  out.precision(10);
+  out << "solid part\n";
+  for (const Eigen::Matrix3d& tri : triangles) {
+    const Eigen::Vector3d n = (tri.col(1) - tri.col(0)).cross(tri.col(2) - tri.col(0)).normalized();
+    out << " facet normal " << n.x() << ' ' << n.y() << ' ' << n.z() << "\n  outer loop\n";
+    for (int c = 0; c < 3; ++c) {
+      const Eigen::Vector3d p = scale * tri.col(c);
+      out << "   vertex " << p.x() << ' ' << p.y() << ' ' << p.z() << '\n';
+    }
+    out << "  endloop\n endfacet\n";
+  }
+  out << "endsolid part\n";
+}
+
+/// The x y z of every vertex of an ASCII PLY whose vertex element comes first, non-finite points
+/// dropped (the Stanford scans are organized range grids).
+inline std::vector<Eigen::Vector3d> readAsciiPlyVertices(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::size_t count = 0;
+  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
+    std::istringstream words(line);
+    std::string a, b;
+    words >> a >> b;
+    if (a == "element" && b == "vertex") words >> count;
+  }
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(count);
+  for (std::size_t i = 0; i < count && std::getline(in, line); ++i) {
+    std::istringstream words(line);
+    Eigen::Vector3d p;
+    if (words >> p.x() >> p.y() >> p.z() && p.allFinite()) points.push_back(p);
+  }
+  return points;
+}
+
+}  // namespace cellmap::test

@@ -1,0 +1,154 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <random>
+#include <sstream>
+
+#include "pipeline/core/error.hpp"
+#include "stages/localization/icp.hpp"
+#include "stages/localization/model.hpp"
+#include "tests/stages/localization/localization_test_meshes.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// The fixed start the issue asks for: 20 mm and 10 degrees off the truth.
+Pose perturbed(const Pose& T_truth) {
+  Pose delta = Pose::Identity();
+  delta.linear() = Eigen::AngleAxisd(10.0 * kDeg, Eigen::Vector3d(1, -2, 1).normalized()).matrix();
+  delta.translation() = 0.020 * Eigen::Vector3d(2, 1, -1).normalized();
+  return T_truth * delta;
+}
+
+void report(const std::string& name, const Localization& r, const Pose& T_truth) {
+  std::cout << name << ": " << translationDistance(r.T_world_part, T_truth) * 1e3 << " mm, "
+            << rotationAngle(r.T_world_part, T_truth) / kDeg << " deg, " << r.iterations
+            << " iterations, fitness " << r.fitness << ", rmse " << r.inlier_rmse_m * 1e3
+            << " mm, overlap " << r.overlap << ", " << r.seconds << " s\n";
+}
+
+SampledModel lShapeModel(const test::TempDir& dir) {
+  const auto path = dir / "l_shape.stl";
+  test::writeAsciiStl(path, test::lShapeTriangles());
+  return sampleSurface(loadModel(path), {0.001, test::kSeed, std::nullopt});
+}
+
+TEST(Icp, SyntheticPartFrom20mmAnd10DegreesOff) {
+  const test::TempDir dir;
+  const auto path = dir / "l_shape.stl";
+  test::writeAsciiStl(path, test::lShapeTriangles());
+  const TriangleModel mesh = loadModel(path);
+  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
+  // The scan sees the part from one side only, with other samples than the model's.
+  const SampledModel seen = sampleSurface(
+      mesh, {0.0015, test::kSeed + 1, std::vector<Eigen::Vector3d>{{0.3, 0.4, -1.0}}});
+
+  Pose T_world_part = Pose::Identity();
+  T_world_part.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
+  T_world_part.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
+  std::mt19937 rng(test::kSeed);
+  std::normal_distribution<double> noise(0.0, 0.0001);
+  std::vector<Eigen::Vector3d> scene;
+  for (const Eigen::Vector3d& p : seen.points)
+    scene.push_back(T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+
+  const Localization result = align(scene, model, perturbed(T_world_part), IcpOptions{});
+  report("synthetic L-shape", result, T_world_part);
+  EXPECT_TRUE(test::poseNear(result.T_world_part, T_world_part, 0.0005, 0.1 * kDeg));
+  EXPECT_TRUE(result.converged);
+  EXPECT_GT(result.fitness, 0.9);
+  EXPECT_LT(result.inlier_rmse_m, 0.0002);
+  EXPECT_GT(result.overlap, 0.2);
+}
+
+TEST(Icp, NonFiniteScenePointIsAnInputError) {
+  const test::TempDir dir;
+  const SampledModel model = lShapeModel(dir);
+  std::vector<Eigen::Vector3d> scene = model.points;
+  scene[7].y() = std::numeric_limits<double>::quiet_NaN();
+  try {
+    (void)align(scene, model, Pose::Identity(), IcpOptions{});
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene point 7"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Icp, BadOptionsNameTheKey) {
+  const auto expectKey = [](const IcpOptions& options, const std::string& key) {
+    try {
+      options.validate();
+      ADD_FAILURE() << "expected a ConfigError for " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.where().key, key) << e.what();
+    }
+  };
+  IcpOptions options;
+  options.max_correspondence_m = 0.0;
+  expectKey(options, "icp.max_correspondence_m");
+  options = {};
+  options.max_iterations = 0;
+  expectKey(options, "icp.max_iterations");
+  options = {};
+  options.min_normal_cos = 1.5;
+  expectKey(options, "icp.min_normal_cos");
+  options = {};
+  options.schedule[1].voxel_m = -0.001;
+  expectKey(options, "icp.schedule[1].voxel_m");
+  options = {};
+  options.schedule.clear();
+  expectKey(options, "icp.schedule");
+}
+
+/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t (PROVENANCE).
+Pose bunnyTruth(const std::filesystem::path& conf, const std::string& scan) {
+  std::ifstream in(conf);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string kind, file;
+    Eigen::Vector3d t;
+    Eigen::Vector4d q;
+    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
+        kind == "bmesh" && file == scan) {
+      Pose T_mesh_scan = Pose::Identity();
+      T_mesh_scan.linear() = makePose(t, q).linear().transpose();
+      T_mesh_scan.translation() = t;
+      // The scan is the world here and the mesh is the part.
+      return T_mesh_scan.inverse();
+    }
+  }
+  ADD_FAILURE() << scan << " is not in " << conf;
+  return Pose::Identity();
+}
+
+class BunnyScan : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BunnyScan, LocalizesTheMeshFrom20mmAnd10DegreesOff) {
+  CELLMAP_REQUIRE_SHARED_DATA(bunny, "stanford_bunny");
+  static const SampledModel model = sampleSurface(
+      loadModel(bunny / "reconstruction" / "bun_zipper.ply"), {0.001, test::kSeed, std::nullopt});
+  const std::vector<Eigen::Vector3d> scene =
+      test::readAsciiPlyVertices(bunny / "data" / (GetParam() + ".ply"));
+  ASSERT_GT(scene.size(), 30000U);
+  const Pose T_world_part = bunnyTruth(bunny / "data" / "bun.conf", GetParam() + ".ply");
+
+  const Localization result = align(scene, model, perturbed(T_world_part), IcpOptions{});
+  report(GetParam(), result, T_world_part);
+  EXPECT_TRUE(test::poseNear(result.T_world_part, T_world_part, 0.0003, 0.1 * kDeg));
+  EXPECT_TRUE(result.converged);
+}
+
+INSTANTIATE_TEST_SUITE_P(Stanford, BunnyScan,
+                         ::testing::Values("bun000", "bun045", "bun090", "bun315"),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace cellmap
