@@ -1,6 +1,6 @@
 # The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
 # the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm -> the
-# Multimap around the paper's first test case.
+# box localized against its CAD mesh -> the Multimap around the paper's first test case.
 # tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
 name: default
 dataset: ../datasets/box_on_pallet
@@ -22,10 +22,16 @@ stages:
   - stage: map.octomap
     resolution: 3.2 mm
 
-  # The paper's Multimap 1 around test case 1 (along the box's top edge): full 25.6 mm voxels
-  # within 70 mm of the path, 51.2 mm within 140 mm, 102.4 mm within 250 mm, 204.8 mm elsewhere.
+  # The paper's test case 1 (along the box's top edge), defined on the box's CAD model ...
   - stage: profiles.path
-    file: ../datasets/box_on_pallet/paths/case1_edge_world.yaml
+    file: ../datasets/box_on_pallet/paths/case1_edge.yaml
+
+  # ... carried into the world by the box's pose: ICP of the scan against the box's mesh, from
+  # the cell layout's nominal pose. Writes part_pose.yaml and path_world.yaml.
+  - stage: localize.icp
+
+  # The paper's Multimap 1 around that path: full 25.6 mm voxels within 70 mm of it, 51.2 mm
+  # within 140 mm, 102.4 mm within 250 mm, 204.8 mm elsewhere.
   - stage: multimap.build
     radii: [70 mm, 140 mm, 250 mm]
     min_voxel: 40 mm

@@ -34,7 +34,10 @@ template <class S>
     used = dumpConfig(config);
     return std::make_unique<S>(std::move(config));
   };
-  info.make_default = []() -> std::unique_ptr<Stage> { return std::make_unique<S>(Config{}); };
+  info.make_default = []() -> std::unique_ptr<Stage> {
+    const Config defaults;  // a named object: GCC 12 misreads a Config{} temporary's vectors
+    return std::make_unique<S>(defaults);
+  };
   return info;
 }
 

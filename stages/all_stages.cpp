@@ -2,6 +2,7 @@
 
 #include "stages/export/export_stages.hpp"
 #include "stages/filtering/filtering_stages.hpp"
+#include "stages/localization/stage/localization_stages.hpp"
 #include "stages/mapping/mapping_stages.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/profiles_stages.hpp"
@@ -14,6 +15,7 @@ void registerAllStages(Registry& registry) {
   registerMappingStages(registry);
   registerExportStages(registry);
   registerMultimapStages(registry);
+  registerLocalizationStages(registry);
 }
 
 }  // namespace cellmap

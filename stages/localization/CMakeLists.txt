@@ -1,8 +1,13 @@
-# Part localization: the CAD model (Assimp, private) and point-to-plane ICP (PCL kd-tree, private).
+# Part localization: the CAD model (Assimp, private), point-to-plane ICP and GICP (own kd-tree).
 cellmap_library(localization
   SOURCES
     model.cpp
     icp.cpp
+    alignment_support.cpp
+    gicp.cpp
+    scene_prep.cpp
+    global.cpp
   PUBLIC_DEPS cellmap::core
-  PRIVATE_DEPS assimp::assimp pcl_common pcl_kdtree pcl_search)
+  PRIVATE_DEPS assimp::assimp pcl_common pcl_kdtree pcl_search
+    pcl_features pcl_registration pcl_segmentation pcl_sample_consensus)
 target_include_directories(cellmap_localization SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -36,6 +36,9 @@ struct IcpOptions {
   int normal_neighbours = 10;
   /// Coarse-to-fine levels, run in order; the defaults capture starts 20 mm and 10 degrees off.
   std::vector<IcpLevel> schedule = {{0.004, 0.04}, {0.002, 0.01}, {0.001, 0.003}};
+  /// Threads for the correspondence search (one pool per step, not per point); 0 uses all
+  /// hardware threads. Results depend on the thread count only through summation order.
+  int threads = 0;
 
   /// Throws ConfigError naming the key (e.g. "icp.schedule[1].voxel_m") and the rule.
   void validate() const;

@@ -4,6 +4,7 @@ cellmap_library(profiles
   SOURCES
     dataset.cpp
     load.cpp
+    point_file.cpp
     profiles_stages.cpp
   PUBLIC_DEPS cellmap::pipeline
   PRIVATE_DEPS pcl_io pcl_common)

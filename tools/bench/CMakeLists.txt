@@ -1,1 +1,2 @@
 add_subdirectory(multimap)
+add_subdirectory(localize)

@@ -14,11 +14,14 @@
 #include "pipeline/process_path_io.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/runner.hpp"
+#include "pipeline/yaml_io.hpp"
 #include "stages/all_stages.hpp"
 #include "stages/export/octree_writer.hpp"
+#include "stages/localization/stage/localization_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
+#include "stages/profiles/point_file.hpp"
 #include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
 
@@ -209,6 +212,53 @@ int renderCommand(RenderArgs a) {
   return 0;
 }
 
+struct LocalizeArgs {
+  std::string scene, mesh, initial, config, out, units = "m";
+  bool json = false;
+};
+
+int localizeCommand(const LocalizeArgs& a) {
+  const double scale = a.units == "mm" ? 1e-3 : 1.0;
+  cellmap::LocalizeIcpConfig config;
+  if (!a.config.empty()) {
+    const cellmap::YamlNode node = cellmap::YamlNode::loadFile(a.config);
+    const cellmap::ConfigSource source(a.config);
+    cellmap::ConfigReader reader(node, source, "", "", fs::absolute(a.config).parent_path());
+    config = cellmap::readConfig<cellmap::LocalizeIcpConfig>(reader);
+  }
+  const cellmap::Pose T_start =
+      cellmap::YamlNode::loadFile(a.initial)["T_world_part"].asPose(scale);
+  const auto scan = cellmap::readPoints(a.scene, scale);
+  const auto model = cellmap::loadModel(a.mesh, scale);
+  nlohmann::json stats;
+  const cellmap::Localization r = cellmap::localizePart(scan, {}, model, T_start, config, &stats);
+  const auto failure = cellmap::gateFailure(r, config);
+  if (!failure || config.on_failure == "warn") cellmap::writePartPose(r.T_world_part, a.out);
+  if (a.json) {
+    auto j = cellmap::toJson(r);
+    for (const auto& [k, v] : stats.items()) j[k] = v;
+    j["accepted"] = !failure;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    const Eigen::Vector3d p = r.T_world_part.translation();
+    const Eigen::Vector4d q = cellmap::quaternionXYZW(r.T_world_part);
+    std::printf(
+        "T_world_part: position [%.6f, %.6f, %.6f] m, orientation [%.6f, %.6f, %.6f, %.6f]\n",
+        p.x(), p.y(), p.z(), q[0], q[1], q[2], q[3]);
+    std::printf("moved %.2f mm and %.3f deg from the start; converged %s after %d iterations\n",
+                cellmap::translationDistance(T_start, r.T_world_part) * 1e3,
+                cellmap::rotationAngle(T_start, r.T_world_part) * 180.0 / M_PI,
+                r.converged ? "yes" : "no", r.iterations);
+    std::printf("fitness %.4f, inlier RMSE %.3f mm, overlap %.3f, %.2f s\n", r.fitness,
+                r.inlier_rmse_m * 1e3, r.overlap, r.seconds);
+  }
+  if (failure) {
+    if (config.on_failure == "stop") throw cellmap::Error(*failure + "; nothing written");
+    spdlog::warn("{}", *failure);
+  }
+  return 0;
+}
+
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
   cellmap::ProgressLine line("simulate", !quiet);
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
@@ -307,6 +357,19 @@ int main(int argc, char** argv) {
       ->expected(3);
   rd->add_option("--title", rargs.options.title, "a title at the top");
 
+  auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");
+  LocalizeArgs largs;
+  lc->add_option("SCENE", largs.scene, "the scan (.pcd or .ply)")->required();
+  lc->add_option("MESH", largs.mesh, "the part's mesh (STL/PLY/OBJ)")->required();
+  lc->add_option("--initial", largs.initial, "the start pose (YAML with T_world_part)")->required();
+  lc->add_option("--config", largs.config,
+                 "the keys of localize.icp (a YAML map), see `cellmap stages`");
+  lc->add_option("--units", largs.units, "units of the scene, the mesh and the start position")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
+  lc->add_option("-o,--output", largs.out, "the found pose (YAML)")->required();
+  lc->add_flag("--json", largs.json, "the result as JSON");
+
   CLI11_PARSE(app, argc, argv);
   setUpLogging(quiet);
   try {
@@ -316,6 +379,7 @@ int main(int argc, char** argv) {
     if (*sim) return simulate(scene, sim_out, quiet);
     if (*mm) return multimapCommand(margs);
     if (*rd) return renderCommand(rargs);
+    if (*lc) return localizeCommand(largs);
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return 1;

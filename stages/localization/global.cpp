@@ -1,0 +1,321 @@
+// GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads when PCL's SVD transformation
+// estimation instantiates Eigen::umeyama for float (a known GCC/Eigen issue); the state must be set
+// before Eigen is first included, as the warning is located in the inlined header code.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Warray-bounds"
+#endif
+
+#include "stages/localization/global.hpp"
+
+#include <pcl/features/fpfh_omp.h>
+#include <pcl/features/normal_3d_omp.h>
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/search/kdtree.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+#include <unordered_map>
+
+#include "pipeline/core/error.hpp"
+#include "stages/localization/scene_prep.hpp"
+
+namespace cellmap {
+namespace {
+
+using Cloud = pcl::PointCloud<pcl::PointNormal>;
+using Features = pcl::PointCloud<pcl::FPFHSignature33>;
+
+template <typename T>
+ConfigError optionError(const std::string& key, const std::string& rule, T value) {
+  return ConfigError(rule + ", got " + std::to_string(value),
+                     Location{"", std::nullopt, "global." + key});
+}
+
+void requirePositive(const std::string& key, double value) {
+  if (!(std::isfinite(value) && value > 0.0))
+    throw optionError(key, "must be a finite value > 0", value);
+}
+
+pcl::PointNormal toPcl(const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+  pcl::PointNormal q;
+  q.x = static_cast<float>(p.x());
+  q.y = static_cast<float>(p.y());
+  q.z = static_cast<float>(p.z());
+  q.normal_x = static_cast<float>(n.x());
+  q.normal_y = static_cast<float>(n.y());
+  q.normal_z = static_cast<float>(n.z());
+  return q;
+}
+
+/// PCA normals of the points (radius neighbourhood), NaN where there are too few neighbours.
+pcl::PointCloud<pcl::Normal> pcaNormals(const std::vector<Eigen::Vector3d>& points, double radius_m,
+                                        const Eigen::Vector3d& viewpoint) {
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  xyz->reserve(points.size());
+  for (const Eigen::Vector3d& p : points)
+    xyz->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                 static_cast<float>(p.z())));
+  pcl::NormalEstimationOMP<pcl::PointXYZ, pcl::Normal> estimation;
+  estimation.setInputCloud(xyz);
+  estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  estimation.setRadiusSearch(radius_m);
+  estimation.setViewPoint(static_cast<float>(viewpoint.x()), static_cast<float>(viewpoint.y()),
+                          static_cast<float>(viewpoint.z()));
+  pcl::PointCloud<pcl::Normal> normals;
+  estimation.compute(normals);
+  return normals;
+}
+
+bool finite(const pcl::Normal& n) {
+  return std::isfinite(n.normal_x) && std::isfinite(n.normal_y) && std::isfinite(n.normal_z);
+}
+
+/// One model sample per voxel (the first), with a PCA normal estimated like the scene's (so that
+/// features compare alike at edges), turned outwards like the sample's face normal.
+Cloud::Ptr downsampleModel(const SampledModel& model, const GlobalOptions& options) {
+  std::unordered_map<std::uint64_t, bool> taken;
+  std::vector<Eigen::Vector3d> points, face_normals;
+  for (std::size_t i = 0; i < model.points.size(); ++i) {
+    const Eigen::Array3i v = (model.points[i] / options.voxel_m).array().floor().cast<int>();
+    const std::uint64_t key = (static_cast<std::uint64_t>(v.x() & 0x1fffff) << 42) |
+                              (static_cast<std::uint64_t>(v.y() & 0x1fffff) << 21) |
+                              static_cast<std::uint64_t>(v.z() & 0x1fffff);
+    if (taken.try_emplace(key, true).second) {
+      points.push_back(model.points[i]);
+      face_normals.push_back(model.normals[i]);
+    }
+  }
+  const pcl::PointCloud<pcl::Normal> normals =
+      pcaNormals(points, options.normal_radius_m, Eigen::Vector3d::Zero());
+  auto cloud = pcl::make_shared<Cloud>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector3d n = face_normals[i];
+    if (finite(normals[i])) {
+      const Eigen::Vector3d pca(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
+      n = pca.dot(n) < 0.0 ? -pca : pca;
+    }
+    cloud->push_back(toPcl(points[i], n));
+  }
+  return cloud;
+}
+
+/// Voxel centroids of the scene with PCA normals turned towards the viewpoint.
+Cloud::Ptr prepareSceneCloud(const std::vector<Eigen::Vector3d>& scene,
+                             const GlobalOptions& options) {
+  const std::vector<Eigen::Vector3d> points = voxelCentroids(scene, options.voxel_m);
+  const pcl::PointCloud<pcl::Normal> normals =
+      pcaNormals(points, options.normal_radius_m, options.scene_viewpoint);
+  auto cloud = pcl::make_shared<Cloud>();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const pcl::Normal& n = normals[i];
+    if (!finite(n)) continue;  // too few neighbours for a normal
+    cloud->push_back(toPcl(points[i], Eigen::Vector3d(n.normal_x, n.normal_y, n.normal_z)));
+  }
+  return cloud;
+}
+
+Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius_m) {
+  pcl::FPFHEstimationOMP<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> estimation;
+  estimation.setInputCloud(cloud);
+  estimation.setInputNormals(cloud);
+  estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>());
+  estimation.setRadiusSearch(radius_m);
+  auto features = pcl::make_shared<Features>();
+  estimation.compute(*features);
+  return features;
+}
+
+/// Point-to-point ICP of the scene onto the model from T_world_part: each scene point within
+/// max_m of its nearest model point (part frame, tree built once) is matched, the pose is
+/// re-estimated in closed form (Umeyama), for a fixed number of iterations or until it settles.
+Pose refine(const std::vector<Eigen::Vector3d>& scene,
+            const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree,
+            const pcl::PointCloud<pcl::PointXYZ>& model, Pose T_world_part, double max_m,
+            int iterations) {
+  const float max_sq = static_cast<float>(max_m * max_m);
+  pcl::Indices index(1);
+  std::vector<float> distance_sq(1);
+  for (int it = 0; it < iterations; ++it) {
+    const Pose T_part_world = T_world_part.inverse();
+    std::vector<Eigen::Vector3d> from, to;
+    for (const Eigen::Vector3d& p : scene) {
+      const Eigen::Vector3d q = T_part_world * p;
+      const pcl::PointXYZ query(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                                static_cast<float>(q.z()));
+      if (model_tree.nearestKSearch(query, 1, index, distance_sq) == 1 &&
+          distance_sq[0] <= max_sq) {
+        const pcl::PointXYZ& m = model[static_cast<std::size_t>(index[0])];
+        from.push_back(Eigen::Vector3d(m.x, m.y, m.z));
+        to.push_back(p);
+      }
+    }
+    if (from.size() < 3) break;
+    Eigen::Matrix3Xd a(3, from.size()), b(3, to.size());
+    for (std::size_t i = 0; i < from.size(); ++i) {
+      a.col(static_cast<Eigen::Index>(i)) = from[i];
+      b.col(static_cast<Eigen::Index>(i)) = to[i];
+    }
+    Pose next;
+    next.matrix() = Eigen::umeyama(a, b, false);
+    const bool settled =
+        translationDistance(next, T_world_part) < 1e-5 && rotationAngle(next, T_world_part) < 1e-5;
+    T_world_part = next;
+    if (settled) break;
+  }
+  return T_world_part;
+}
+
+/// Fraction of the scene points within max_m of the model placed by T_world_part.
+double fitness(const std::vector<Eigen::Vector3d>& scene,
+               const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree, const Pose& T_world_part,
+               double max_m) {
+  const float max_sq = static_cast<float>(max_m * max_m);
+  const Pose T_part_world = T_world_part.inverse();
+  pcl::Indices index(1);
+  std::vector<float> distance_sq(1);
+  std::size_t inliers = 0;
+  for (const Eigen::Vector3d& p : scene) {
+    const Eigen::Vector3d q = T_part_world * p;
+    const pcl::PointXYZ query(static_cast<float>(q.x()), static_cast<float>(q.y()),
+                              static_cast<float>(q.z()));
+    if (model_tree.nearestKSearch(query, 1, index, distance_sq) == 1 && distance_sq[0] <= max_sq)
+      ++inliers;
+  }
+  return scene.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(scene.size());
+}
+
+bool distinct(const Pose& a, const Pose& b, const GlobalOptions& options) {
+  return translationDistance(a, b) > options.distinct_translation_m ||
+         rotationAngle(a, b) > options.distinct_rotation_rad;
+}
+
+/// Distance of two poses in units of the distinctness thresholds.
+double poseDistance(const Pose& a, const Pose& b, const GlobalOptions& options) {
+  return translationDistance(a, b) / options.distinct_translation_m +
+         rotationAngle(a, b) / options.distinct_rotation_rad;
+}
+
+}  // namespace
+
+void GlobalOptions::validate() const {
+  requirePositive("voxel", voxel_m);
+  requirePositive("normal_radius", normal_radius_m);
+  requirePositive("feature_radius", feature_radius_m);
+  if (!scene_viewpoint.allFinite())
+    throw ConfigError("must be a finite point", Location{"", std::nullopt, "global.viewpoint"});
+  if (max_iterations < 1) throw optionError("max_iterations", "must be >= 1", max_iterations);
+  if (correspondence_randomness < 1)
+    throw optionError("correspondence_randomness", "must be >= 1", correspondence_randomness);
+  if (!(similarity_threshold >= 0.0 && similarity_threshold < 1.0))
+    throw optionError("similarity_threshold", "must be in [0, 1)", similarity_threshold);
+  requirePositive("inlier_distance", inlier_distance_m);
+  if (!(inlier_fraction > 0.0 && inlier_fraction <= 1.0))
+    throw optionError("inlier_fraction", "must be in (0, 1]", inlier_fraction);
+  if (runs < 1) throw optionError("runs", "must be >= 1", runs);
+  if (refine_iterations < 0)
+    throw optionError("refine_iterations", "must be >= 0", refine_iterations);
+  requirePositive("distinct_translation", distinct_translation_m);
+  requirePositive("distinct_rotation", distinct_rotation_rad);
+  if (!(ambiguity_tolerance >= 0.0 && ambiguity_tolerance < 1.0))
+    throw optionError("ambiguity_tolerance", "must be in [0, 1)", ambiguity_tolerance);
+}
+
+GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
+                         const GlobalOptions& options, std::optional<Pose> nominal) {
+  const auto start = std::chrono::steady_clock::now();
+  options.validate();
+  if (scene.empty()) throw InputError("the scene is empty");
+  if (model.points.empty() || model.points.size() != model.normals.size())
+    throw InputError("the model has no samples or not one normal per sample");
+  for (std::size_t i = 0; i < scene.size(); ++i)
+    if (!scene[i].allFinite())
+      throw InputError("scene point " + std::to_string(i) + " is not finite");
+  for (std::size_t i = 0; i < model.points.size(); ++i)
+    if (!model.points[i].allFinite() || !model.normals[i].allFinite())
+      throw InputError("model sample " + std::to_string(i) + " is not finite");
+  if (nominal && !nominal->matrix().allFinite()) throw InputError("the nominal pose is not finite");
+
+  GlobalResult result;
+  const Cloud::Ptr scene_cloud = prepareSceneCloud(scene, options);
+  const Cloud::Ptr model_cloud = downsampleModel(model, options);
+  if (scene_cloud->size() >= 3 && model_cloud->size() >= 3) {
+    const Features::Ptr scene_features = fpfh(scene_cloud, options.feature_radius_m);
+    const Features::Ptr model_features = fpfh(model_cloud, options.feature_radius_m);
+
+    pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33>
+        prerejective;
+    prerejective.setInputSource(model_cloud);
+    prerejective.setSourceFeatures(model_features);
+    prerejective.setInputTarget(scene_cloud);
+    prerejective.setTargetFeatures(scene_features);
+    prerejective.setMaximumIterations(options.max_iterations);
+    prerejective.setNumberOfSamples(3);
+    prerejective.setCorrespondenceRandomness(options.correspondence_randomness);
+    prerejective.setSimilarityThreshold(static_cast<float>(options.similarity_threshold));
+    prerejective.setMaxCorrespondenceDistance(options.inlier_distance_m);
+    prerejective.setInlierFraction(static_cast<float>(options.inlier_fraction));
+
+    // Hypotheses are refined and scored on the downsampled clouds, the model in the part frame.
+    auto model_xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (const pcl::PointNormal& p : *model_cloud)
+      model_xyz->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    pcl::KdTreeFLANN<pcl::PointXYZ> model_tree;
+    model_tree.setInputCloud(model_xyz);
+    std::vector<Eigen::Vector3d> scene_points;
+    for (const pcl::PointNormal& p : *scene_cloud) scene_points.emplace_back(p.x, p.y, p.z);
+
+    Cloud aligned;
+    for (int run = 0; run < options.runs; ++run) {
+      std::srand(options.seed + static_cast<unsigned>(run));
+      prerejective.align(aligned);
+      if (!prerejective.hasConverged()) continue;
+      Hypothesis h;
+      h.T_world_part.matrix() = prerejective.getFinalTransformation().cast<double>();
+      // Re-orthonormalize the rotation after the float round trip.
+      h.T_world_part.linear() = Eigen::Quaterniond(h.T_world_part.linear()).normalized().matrix();
+      h.T_world_part = refine(scene_points, model_tree, *model_xyz, h.T_world_part,
+                              2.0 * options.inlier_distance_m, options.refine_iterations);
+      h.T_world_part = refine(scene_points, model_tree, *model_xyz, h.T_world_part,
+                              options.inlier_distance_m, options.refine_iterations);
+      h.fitness = fitness(scene_points, model_tree, h.T_world_part, options.inlier_distance_m);
+      // Keep the better of two hypotheses that are not distinct.
+      bool merged = false;
+      for (Hypothesis& other : result.hypotheses)
+        if (!distinct(other.T_world_part, h.T_world_part, options)) {
+          if (h.fitness > other.fitness) other = h;
+          merged = true;
+          break;
+        }
+      if (!merged) result.hypotheses.push_back(h);
+    }
+  }
+
+  std::sort(result.hypotheses.begin(), result.hypotheses.end(),
+            [](const Hypothesis& a, const Hypothesis& b) { return a.fitness > b.fitness; });
+  if (!result.hypotheses.empty()) {
+    result.found = true;
+    const double bar = (1.0 - options.ambiguity_tolerance) * result.hypotheses.front().fitness;
+    const Hypothesis* chosen = &result.hypotheses.front();
+    for (const Hypothesis& h : result.hypotheses) {
+      if (h.fitness < bar) break;
+      if (&h != &result.hypotheses.front()) result.ambiguous = true;
+      if (nominal && poseDistance(h.T_world_part, *nominal, options) <
+                         poseDistance(chosen->T_world_part, *nominal, options))
+        chosen = &h;
+    }
+    result.T_world_part = chosen->T_world_part;
+    result.fitness = chosen->fitness;
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace cellmap

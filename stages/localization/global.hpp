@@ -1,0 +1,85 @@
+#pragma once
+/// Global (coarse) localization without a prior: FPFH features on voxel-downsampled clouds and
+/// PCL's SampleConsensusPrerejective, run with several seeds. Poses that fit about equally well
+/// but lie far apart (a symmetric part) are reported as ambiguous; the nominal pose, when given,
+/// then picks among them. The fine ICP (align() in icp.hpp) is run by the caller from the result.
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "pipeline/core/geometry.hpp"
+#include "stages/localization/model.hpp"
+
+namespace cellmap {
+
+struct GlobalOptions {
+  /// Voxel size (m) both clouds are downsampled to before features are computed ("voxel").
+  double voxel_m = 0.004;
+  /// Neighbourhood radius (m) of the scene normal estimate ("normal_radius").
+  double normal_radius_m = 0.01;
+  /// Neighbourhood radius (m) of the FPFH features ("feature_radius").
+  double feature_radius_m = 0.02;
+  /// Where the sensor was (world, m): scene normals are turned towards it so that they point out
+  /// of the surface, like the model's.
+  Eigen::Vector3d scene_viewpoint = Eigen::Vector3d::Zero();
+  /// RANSAC iterations of one run ("max_iterations").
+  int max_iterations = 10000;
+  /// Each model point is matched to one of its this many nearest scene features, at random
+  /// ("correspondence_randomness").
+  int correspondence_randomness = 5;
+  /// Edge-length similarity (0..1) a sample must have to be scored ("similarity_threshold").
+  double similarity_threshold = 0.9;
+  /// A model point within this distance (m) of a scene point is an inlier ("inlier_distance").
+  double inlier_distance_m = 0.004;
+  /// Fraction of the model points that must be inliers for a pose to be accepted
+  /// ("inlier_fraction").
+  double inlier_fraction = 0.15;
+  /// Independent runs, each seeded with seed + run ("runs").
+  int runs = 8;
+  unsigned seed = 0;
+  /// Each hypothesis is refined by this many point-to-point ICP iterations on the downsampled
+  /// clouds (twice: at 2 x and 1 x inlier_distance_m) before it is scored ("refine_iterations").
+  int refine_iterations = 30;
+  /// Two hypotheses are distinct when they differ by more than this translation (m) ...
+  double distinct_translation_m = 0.01;
+  /// ... or rotation (rad) ("distinct_translation", "distinct_rotation").
+  double distinct_rotation_rad = 0.1745;
+  /// A distinct hypothesis whose fitness is at least (1 - this) times the best makes the result
+  /// ambiguous ("ambiguity_tolerance").
+  double ambiguity_tolerance = 0.1;
+
+  /// Throws ConfigError naming the key (e.g. "global.voxel") and the rule.
+  void validate() const;
+};
+
+/// One candidate pose and how well it fits.
+struct Hypothesis {
+  Pose T_world_part = Pose::Identity();
+  /// Fraction of the downsampled scene points within inlier_distance_m of the placed model, at
+  /// the refined pose.
+  double fitness = 0.0;
+};
+
+struct GlobalResult {
+  /// The chosen pose: the best fit, or among the near-best the one nearest the nominal pose.
+  Pose T_world_part = Pose::Identity();
+  double fitness = 0.0;
+  /// At least one run found a pose.
+  bool found = false;
+  /// Distinct hypotheses fit about equally well (see GlobalOptions::ambiguity_tolerance).
+  bool ambiguous = false;
+  /// The distinct hypotheses found, best fitness first.
+  std::vector<Hypothesis> hypotheses;
+  /// Wall time of alignGlobal() (s).
+  double seconds = 0.0;
+};
+
+/// Finds the part (model, part frame) in the scene (world frame, m) without a prior. Throws
+/// InputError on a non-finite or empty scene or model or a non-finite nominal pose, and
+/// ConfigError on invalid options. A part not found is reported in the result (found = false).
+/// Seeds the C library's rand() (PCL's sampler draws from it): not for concurrent use.
+[[nodiscard]] GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene,
+                                       const SampledModel& model, const GlobalOptions& options,
+                                       std::optional<Pose> nominal = std::nullopt);
+
+}  // namespace cellmap

@@ -1,0 +1,158 @@
+#include "stages/localization/scene_prep.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+
+#include "pipeline/core/error.hpp"
+
+namespace cellmap {
+namespace {
+
+template <typename T>
+ConfigError optionError(const std::string& key, const std::string& rule, T value) {
+  return ConfigError(rule + ", got " + std::to_string(value), Location{"", std::nullopt, key});
+}
+
+}  // namespace
+
+Eigen::AlignedBox3d partBox(const TriangleModel& model) {
+  if (model.vertices.empty()) throw InputError("the part model has no vertices");
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& v : model.vertices) box.extend(v);
+  return box;
+}
+
+void ScenePrepOptions::validate() const {
+  if (!(std::isfinite(margin_m) && margin_m >= 0.0))
+    throw optionError("crop_margin", "must be a finite distance >= 0 (m)", margin_m);
+  if (T_world_part) {
+    if (!T_world_part->matrix().allFinite())
+      throw ConfigError("must be a finite pose", Location{"", std::nullopt, "crop_pose"});
+    if (part_box.isEmpty() || !part_box.min().allFinite() || !part_box.max().allFinite())
+      throw ConfigError("must be a finite, non-empty box when cropping around a pose",
+                        Location{"", std::nullopt, "crop_box"});
+  }
+  if (up_axis && !(up_axis->allFinite() && up_axis->norm() > 1e-12))
+    throw ConfigError("must be a finite non-zero vector", Location{"", std::nullopt, "up_axis"});
+  if (!(std::isfinite(plane_max_angle_rad) && plane_max_angle_rad > 0.0 &&
+        plane_max_angle_rad <= M_PI / 2))
+    throw optionError("plane_max_angle", "must be in (0, pi/2] (rad)", plane_max_angle_rad);
+  if (!(std::isfinite(plane_distance_m) && plane_distance_m > 0.0))
+    throw optionError("plane_distance", "must be a finite distance > 0 (m)", plane_distance_m);
+  if (!(min_plane_fraction >= 0.0 && min_plane_fraction <= 1.0))
+    throw optionError("min_plane_fraction", "must be in [0, 1]", min_plane_fraction);
+  if (plane_iterations < 1) throw optionError("plane_iterations", "must be >= 1", plane_iterations);
+  if (!(std::isfinite(voxel_m) && voxel_m >= 0.0))
+    throw optionError("voxel", "must be a finite size >= 0 (m; 0 = off)", voxel_m);
+}
+
+std::vector<Eigen::Vector3d> voxelCentroids(const std::vector<Eigen::Vector3d>& points,
+                                            double voxel_m) {
+  if (voxel_m <= 0.0) return points;
+  std::unordered_map<std::uint64_t, std::size_t> index;
+  std::vector<Eigen::Vector3d> sums;
+  std::vector<int> counts;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Array3i v = (p / voxel_m).array().floor().cast<int>();
+    // 21 bits per axis: unique within +-1e6 voxels, far beyond any cell.
+    const std::uint64_t key = (static_cast<std::uint64_t>(v.x() & 0x1fffff) << 42) |
+                              (static_cast<std::uint64_t>(v.y() & 0x1fffff) << 21) |
+                              static_cast<std::uint64_t>(v.z() & 0x1fffff);
+    const auto [it, inserted] = index.try_emplace(key, sums.size());
+    if (inserted) {
+      sums.push_back(p);
+      counts.push_back(1);
+    } else {
+      sums[it->second] += p;
+      ++counts[it->second];
+    }
+  }
+  for (std::size_t i = 0; i < sums.size(); ++i) sums[i] /= counts[i];
+  return sums;
+}
+
+PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
+                           const ScenePrepOptions& options) {
+  options.validate();
+  for (std::size_t i = 0; i < scene.size(); ++i)
+    if (!scene[i].allFinite())
+      throw InputError("scene point " + std::to_string(i) + " is not finite");
+
+  PreparedScene result;
+  result.points_in = scene.size();
+
+  std::vector<Eigen::Vector3d> points;
+  if (options.T_world_part) {
+    // Test in the part frame: the box is axis-aligned there.
+    const Pose T_part_world = options.T_world_part->inverse();
+    const Eigen::Vector3d grow = Eigen::Vector3d::Constant(options.margin_m);
+    const Eigen::AlignedBox3d box(options.part_box.min() - grow, options.part_box.max() + grow);
+    for (const Eigen::Vector3d& p : scene)
+      if (box.contains(T_part_world * p)) points.push_back(p);
+  } else {
+    points = scene;
+  }
+  result.points_after_crop = points.size();
+
+  if (options.remove_plane && points.size() >= 3) {
+    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    cloud->reserve(points.size());
+    for (const Eigen::Vector3d& p : points)
+      cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                     static_cast<float>(p.z())));
+    pcl::SACSegmentation<pcl::PointXYZ> segmentation;
+    segmentation.setOptimizeCoefficients(true);
+    segmentation.setMethodType(pcl::SAC_RANSAC);
+    segmentation.setDistanceThreshold(options.plane_distance_m);
+    segmentation.setMaxIterations(options.plane_iterations);
+    if (options.up_axis) {
+      const Eigen::Vector3d up = options.up_axis->normalized();
+      segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+      segmentation.setAxis(up.cast<float>());
+      segmentation.setEpsAngle(options.plane_max_angle_rad);
+    } else {
+      segmentation.setModelType(pcl::SACMODEL_PLANE);
+    }
+    segmentation.setInputCloud(cloud);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients coefficients;
+    segmentation.segment(inliers, coefficients);
+    if (coefficients.values.size() == 4 && !inliers.indices.empty()) {
+      Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                            coefficients.values[3]);
+      const double norm = plane.head<3>().norm();
+      if (norm > 0.0 && std::isfinite(norm)) {
+        plane /= norm;
+        // Inliers by the (double) plane: the same rule for every point.
+        std::vector<Eigen::Vector3d> kept;
+        kept.reserve(points.size());
+        for (const Eigen::Vector3d& p : points)
+          if (std::abs(plane.head<3>().dot(p) + plane.w()) > options.plane_distance_m)
+            kept.push_back(p);
+        const std::size_t removed = points.size() - kept.size();
+        if (static_cast<double>(removed) >=
+            options.min_plane_fraction * static_cast<double>(points.size())) {
+          result.plane_points_removed = removed;
+          result.plane = plane;
+          points = std::move(kept);
+        }
+      }
+    }
+  }
+
+  result.points = voxelCentroids(points, options.voxel_m);
+  result.points_out = result.points.size();
+  return result;
+}
+
+}  // namespace cellmap

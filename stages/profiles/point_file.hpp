@@ -1,0 +1,16 @@
+#pragma once
+/// Plain point clouds from files (a scene to localize a part in, a reference cloud).
+#include <Eigen/Core>
+#include <filesystem>
+#include <vector>
+
+namespace cellmap {
+
+/// The finite points of a .pcd or .ply file (fields x y z), times `scale` (1e-3 for mm).
+/// Non-finite points are dropped: PCL's readers keep organized NaN points and say the cloud is
+/// dense. Throws InputError naming the file if it is missing, unreadable, not .pcd/.ply, or holds
+/// no finite point.
+[[nodiscard]] std::vector<Eigen::Vector3d> readPoints(const std::filesystem::path& file,
+                                                      double scale = 1.0);
+
+}  // namespace cellmap

@@ -1,0 +1,132 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <sstream>
+
+#include "pipeline/core/error.hpp"
+#include "stages/localization/gicp.hpp"
+#include "stages/localization/model.hpp"
+#include "tests/stages/localization/localization_test_meshes.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// The fixed start the issue asks for: 20 mm and 10 degrees off the truth.
+Pose perturbed(const Pose& T_truth) {
+  Pose delta = Pose::Identity();
+  delta.linear() = Eigen::AngleAxisd(10.0 * kDeg, Eigen::Vector3d(1, -2, 1).normalized()).matrix();
+  delta.translation() = 0.020 * Eigen::Vector3d(2, 1, -1).normalized();
+  return T_truth * delta;
+}
+
+void report(const std::string& name, const Localization& r, const Pose& T_truth) {
+  std::cout << name << ": " << translationDistance(r.T_world_part, T_truth) * 1e3 << " mm, "
+            << rotationAngle(r.T_world_part, T_truth) / kDeg << " deg, " << r.iterations
+            << " iterations, fitness " << r.fitness << ", rmse " << r.inlier_rmse_m * 1e3
+            << " mm, overlap " << r.overlap << ", " << r.seconds << " s\n";
+}
+
+TEST(Gicp, SyntheticPartFrom20mmAnd10DegreesOff) {
+  const test::TempDir dir;
+  const auto path = dir / "l_shape.stl";
+  test::writeAsciiStl(path, test::lShapeTriangles());
+  const TriangleModel mesh = loadModel(path);
+  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
+  // The scan sees the part from one side only, with other samples than the model's.
+  const SampledModel seen = sampleSurface(
+      mesh, {0.0015, test::kSeed + 1, std::vector<Eigen::Vector3d>{{0.3, 0.4, -1.0}}});
+
+  Pose T_world_part = Pose::Identity();
+  T_world_part.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
+  T_world_part.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
+  std::mt19937 rng(test::kSeed);
+  std::normal_distribution<double> noise(0.0, 0.0001);
+  std::vector<Eigen::Vector3d> scene;
+  for (const Eigen::Vector3d& p : seen.points)
+    scene.push_back(T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+
+  const Localization result = alignGicp(scene, model, perturbed(T_world_part), GicpOptions{});
+  report("GICP synthetic L-shape", result, T_world_part);
+  EXPECT_TRUE(test::poseNear(result.T_world_part, T_world_part, 0.0005, 0.1 * kDeg));
+  EXPECT_TRUE(result.converged);
+  EXPECT_GT(result.fitness, 0.9);
+  EXPECT_GT(result.overlap, 0.2);
+}
+
+TEST(Gicp, BadOptionsNameTheKey) {
+  const auto expectKey = [](const GicpOptions& options, const std::string& key) {
+    try {
+      options.validate();
+      ADD_FAILURE() << "expected a ConfigError for " << key;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.where().key, key) << e.what();
+    }
+  };
+  GicpOptions options;
+  options.max_iterations = 0;
+  expectKey(options, "gicp.max_iterations");
+  options = {};
+  options.covariance_neighbours = 2;
+  expectKey(options, "gicp.covariance_neighbours");
+  options = {};
+  options.epsilon = 0.0;
+  expectKey(options, "gicp.epsilon");
+  options = {};
+  options.schedule[2].max_correspondence_m = 0.0;
+  expectKey(options, "gicp.schedule[2].max_correspondence_m");
+  options = {};
+  options.schedule.clear();
+  expectKey(options, "gicp.schedule");
+}
+
+TEST(Gicp, EmptySceneIsAnInputError) {
+  const SampledModel model{{Eigen::Vector3d::Zero()}, {Eigen::Vector3d::UnitZ()}};
+  EXPECT_THROW((void)alignGicp({}, model, Pose::Identity(), GicpOptions{}), InputError);
+}
+
+/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t (PROVENANCE).
+Pose bunnyTruth(const std::filesystem::path& conf, const std::string& scan) {
+  std::ifstream in(conf);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string kind, file;
+    Eigen::Vector3d t;
+    Eigen::Vector4d q;
+    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
+        kind == "bmesh" && file == scan) {
+      Pose T_mesh_scan = Pose::Identity();
+      T_mesh_scan.linear() = makePose(t, q).linear().transpose();
+      T_mesh_scan.translation() = t;
+      // The scan is the world here and the mesh is the part.
+      return T_mesh_scan.inverse();
+    }
+  }
+  ADD_FAILURE() << scan << " is not in " << conf;
+  return Pose::Identity();
+}
+
+TEST(Gicp, BunnyScanFrom20mmAnd10DegreesOff) {
+  CELLMAP_REQUIRE_SHARED_DATA(bunny, "stanford_bunny");
+  const SampledModel model = sampleSurface(loadModel(bunny / "reconstruction" / "bun_zipper.ply"),
+                                           {0.001, test::kSeed, std::nullopt});
+  const std::vector<Eigen::Vector3d> scene =
+      test::readAsciiPlyVertices(bunny / "data" / "bun045.ply");
+  ASSERT_GT(scene.size(), 30000U);
+  const Pose T_world_part = bunnyTruth(bunny / "data" / "bun.conf", "bun045.ply");
+
+  const Localization result = alignGicp(scene, model, perturbed(T_world_part), GicpOptions{});
+  report("GICP bun045", result, T_world_part);
+  EXPECT_TRUE(test::poseNear(result.T_world_part, T_world_part, 0.0003, 0.1 * kDeg));
+  EXPECT_TRUE(result.converged);
+}
+
+}  // namespace
+}  // namespace cellmap

@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <string>
+
+#include "pipeline/core/error.hpp"
+#include "stages/localization/global.hpp"
+#include "stages/localization/icp.hpp"
+#include "stages/localization/model.hpp"
+#include "stages/localization/scene_prep.hpp"
+#include "tests/stages/localization/localization_test_meshes.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// A plain box (60 x 40 x 25 mm) from the origin, outward winding: symmetric under half turns.
+std::vector<Eigen::Matrix3d> boxTriangles() {
+  const Eigen::Vector3d size(0.06, 0.04, 0.025);
+  std::vector<Eigen::Matrix3d> triangles;
+  const auto corner = [&](int x, int y, int z) {
+    return Eigen::Vector3d(x * size.x(), y * size.y(), z * size.z());
+  };
+  const auto quad = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                        const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+    Eigen::Matrix3d m;
+    m << a, b, c;
+    triangles.push_back(m);
+    m << a, c, d;
+    triangles.push_back(m);
+  };
+  quad(corner(0, 0, 0), corner(0, 1, 0), corner(1, 1, 0), corner(1, 0, 0));  // -z
+  quad(corner(0, 0, 1), corner(1, 0, 1), corner(1, 1, 1), corner(0, 1, 1));  // +z
+  quad(corner(0, 0, 0), corner(1, 0, 0), corner(1, 0, 1), corner(0, 0, 1));  // -y
+  quad(corner(0, 1, 0), corner(0, 1, 1), corner(1, 1, 1), corner(1, 1, 0));  // +y
+  quad(corner(0, 0, 0), corner(0, 0, 1), corner(0, 1, 1), corner(0, 1, 0));  // -x
+  quad(corner(1, 0, 0), corner(1, 1, 0), corner(1, 1, 1), corner(1, 0, 1));  // +x
+  return triangles;
+}
+
+/// A scan of the part resting on a table: the part seen from one oblique direction, the table
+/// (0.4 m square), and clutter (a sphere and loose points) at least 0.15 m away from the part.
+struct Scan {
+  std::vector<Eigen::Vector3d> points;
+  Eigen::Vector3d sensor;
+};
+
+Scan scanOf(const TriangleModel& mesh, const Pose& T_world_part, unsigned seed) {
+  Scan scan;
+  const Eigen::Vector3d ray = Eigen::Vector3d(0.3, 0.4, -1.0).normalized();
+  scan.sensor = T_world_part.translation() - 0.8 * ray;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.0001);
+  const SamplingOptions seen{0.0015, seed,
+                             std::vector<Eigen::Vector3d>{T_world_part.linear().transpose() * ray}};
+  for (const Eigen::Vector3d& p : sampleSurface(mesh, seen).points)
+    scan.points.push_back(T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  std::uniform_real_distribution<double> across(-0.2, 0.2), up(0.005, 0.1), unit(-1.0, 1.0);
+  for (int i = 0; i < 6000; ++i) scan.points.emplace_back(across(rng), across(rng), noise(rng));
+  const Eigen::Vector2d part_xy = T_world_part.translation().head<2>();
+  const Eigen::Vector3d sphere(part_xy.x() > 0 ? -0.12 : 0.12, part_xy.y() > 0 ? -0.12 : 0.12,
+                               0.03);
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector3d d(unit(rng), unit(rng), unit(rng));
+    if (d.norm() > 0.1) scan.points.push_back(sphere + 0.03 * d.normalized());
+  }
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Vector3d p(across(rng), across(rng), up(rng));
+    if ((p.head<2>() - part_xy).norm() > 0.15) scan.points.push_back(p);
+  }
+  return scan;
+}
+
+TriangleModel meshOf(const test::TempDir& dir, const std::vector<Eigen::Matrix3d>& triangles) {
+  const auto path = dir / "part.stl";
+  test::writeAsciiStl(path, triangles);
+  return loadModel(path);
+}
+
+/// Plane removal and downsampling, no crop: global localization has no prior.
+std::vector<Eigen::Vector3d> prepared(const Scan& scan) {
+  ScenePrepOptions options;
+  options.up_axis = Eigen::Vector3d::UnitZ();
+  options.voxel_m = 0.0015;
+  return prepareScene(scan.points, options).points;
+}
+
+TEST(Global, FindsThePartWithoutPriorOnNineOfTenPlacements) {
+  const test::TempDir dir;
+  const TriangleModel mesh = meshOf(dir, test::lShapeTriangles());
+  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
+  std::mt19937 rng(test::kSeed);
+  std::uniform_real_distribution<double> yaw(-M_PI, M_PI), across(-0.1, 0.1);
+  int hits = 0;
+  for (int placement = 0; placement < 10; ++placement) {
+    Pose T_truth = Pose::Identity();
+    T_truth.linear() = Eigen::AngleAxisd(yaw(rng), Eigen::Vector3d::UnitZ()).matrix();
+    T_truth.translation() = Eigen::Vector3d(across(rng), across(rng), 0.0);
+    const Scan scan = scanOf(mesh, T_truth, test::kSeed + static_cast<unsigned>(placement));
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<Eigen::Vector3d> scene = prepared(scan);
+    GlobalOptions options;
+    options.seed = test::kSeed;
+    options.scene_viewpoint = scan.sensor;
+    const GlobalResult coarse = alignGlobal(scene, model, options);
+    const Localization fine = align(scene, model, coarse.T_world_part, IcpOptions{});
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const bool hit = coarse.found && test::poseNear(fine.T_world_part, T_truth, 0.0005, 0.1 * kDeg);
+    hits += hit ? 1 : 0;
+    EXPECT_FALSE(coarse.ambiguous) << "placement " << placement << ": the L-shape is not symmetric";
+    std::cout << "placement " << placement << ": " << scene.size() << " points, coarse "
+              << translationDistance(coarse.T_world_part, T_truth) * 1e3 << " mm "
+              << rotationAngle(coarse.T_world_part, T_truth) / kDeg << " deg (fitness "
+              << coarse.fitness << ", " << coarse.hypotheses.size() << " hypotheses, "
+              << coarse.seconds << " s" << (coarse.ambiguous ? ", ambiguous" : "") << "), fine "
+              << translationDistance(fine.T_world_part, T_truth) * 1e3 << " mm "
+              << rotationAngle(fine.T_world_part, T_truth) / kDeg << " deg, total " << seconds
+              << " s" << (hit ? "" : "  MISS") << '\n';
+  }
+  std::cout << hits << " of 10 placements within 0.5 mm and 0.1 deg\n";
+  EXPECT_GE(hits, 9);
+}
+
+TEST(Global, SymmetricBoxIsAmbiguousAndTheNominalPicks) {
+  const test::TempDir dir;
+  const TriangleModel mesh = meshOf(dir, boxTriangles());
+  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
+  Pose T_truth = Pose::Identity();
+  T_truth.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).matrix();
+  T_truth.translation() = Eigen::Vector3d(0.03, -0.05, 0.0);
+  const Scan scan = scanOf(mesh, T_truth, test::kSeed);
+  const std::vector<Eigen::Vector3d> scene = prepared(scan);
+
+  // The nominal pose is off by a few millimetres and degrees, as a cell layout would be.
+  Pose nominal = T_truth;
+  nominal.translation() += Eigen::Vector3d(0.004, -0.003, 0.0);
+  nominal.linear() = Eigen::AngleAxisd(0.4 + 5.0 * kDeg, Eigen::Vector3d::UnitZ()).matrix();
+  GlobalOptions options;
+  options.seed = test::kSeed;
+  options.scene_viewpoint = scan.sensor;
+  options.runs = 16;  // more runs, so that the symmetric poses are all found
+  const GlobalResult coarse = alignGlobal(scene, model, options, nominal);
+  for (const Hypothesis& h : coarse.hypotheses)
+    std::cout << "hypothesis: fitness " << h.fitness << ", "
+              << translationDistance(h.T_world_part, T_truth) * 1e3 << " mm "
+              << rotationAngle(h.T_world_part, T_truth) / kDeg << " deg from the truth\n";
+  ASSERT_TRUE(coarse.found);
+  EXPECT_TRUE(coarse.ambiguous);
+  EXPECT_TRUE(test::poseNear(coarse.T_world_part, T_truth, 0.01, 10.0 * kDeg));
+  const Localization fine = align(scene, model, coarse.T_world_part, IcpOptions{});
+  EXPECT_TRUE(test::poseNear(fine.T_world_part, T_truth, 0.0005, 0.1 * kDeg));
+
+  // A nominal pose near the box turned by half a turn about its vertical axis picks that pose.
+  Pose half_turn = Pose::Identity();
+  half_turn.translation() = Eigen::Vector3d(0.03, 0.02, 0.0);
+  half_turn.rotate(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()));
+  half_turn.translate(Eigen::Vector3d(-0.03, -0.02, 0.0));
+  const Pose T_turned = T_truth * half_turn;
+  const GlobalResult turned = alignGlobal(scene, model, options, nominal * half_turn);
+  EXPECT_TRUE(turned.ambiguous);
+  EXPECT_TRUE(test::poseNear(turned.T_world_part, T_turned, 0.01, 10.0 * kDeg));
+}
+
+TEST(Global, InvalidInputsAndOptions) {
+  const test::TempDir dir;
+  const SampledModel model =
+      sampleSurface(meshOf(dir, boxTriangles()), {0.002, test::kSeed, std::nullopt});
+  GlobalOptions options;
+  options.voxel_m = 0.0;
+  try {
+    (void)alignGlobal(model.points, model, options);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "global.voxel") << e.what();
+  }
+  EXPECT_THROW((void)alignGlobal({}, model, GlobalOptions{}), InputError);
+  EXPECT_THROW((void)alignGlobal(model.points, SampledModel{}, GlobalOptions{}), InputError);
+}
+
+}  // namespace
+}  // namespace cellmap
