@@ -7,6 +7,8 @@
 
 #include "stages/localization/global.hpp"
 
+#include "stages/localization/alignment_support.hpp"
+
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/kdtree/kdtree_flann.h>
@@ -110,7 +112,7 @@ Cloud::Ptr downsampleModel(const SampledModel& model, const GlobalOptions& optio
 /// Voxel centroids of the scene with PCA normals turned towards the viewpoint.
 Cloud::Ptr prepareSceneCloud(const std::vector<Eigen::Vector3d>& scene,
                              const GlobalOptions& options) {
-  const std::vector<Eigen::Vector3d> points = voxelCentroids(scene, options.voxel_m);
+  const std::vector<Eigen::Vector3d> points = alignment::voxelAverage(scene, options.voxel_m);
   const pcl::PointCloud<pcl::Normal> normals =
       pcaNormals(points, options.normal_radius_m, options.scene_viewpoint);
   auto cloud = pcl::make_shared<Cloud>();

@@ -1,5 +1,7 @@
 #include "stages/localization/scene_prep.hpp"
 
+#include "stages/localization/alignment_support.hpp"
+
 #include <pcl/ModelCoefficients.h>
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
@@ -11,7 +13,6 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
-#include <unordered_map>
 
 #include "pipeline/core/error.hpp"
 
@@ -54,31 +55,6 @@ void ScenePrepOptions::validate() const {
   if (plane_iterations < 1) throw optionError("plane_iterations", "must be >= 1", plane_iterations);
   if (!(std::isfinite(voxel_m) && voxel_m >= 0.0))
     throw optionError("voxel", "must be a finite size >= 0 (m; 0 = off)", voxel_m);
-}
-
-std::vector<Eigen::Vector3d> voxelCentroids(const std::vector<Eigen::Vector3d>& points,
-                                            double voxel_m) {
-  if (voxel_m <= 0.0) return points;
-  std::unordered_map<std::uint64_t, std::size_t> index;
-  std::vector<Eigen::Vector3d> sums;
-  std::vector<int> counts;
-  for (const Eigen::Vector3d& p : points) {
-    const Eigen::Array3i v = (p / voxel_m).array().floor().cast<int>();
-    // 21 bits per axis: unique within +-1e6 voxels, far beyond any cell.
-    const std::uint64_t key = (static_cast<std::uint64_t>(v.x() & 0x1fffff) << 42) |
-                              (static_cast<std::uint64_t>(v.y() & 0x1fffff) << 21) |
-                              static_cast<std::uint64_t>(v.z() & 0x1fffff);
-    const auto [it, inserted] = index.try_emplace(key, sums.size());
-    if (inserted) {
-      sums.push_back(p);
-      counts.push_back(1);
-    } else {
-      sums[it->second] += p;
-      ++counts[it->second];
-    }
-  }
-  for (std::size_t i = 0; i < sums.size(); ++i) sums[i] /= counts[i];
-  return sums;
 }
 
 PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
@@ -150,7 +126,7 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
     }
   }
 
-  result.points = voxelCentroids(points, options.voxel_m);
+  result.points = alignment::voxelAverage(points, options.voxel_m);
   result.points_out = result.points.size();
   return result;
 }

@@ -64,9 +64,4 @@ struct PreparedScene {
 [[nodiscard]] PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
                                          const ScenePrepOptions& options);
 
-/// Centroid of the points in each voxel of size voxel_m, in order of first appearance
-/// (deterministic); voxel_m <= 0 returns the points unchanged.
-[[nodiscard]] std::vector<Eigen::Vector3d> voxelCentroids(
-    const std::vector<Eigen::Vector3d>& points, double voxel_m);
-
 }  // namespace cellmap
