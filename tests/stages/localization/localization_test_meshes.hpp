@@ -1,13 +1,19 @@
 #pragma once
 /// Small geometry for the localization tests: an L-shaped prism (no rotational symmetry) written
-/// as ASCII STL, and a reader for the Stanford scans' vertices.
+/// as ASCII STL, a reader for the Stanford scans' vertices and their true poses, the 20 mm / 10
+/// degree start the issue asks for.
+#include <gtest/gtest.h>
+
 #include <Eigen/Geometry>
 #include <array>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "stages/localization/icp.hpp"
 
 namespace cellmap::test {
 
@@ -77,6 +83,44 @@ inline std::vector<Eigen::Vector3d> readAsciiPlyVertices(const std::filesystem::
     if (words >> p.x() >> p.y() >> p.z() && p.allFinite()) points.push_back(p);
   }
   return points;
+}
+
+/// The fixed start the issue asks for: 20 mm and 10 degrees off the truth.
+inline Pose perturbed(const Pose& T_truth) {
+  Pose delta = Pose::Identity();
+  delta.linear() =
+      Eigen::AngleAxisd(10.0 * (M_PI / 180.0), Eigen::Vector3d(1, -2, 1).normalized()).matrix();
+  delta.translation() = 0.020 * Eigen::Vector3d(2, 1, -1).normalized();
+  return T_truth * delta;
+}
+
+inline void report(const std::string& name, const Localization& r, const Pose& T_truth) {
+  std::cout << name << ": " << translationDistance(r.T_world_part, T_truth) * 1e3 << " mm, "
+            << rotationAngle(r.T_world_part, T_truth) / (M_PI / 180.0) << " deg, " << r.iterations
+            << " iterations, fitness " << r.fitness << ", rmse " << r.inlier_rmse_m * 1e3
+            << " mm, overlap " << r.overlap << ", " << r.seconds << " s\n";
+}
+
+/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t (PROVENANCE).
+inline Pose bunnyTruth(const std::filesystem::path& conf, const std::string& scan) {
+  std::ifstream in(conf);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string kind, file;
+    Eigen::Vector3d t;
+    Eigen::Vector4d q;
+    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
+        kind == "bmesh" && file == scan) {
+      Pose T_mesh_scan = Pose::Identity();
+      T_mesh_scan.linear() = makePose(t, q).linear().transpose();
+      T_mesh_scan.translation() = t;
+      // The scan is the world here and the mesh is the part.
+      return T_mesh_scan.inverse();
+    }
+  }
+  ADD_FAILURE() << scan << " is not in " << conf;
+  return Pose::Identity();
 }
 
 }  // namespace cellmap::test

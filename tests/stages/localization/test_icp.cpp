@@ -16,22 +16,11 @@
 namespace cellmap {
 namespace {
 
+using test::bunnyTruth;
+using test::perturbed;
+using test::report;
+
 constexpr double kDeg = M_PI / 180.0;
-
-/// The fixed start the issue asks for: 20 mm and 10 degrees off the truth.
-Pose perturbed(const Pose& T_truth) {
-  Pose delta = Pose::Identity();
-  delta.linear() = Eigen::AngleAxisd(10.0 * kDeg, Eigen::Vector3d(1, -2, 1).normalized()).matrix();
-  delta.translation() = 0.020 * Eigen::Vector3d(2, 1, -1).normalized();
-  return T_truth * delta;
-}
-
-void report(const std::string& name, const Localization& r, const Pose& T_truth) {
-  std::cout << name << ": " << translationDistance(r.T_world_part, T_truth) * 1e3 << " mm, "
-            << rotationAngle(r.T_world_part, T_truth) / kDeg << " deg, " << r.iterations
-            << " iterations, fitness " << r.fitness << ", rmse " << r.inlier_rmse_m * 1e3
-            << " mm, overlap " << r.overlap << ", " << r.seconds << " s\n";
-}
 
 SampledModel lShapeModel(const test::TempDir& dir) {
   const auto path = dir / "l_shape.stl";
@@ -105,28 +94,6 @@ TEST(Icp, BadOptionsNameTheKey) {
   options = {};
   options.schedule.clear();
   expectKey(options, "icp.schedule");
-}
-
-/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t (PROVENANCE).
-Pose bunnyTruth(const std::filesystem::path& conf, const std::string& scan) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string kind, file;
-    Eigen::Vector3d t;
-    Eigen::Vector4d q;
-    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
-        kind == "bmesh" && file == scan) {
-      Pose T_mesh_scan = Pose::Identity();
-      T_mesh_scan.linear() = makePose(t, q).linear().transpose();
-      T_mesh_scan.translation() = t;
-      // The scan is the world here and the mesh is the part.
-      return T_mesh_scan.inverse();
-    }
-  }
-  ADD_FAILURE() << scan << " is not in " << conf;
-  return Pose::Identity();
 }
 
 class BunnyScan : public ::testing::TestWithParam<std::string> {};
