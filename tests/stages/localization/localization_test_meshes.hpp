@@ -9,11 +9,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "stages/localization/icp.hpp"
+#include "stages/localization/model.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cellmap::test {
 
@@ -121,6 +124,33 @@ inline Pose bunnyTruth(const std::filesystem::path& conf, const std::string& sca
   }
   ADD_FAILURE() << scan << " is not in " << conf;
   return Pose::Identity();
+}
+
+/// A one-sided, noisy scan of the L-shaped part at a known pose, and the part's full model.
+struct SyntheticScan {
+  SampledModel model;                  ///< 1 mm samples of the whole surface (part frame)
+  std::vector<Eigen::Vector3d> scene;  ///< other samples, seen from one side, 0.1 mm noise (world)
+  Pose T_world_part = Pose::Identity();
+};
+
+/// Writes the L-shape as STL into `dir`, loads it back and makes the scan.
+inline SyntheticScan syntheticLShapeScan(const std::filesystem::path& dir) {
+  const auto path = dir / "l_shape.stl";
+  writeAsciiStl(path, lShapeTriangles());
+  const TriangleModel mesh = loadModel(path);
+  SyntheticScan out;
+  out.model = sampleSurface(mesh, {0.001, kSeed, std::nullopt});
+  // The scan sees the part from one side only, with other samples than the model's.
+  const SampledModel seen =
+      sampleSurface(mesh, {0.0015, kSeed + 1, std::vector<Eigen::Vector3d>{{0.3, 0.4, -1.0}}});
+  out.T_world_part.linear() =
+      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
+  out.T_world_part.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
+  std::mt19937 rng(kSeed);
+  std::normal_distribution<double> noise(0.0, 0.0001);
+  for (const Eigen::Vector3d& p : seen.points)
+    out.scene.push_back(out.T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  return out;
 }
 
 }  // namespace cellmap::test

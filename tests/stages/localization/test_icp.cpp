@@ -30,23 +30,10 @@ SampledModel lShapeModel(const test::TempDir& dir) {
 
 TEST(Icp, SyntheticPartFrom20mmAnd10DegreesOff) {
   const test::TempDir dir;
-  const auto path = dir / "l_shape.stl";
-  test::writeAsciiStl(path, test::lShapeTriangles());
-  const TriangleModel mesh = loadModel(path);
-  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
-  // The scan sees the part from one side only, with other samples than the model's.
-  const SampledModel seen = sampleSurface(
-      mesh, {0.0015, test::kSeed + 1, std::vector<Eigen::Vector3d>{{0.3, 0.4, -1.0}}});
-
-  Pose T_world_part = Pose::Identity();
-  T_world_part.linear() =
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
-  T_world_part.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
-  std::mt19937 rng(test::kSeed);
-  std::normal_distribution<double> noise(0.0, 0.0001);
-  std::vector<Eigen::Vector3d> scene;
-  for (const Eigen::Vector3d& p : seen.points)
-    scene.push_back(T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+  const test::SyntheticScan synthetic = test::syntheticLShapeScan(dir.path());
+  const SampledModel& model = synthetic.model;
+  const std::vector<Eigen::Vector3d>& scene = synthetic.scene;
+  const Pose& T_world_part = synthetic.T_world_part;
 
   const Localization result = align(scene, model, perturbed(T_world_part), IcpOptions{});
   report("synthetic L-shape", result, T_world_part);
