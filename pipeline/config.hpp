@@ -108,6 +108,18 @@ void checkOptions(ConfigCheck& check, const Options& options) {
   }
 }
 
+/// The same, for options whose members a config names differently: `config_key` maps the key
+/// validate() names (e.g. "icp.huber_delta_m") to the config's (e.g. "huber").
+template <class Options, class KeyMap>
+void checkOptions(ConfigCheck& check, const Options& options, const KeyMap& config_key) {
+  try {
+    options.validate();
+  } catch (const ConfigError& e) {
+    const std::string key = config_key(e.where().key);
+    check.require(false, key.c_str(), e.message());
+  }
+}
+
 /// One key of a config, as `cellmap stages` lists it.
 struct FieldInfo {
   std::string key;

@@ -216,24 +216,55 @@ void parallelFor(std::size_t n, int threads,
 }
 
 std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& points,
-                                          double voxel_m) {
-  if (voxel_m <= 0.0) return points;
+                                          double voxel_m,
+                                          const std::vector<Eigen::Vector3d>& attribute,
+                                          std::vector<Eigen::Vector3d>& attribute_out) {
+  const bool with_attribute = !attribute.empty();
+  if (with_attribute && attribute.size() != points.size())
+    throw InputError("voxelAverage: " + std::to_string(attribute.size()) + " attributes for " +
+                     std::to_string(points.size()) + " points");
+  attribute_out.clear();
+  if (voxel_m <= 0.0) {
+    attribute_out = attribute;
+    return points;
+  }
   std::unordered_map<std::uint64_t, std::size_t> index;
   index.reserve(points.size() / 4 + 16);
   std::vector<Eigen::Vector3d> sums;
   std::vector<int> counts;
-  for (const Eigen::Vector3d& p : points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
     const auto [it, inserted] = index.try_emplace(voxelKey(voxelOf(p, voxel_m)), sums.size());
     if (inserted) {
       sums.push_back(p);
       counts.push_back(1);
+      if (with_attribute) attribute_out.push_back(attribute[i]);
     } else {
       sums[it->second] += p;
       ++counts[it->second];
+      if (with_attribute) attribute_out[it->second] += attribute[i];
     }
   }
-  for (std::size_t i = 0; i < sums.size(); ++i) sums[i] /= counts[i];
+  for (std::size_t i = 0; i < sums.size(); ++i) {
+    sums[i] /= counts[i];
+    if (with_attribute) attribute_out[i] /= counts[i];
+  }
   return sums;
+}
+
+std::vector<std::size_t> firstPerVoxel(const std::vector<Eigen::Vector3d>& points, double voxel_m) {
+  std::unordered_map<std::uint64_t, bool> taken;
+  taken.reserve(points.size() / 4 + 16);
+  std::vector<std::size_t> first;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (taken.try_emplace(voxelKey(voxelOf(points[i], voxel_m)), true).second) first.push_back(i);
+  return first;
+}
+
+std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& points,
+                                          double voxel_m) {
+  std::vector<Eigen::Vector3d> unused;
+  return voxelAverage(points, voxel_m, {}, unused);
 }
 
 Pose exponential(const Eigen::Matrix<double, 6, 1>& delta) {

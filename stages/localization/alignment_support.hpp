@@ -64,6 +64,16 @@ void parallelFor(std::size_t n, int threads,
 [[nodiscard]] std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& points,
                                                         double voxel_m);
 
+/// The index of the first point in each voxel, in order (deterministic).
+[[nodiscard]] std::vector<std::size_t> firstPerVoxel(const std::vector<Eigen::Vector3d>& points,
+                                                     double voxel_m);
+
+/// The same, and the mean of a per-point attribute (one per point) over each voxel's points into
+/// `attribute_out`, in the same order.
+[[nodiscard]] std::vector<Eigen::Vector3d> voxelAverage(
+    const std::vector<Eigen::Vector3d>& points, double voxel_m,
+    const std::vector<Eigen::Vector3d>& attribute, std::vector<Eigen::Vector3d>& attribute_out);
+
 /// The rigid motion exp(delta) for delta = (rotation vector, translation).
 [[nodiscard]] Pose exponential(const Eigen::Matrix<double, 6, 1>& delta);
 

@@ -11,7 +11,6 @@
 
 #include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
@@ -83,17 +82,10 @@ bool finite(const pcl::Normal& n) {
 /// One model sample per voxel (the first), with a PCA normal estimated like the scene's (so that
 /// features compare alike at edges), turned outwards like the sample's face normal.
 Cloud::Ptr downsampleModel(const SampledModel& model, const GlobalOptions& options) {
-  std::unordered_map<std::uint64_t, bool> taken;
   std::vector<Eigen::Vector3d> points, face_normals;
-  for (std::size_t i = 0; i < model.points.size(); ++i) {
-    const Eigen::Array3i v = (model.points[i] / options.voxel_m).array().floor().cast<int>();
-    const std::uint64_t key = (static_cast<std::uint64_t>(v.x() & 0x1fffff) << 42) |
-                              (static_cast<std::uint64_t>(v.y() & 0x1fffff) << 21) |
-                              static_cast<std::uint64_t>(v.z() & 0x1fffff);
-    if (taken.try_emplace(key, true).second) {
-      points.push_back(model.points[i]);
-      face_normals.push_back(model.normals[i]);
-    }
+  for (const std::size_t i : alignment::firstPerVoxel(model.points, options.voxel_m)) {
+    points.push_back(model.points[i]);
+    face_normals.push_back(model.normals[i]);
   }
   const pcl::PointCloud<pcl::Normal> normals =
       pcaNormals(points, options.normal_radius_m, Eigen::Vector3d::Zero());
@@ -104,30 +96,76 @@ Cloud::Ptr downsampleModel(const SampledModel& model, const GlobalOptions& optio
       const Eigen::Vector3d pca(normals[i].normal_x, normals[i].normal_y, normals[i].normal_z);
       n = pca.dot(n) < 0.0 ? -pca : pca;
     }
-    cloud->push_back(toPcl(points[i], n));
+    pcl::PointNormal q = toPcl(points[i], n);
+    q.curvature = finite(normals[i]) ? normals[i].curvature : 0.0f;
+    cloud->push_back(q);
   }
   return cloud;
 }
 
-/// Voxel centroids of the scene with PCA normals turned towards the viewpoint.
+/// Voxel centroids of the scene with PCA normals turned towards the sensor: towards each point's
+/// own sensor origin where those are given (averaged over the voxel), else towards the viewpoint.
 Cloud::Ptr prepareSceneCloud(const std::vector<Eigen::Vector3d>& scene,
+                             const std::vector<Eigen::Vector3d>& origins,
                              const GlobalOptions& options) {
-  const std::vector<Eigen::Vector3d> points = alignment::voxelAverage(scene, options.voxel_m);
+  std::vector<Eigen::Vector3d> to_sensor;
+  if (!origins.empty()) {
+    to_sensor.reserve(scene.size());
+    for (std::size_t i = 0; i < scene.size(); ++i)
+      to_sensor.push_back((origins[i] - scene[i]).normalized());
+  }
+  std::vector<Eigen::Vector3d> view;
+  const std::vector<Eigen::Vector3d> points =
+      alignment::voxelAverage(scene, options.voxel_m, to_sensor, view);
   const pcl::PointCloud<pcl::Normal> normals =
       pcaNormals(points, options.normal_radius_m, options.scene_viewpoint);
   auto cloud = pcl::make_shared<Cloud>();
   for (std::size_t i = 0; i < points.size(); ++i) {
     const pcl::Normal& n = normals[i];
     if (!finite(n)) continue;  // too few neighbours for a normal
-    cloud->push_back(toPcl(points[i], Eigen::Vector3d(n.normal_x, n.normal_y, n.normal_z)));
+    Eigen::Vector3d normal(n.normal_x, n.normal_y, n.normal_z);
+    if (!view.empty() && normal.dot(view[i]) < 0.0) normal = -normal;
+    cloud->push_back(toPcl(points[i], normal));
   }
   return cloud;
 }
 
-Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius_m) {
+/// The most curved `fraction` of the cloud's points (edges and corners: flat faces all look alike
+/// to FPFH), thinned to one per voxel of voxel_m (the first) if that is > 0.
+Cloud::Ptr keypoints(const Cloud::Ptr& cloud, double voxel_m, double fraction) {
+  std::vector<float> curvature;
+  for (const pcl::PointNormal& p : *cloud) curvature.push_back(p.curvature);
+  float bar = -1.0f;
+  if (fraction < 1.0 && !curvature.empty()) {
+    const auto nth =
+        curvature.begin() +
+        static_cast<std::ptrdiff_t>((1.0 - fraction) * static_cast<double>(curvature.size()));
+    std::nth_element(curvature.begin(), nth, curvature.end());
+    bar = *nth;
+  }
+  std::vector<Eigen::Vector3d> points;
+  std::vector<std::size_t> index;
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if ((*cloud)[i].curvature >= bar) {
+      points.emplace_back((*cloud)[i].x, (*cloud)[i].y, (*cloud)[i].z);
+      index.push_back(i);
+    }
+  auto out = pcl::make_shared<Cloud>();
+  if (voxel_m <= 0.0) {
+    for (const std::size_t i : index) out->push_back((*cloud)[i]);
+  } else {
+    for (const std::size_t k : alignment::firstPerVoxel(points, voxel_m))
+      out->push_back((*cloud)[index[k]]);
+  }
+  return out;
+}
+
+/// FPFH features at the keypoints, over the neighbourhoods of the whole cloud.
+Features::Ptr fpfh(const Cloud::Ptr& points, const Cloud::Ptr& surface, double radius_m) {
   pcl::FPFHEstimationOMP<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33> estimation;
-  estimation.setInputCloud(cloud);
-  estimation.setInputNormals(cloud);
+  estimation.setInputCloud(points);
+  estimation.setSearchSurface(surface);
+  estimation.setInputNormals(surface);
   estimation.setSearchMethod(pcl::make_shared<pcl::search::KdTree<pcl::PointNormal>>());
   estimation.setRadiusSearch(radius_m);
   auto features = pcl::make_shared<Features>();
@@ -135,36 +173,62 @@ Features::Ptr fpfh(const Cloud::Ptr& cloud, double radius_m) {
   return features;
 }
 
-/// Point-to-point ICP of the scene onto the model from T_world_part: each scene point within
-/// max_m of its nearest model point (part frame, tree built once) is matched, the pose is
-/// re-estimated in closed form (Umeyama), for a fixed number of iterations or until it settles.
-Pose refine(const std::vector<Eigen::Vector3d>& scene,
-            const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree,
-            const pcl::PointCloud<pcl::PointXYZ>& model, Pose T_world_part, double max_m,
-            int iterations) {
-  const float max_sq = static_cast<float>(max_m * max_m);
-  pcl::Indices index(1);
-  std::vector<float> distance_sq(1);
+/// Points with unit normals: the scene's turned towards the sensor, the model's outwards.
+struct Oriented {
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
+Oriented oriented(const Cloud& cloud) {
+  Oriented out;
+  for (const pcl::PointNormal& p : cloud) {
+    out.points.emplace_back(p.x, p.y, p.z);
+    out.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+  }
+  return out;
+}
+
+/// The nearest model point (part frame) to q within max_squared whose normal is within 60 degrees
+/// of n, or -1. The sign matters: the inside and outside of a thin wall do not match each other.
+int compatibleNearest(const alignment::KdTree& model_tree, const Oriented& model,
+                      const Eigen::Vector3d& q, const Eigen::Vector3d& n, double max_squared,
+                      std::vector<int>& neighbours) {
+  constexpr int kCandidates = 8;
+  model_tree.nearestK(q, kCandidates, neighbours);
+  for (const int j : neighbours) {
+    const auto index = static_cast<std::size_t>(j);
+    if ((model.points[index] - q).squaredNorm() > max_squared) break;
+    if (model.normals[index].dot(n) >= 0.5) return j;
+  }
+  return -1;
+}
+
+/// Point-to-point ICP of the scene onto the model from T_world_part: each scene point is matched
+/// to its nearest compatible model point within max_m, the pose is re-estimated in closed form
+/// (Umeyama), for a fixed number of iterations or until it settles.
+Pose refine(const Oriented& scene, const alignment::KdTree& model_tree, const Oriented& model,
+            Pose T_world_part, double max_m, int iterations) {
+  std::vector<int> match(scene.points.size());
   for (int it = 0; it < iterations; ++it) {
     const Pose T_part_world = T_world_part.inverse();
-    std::vector<Eigen::Vector3d> from, to;
-    for (const Eigen::Vector3d& p : scene) {
-      const Eigen::Vector3d q = T_part_world * p;
-      const pcl::PointXYZ query(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                                static_cast<float>(q.z()));
-      if (model_tree.nearestKSearch(query, 1, index, distance_sq) == 1 &&
-          distance_sq[0] <= max_sq) {
-        const pcl::PointXYZ& m = model[static_cast<std::size_t>(index[0])];
-        from.push_back(Eigen::Vector3d(m.x, m.y, m.z));
-        to.push_back(p);
+    alignment::parallelFor(scene.points.size(), alignment::threadCount(0),
+                           [&](std::size_t begin, std::size_t end, int) {
+                             std::vector<int> neighbours;
+                             for (std::size_t i = begin; i < end; ++i)
+                               match[i] = compatibleNearest(
+                                   model_tree, model, T_part_world * scene.points[i],
+                                   T_part_world.linear() * scene.normals[i], max_m * max_m,
+                                   neighbours);
+                           });
+    const auto matched = static_cast<Eigen::Index>(
+        std::count_if(match.begin(), match.end(), [](int m) { return m >= 0; }));
+    if (matched < 3) break;
+    Eigen::Matrix3Xd a(3, matched), b(3, matched);
+    Eigen::Index column = 0;
+    for (std::size_t i = 0; i < scene.points.size(); ++i)
+      if (match[i] >= 0) {
+        a.col(column) = model.points[static_cast<std::size_t>(match[i])];
+        b.col(column++) = scene.points[i];
       }
-    }
-    if (from.size() < 3) break;
-    Eigen::Matrix3Xd a(3, from.size()), b(3, to.size());
-    for (std::size_t i = 0; i < from.size(); ++i) {
-      a.col(static_cast<Eigen::Index>(i)) = from[i];
-      b.col(static_cast<Eigen::Index>(i)) = to[i];
-    }
     Pose next;
     next.matrix() = Eigen::umeyama(a, b, false);
     const bool settled =
@@ -175,23 +239,20 @@ Pose refine(const std::vector<Eigen::Vector3d>& scene,
   return T_world_part;
 }
 
-/// Fraction of the scene points within max_m of the model placed by T_world_part.
-double fitness(const std::vector<Eigen::Vector3d>& scene,
-               const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree, const Pose& T_world_part,
-               double max_m) {
-  const float max_sq = static_cast<float>(max_m * max_m);
+/// Fraction of the scene points within max_m of a compatible point of the model placed by
+/// T_world_part.
+double fitness(const Oriented& scene, const alignment::KdTree& model_tree, const Oriented& model,
+               const Pose& T_world_part, double max_m) {
   const Pose T_part_world = T_world_part.inverse();
-  pcl::Indices index(1);
-  std::vector<float> distance_sq(1);
   std::size_t inliers = 0;
-  for (const Eigen::Vector3d& p : scene) {
-    const Eigen::Vector3d q = T_part_world * p;
-    const pcl::PointXYZ query(static_cast<float>(q.x()), static_cast<float>(q.y()),
-                              static_cast<float>(q.z()));
-    if (model_tree.nearestKSearch(query, 1, index, distance_sq) == 1 && distance_sq[0] <= max_sq)
+  std::vector<int> neighbours;
+  for (std::size_t i = 0; i < scene.points.size(); ++i)
+    if (compatibleNearest(model_tree, model, T_part_world * scene.points[i],
+                          T_part_world.linear() * scene.normals[i], max_m * max_m, neighbours) >= 0)
       ++inliers;
-  }
-  return scene.empty() ? 0.0 : static_cast<double>(inliers) / static_cast<double>(scene.size());
+  return scene.points.empty()
+             ? 0.0
+             : static_cast<double>(inliers) / static_cast<double>(scene.points.size());
 }
 
 bool distinct(const Pose& a, const Pose& b, const GlobalOptions& options) {
@@ -211,6 +272,10 @@ void GlobalOptions::validate() const {
   requirePositive("voxel", voxel_m);
   requirePositive("normal_radius", normal_radius_m);
   requirePositive("feature_radius", feature_radius_m);
+  if (!(keypoint_fraction > 0.0 && keypoint_fraction <= 1.0))
+    throw optionError("keypoint_fraction", "must be in (0, 1]", keypoint_fraction);
+  if (!(std::isfinite(keypoint_voxel_m) && keypoint_voxel_m >= 0.0))
+    throw optionError("keypoint_voxel", "must be a finite value >= 0", keypoint_voxel_m);
   if (!scene_viewpoint.allFinite())
     throw ConfigError("must be a finite point", Location{"", std::nullopt, "global.viewpoint"});
   if (max_iterations < 1) throw optionError("max_iterations", "must be >= 1", max_iterations);
@@ -231,7 +296,8 @@ void GlobalOptions::validate() const {
 }
 
 GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
-                         const GlobalOptions& options, std::optional<Pose> nominal) {
+                         const GlobalOptions& options, std::optional<Pose> nominal,
+                         const std::vector<Eigen::Vector3d>& scene_origins) {
   const auto start = std::chrono::steady_clock::now();
   options.validate();
   if (scene.empty()) throw InputError("the scene is empty");
@@ -244,17 +310,25 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
     if (!model.points[i].allFinite() || !model.normals[i].allFinite())
       throw InputError("model sample " + std::to_string(i) + " is not finite");
   if (nominal && !nominal->matrix().allFinite()) throw InputError("the nominal pose is not finite");
+  if (!scene_origins.empty() && scene_origins.size() != scene.size())
+    throw InputError(std::to_string(scene_origins.size()) + " sensor origins for " +
+                     std::to_string(scene.size()) + " scene points");
+  for (std::size_t i = 0; i < scene_origins.size(); ++i)
+    if (!scene_origins[i].allFinite())
+      throw InputError("sensor origin " + std::to_string(i) + " is not finite");
 
   GlobalResult result;
-  const Cloud::Ptr scene_cloud = prepareSceneCloud(scene, options);
+  const Cloud::Ptr scene_cloud = prepareSceneCloud(scene, scene_origins, options);
   const Cloud::Ptr model_cloud = downsampleModel(model, options);
   if (scene_cloud->size() >= 3 && model_cloud->size() >= 3) {
-    const Features::Ptr scene_features = fpfh(scene_cloud, options.feature_radius_m);
-    const Features::Ptr model_features = fpfh(model_cloud, options.feature_radius_m);
+    const Features::Ptr scene_features = fpfh(scene_cloud, scene_cloud, options.feature_radius_m);
+    const Cloud::Ptr model_keys =
+        keypoints(model_cloud, options.keypoint_voxel_m, options.keypoint_fraction);
+    const Features::Ptr model_features = fpfh(model_keys, model_cloud, options.feature_radius_m);
 
     pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33>
         prerejective;
-    prerejective.setInputSource(model_cloud);
+    prerejective.setInputSource(model_keys);
     prerejective.setSourceFeatures(model_features);
     prerejective.setInputTarget(scene_cloud);
     prerejective.setTargetFeatures(scene_features);
@@ -266,13 +340,9 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
     prerejective.setInlierFraction(static_cast<float>(options.inlier_fraction));
 
     // Hypotheses are refined and scored on the downsampled clouds, the model in the part frame.
-    auto model_xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    for (const pcl::PointNormal& p : *model_cloud)
-      model_xyz->push_back(pcl::PointXYZ(p.x, p.y, p.z));
-    pcl::KdTreeFLANN<pcl::PointXYZ> model_tree;
-    model_tree.setInputCloud(model_xyz);
-    std::vector<Eigen::Vector3d> scene_points;
-    for (const pcl::PointNormal& p : *scene_cloud) scene_points.emplace_back(p.x, p.y, p.z);
+    const Oriented model_points = oriented(*model_cloud);
+    const alignment::KdTree model_tree(model_points.points);
+    const Oriented scene_points = oriented(*scene_cloud);
 
     Cloud aligned;
     for (int run = 0; run < options.runs; ++run) {
@@ -283,11 +353,11 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
       h.T_world_part.matrix() = prerejective.getFinalTransformation().cast<double>();
       // Re-orthonormalize the rotation after the float round trip.
       h.T_world_part.linear() = Eigen::Quaterniond(h.T_world_part.linear()).normalized().matrix();
-      h.T_world_part = refine(scene_points, model_tree, *model_xyz, h.T_world_part,
-                              2.0 * options.inlier_distance_m, options.refine_iterations);
-      h.T_world_part = refine(scene_points, model_tree, *model_xyz, h.T_world_part,
-                              options.inlier_distance_m, options.refine_iterations);
-      h.fitness = fitness(scene_points, model_tree, h.T_world_part, options.inlier_distance_m);
+      for (const double distance : {2.0, 1.0, 0.5})
+        h.T_world_part = refine(scene_points, model_tree, model_points, h.T_world_part,
+                                distance * options.inlier_distance_m, options.refine_iterations);
+      h.fitness = fitness(scene_points, model_tree, model_points, h.T_world_part,
+                          options.inlier_distance_m);
       // Keep the better of two hypotheses that are not distinct.
       bool merged = false;
       for (Hypothesis& other : result.hypotheses)

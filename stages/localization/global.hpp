@@ -19,6 +19,13 @@ struct GlobalOptions {
   double normal_radius_m = 0.01;
   /// Neighbourhood radius (m) of the FPFH features ("feature_radius").
   double feature_radius_m = 0.02;
+  /// The model's features are matched and its poses scored at one point per voxel of this size
+  /// (m; 0: every downsampled point), over neighbourhoods of all its downsampled points: fewer,
+  /// equally distinctive features make each RANSAC run cheaper ("keypoint_voxel").
+  double keypoint_voxel_m = 0.008;
+  /// Only the most curved this fraction of the model's downsampled points (edges, corners) are
+  /// keypoints: the features of flat faces all look alike ("keypoint_fraction").
+  double keypoint_fraction = 1.0;
   /// Where the sensor was (world, m): scene normals are turned towards it so that they point out
   /// of the surface, like the model's.
   Eigen::Vector3d scene_viewpoint = Eigen::Vector3d::Zero();
@@ -38,7 +45,9 @@ struct GlobalOptions {
   int runs = 8;
   unsigned seed = 0;
   /// Each hypothesis is refined by this many point-to-point ICP iterations on the downsampled
-  /// clouds (twice: at 2 x and 1 x inlier_distance_m) before it is scored ("refine_iterations").
+  /// clouds (three times: within 2, 1 and 0.5 x inlier_distance_m, each scene point matched to
+  /// the nearest model point whose normal agrees in sign, so the two sides of a thin wall are not
+  /// confused) before it is scored ("refine_iterations").
   int refine_iterations = 30;
   /// Two hypotheses are distinct when they differ by more than this translation (m) ...
   double distinct_translation_m = 0.01;
@@ -55,8 +64,8 @@ struct GlobalOptions {
 /// One candidate pose and how well it fits.
 struct Hypothesis {
   Pose T_world_part = Pose::Identity();
-  /// Fraction of the downsampled scene points within inlier_distance_m of the placed model, at
-  /// the refined pose.
+  /// Fraction of the downsampled scene points within inlier_distance_m of a model point whose
+  /// normal agrees, at the refined pose.
   double fitness = 0.0;
 };
 
@@ -74,12 +83,16 @@ struct GlobalResult {
   double seconds = 0.0;
 };
 
-/// Finds the part (model, part frame) in the scene (world frame, m) without a prior. Throws
-/// InputError on a non-finite or empty scene or model or a non-finite nominal pose, and
-/// ConfigError on invalid options. A part not found is reported in the result (found = false).
-/// Seeds the C library's rand() (PCL's sampler draws from it): not for concurrent use.
+/// Finds the part (model, part frame) in the scene (world frame, m) without a prior. Scene normals
+/// are turned towards each point's sensor origin when `scene_origins` gives one per scene point
+/// (a scan from several directions), else towards options.scene_viewpoint. Throws InputError on a
+/// non-finite or empty scene or model, a non-finite nominal pose or origin, or an origin count
+/// other than the point count, and ConfigError on invalid options. A part not found is reported
+/// in the result (found = false). Seeds the C library's rand() (PCL's sampler draws from it): not
+/// for concurrent use.
 [[nodiscard]] GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene,
                                        const SampledModel& model, const GlobalOptions& options,
-                                       std::optional<Pose> nominal = std::nullopt);
+                                       std::optional<Pose> nominal = std::nullopt,
+                                       const std::vector<Eigen::Vector3d>& scene_origins = {});
 
 }  // namespace cellmap

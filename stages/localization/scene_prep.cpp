@@ -58,8 +58,12 @@ void ScenePrepOptions::validate() const {
 }
 
 PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
-                           const ScenePrepOptions& options) {
+                           const ScenePrepOptions& options,
+                           const std::vector<Eigen::Vector3d>& origins) {
   options.validate();
+  if (!origins.empty() && origins.size() != scene.size())
+    throw InputError(std::to_string(origins.size()) + " sensor origins for " +
+                     std::to_string(scene.size()) + " scene points");
   for (std::size_t i = 0; i < scene.size(); ++i)
     if (!scene[i].allFinite())
       throw InputError("scene point " + std::to_string(i) + " is not finite");
@@ -67,16 +71,20 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
   PreparedScene result;
   result.points_in = scene.size();
 
-  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> points, point_origins;
   if (options.T_world_part) {
     // Test in the part frame: the box is axis-aligned there.
     const Pose T_part_world = options.T_world_part->inverse();
     const Eigen::Vector3d grow = Eigen::Vector3d::Constant(options.margin_m);
     const Eigen::AlignedBox3d box(options.part_box.min() - grow, options.part_box.max() + grow);
-    for (const Eigen::Vector3d& p : scene)
-      if (box.contains(T_part_world * p)) points.push_back(p);
+    for (std::size_t i = 0; i < scene.size(); ++i)
+      if (box.contains(T_part_world * scene[i])) {
+        points.push_back(scene[i]);
+        if (!origins.empty()) point_origins.push_back(origins[i]);
+      }
   } else {
     points = scene;
+    point_origins = origins;
   }
   result.points_after_crop = points.size();
 
@@ -110,23 +118,26 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
       if (norm > 0.0 && std::isfinite(norm)) {
         plane /= norm;
         // Inliers by the (double) plane: the same rule for every point.
-        std::vector<Eigen::Vector3d> kept;
+        std::vector<Eigen::Vector3d> kept, kept_origins;
         kept.reserve(points.size());
-        for (const Eigen::Vector3d& p : points)
-          if (std::abs(plane.head<3>().dot(p) + plane.w()) > options.plane_distance_m)
-            kept.push_back(p);
+        for (std::size_t i = 0; i < points.size(); ++i)
+          if (std::abs(plane.head<3>().dot(points[i]) + plane.w()) > options.plane_distance_m) {
+            kept.push_back(points[i]);
+            if (!point_origins.empty()) kept_origins.push_back(point_origins[i]);
+          }
         const std::size_t removed = points.size() - kept.size();
         if (static_cast<double>(removed) >=
             options.min_plane_fraction * static_cast<double>(points.size())) {
           result.plane_points_removed = removed;
           result.plane = plane;
           points = std::move(kept);
+          point_origins = std::move(kept_origins);
         }
       }
     }
   }
 
-  result.points = alignment::voxelAverage(points, options.voxel_m);
+  result.points = alignment::voxelAverage(points, options.voxel_m, point_origins, result.origins);
   result.points_out = result.points.size();
   return result;
 }

@@ -50,6 +50,8 @@ struct ScenePrepOptions {
 /// The prepared scene (world frame, m) and what each step did.
 struct PreparedScene {
   std::vector<Eigen::Vector3d> points;
+  /// Per point, its sensor origin (the mean over a voxel's points) when origins were given.
+  std::vector<Eigen::Vector3d> origins;
   std::size_t points_in = 0;
   std::size_t points_after_crop = 0;
   std::size_t plane_points_removed = 0;
@@ -59,9 +61,12 @@ struct PreparedScene {
   std::optional<Eigen::Vector4d> plane;
 };
 
-/// Crop, plane removal and downsampling, in this order. Throws InputError on a non-finite scene
-/// point and ConfigError on invalid options. An empty scene gives an empty result.
+/// Crop, plane removal and downsampling, in this order; the points' sensor origins (one per scene
+/// point, or none) follow them. Throws InputError on a non-finite scene point or an origin count
+/// other than the point count, and ConfigError on invalid options. An empty scene gives an empty
+/// result.
 [[nodiscard]] PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
-                                         const ScenePrepOptions& options);
+                                         const ScenePrepOptions& options,
+                                         const std::vector<Eigen::Vector3d>& origins = {});
 
 }  // namespace cellmap

@@ -6,6 +6,17 @@
 
 namespace cellmap {
 
+/// A point cloud file's finite points and, where it has fields vp_x vp_y vp_z (as export.cloud
+/// writes them), each point's sensor origin.
+struct PointFile {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> origins;  ///< one per point, or empty
+};
+
+/// Reads a .pcd or .ply file as readPoints() does, with the sensor origins if it has them. Throws
+/// InputError naming the file also when a kept point's origin is not finite.
+[[nodiscard]] PointFile readPointFile(const std::filesystem::path& file, double scale = 1.0);
+
 /// The finite points of a .pcd or .ply file (fields x y z), times `scale` (1e-3 for mm).
 /// Non-finite points are dropped: PCL's readers keep organized NaN points and say the cloud is
 /// dense. Throws InputError naming the file if it is missing, unreadable, not .pcd/.ply, or holds

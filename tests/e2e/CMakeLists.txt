@@ -20,3 +20,7 @@ add_test(NAME cli.multimap_missing_map COMMAND ${cellmap_exe} multimap ${PROJECT
 set_tests_properties(cli.multimap_missing_map PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.render_help COMMAND ${cellmap_exe} render --help)
 set_tests_properties(cli.render_help PROPERTIES PASS_REGULAR_EXPRESSION "--azimuth")
+add_test(NAME cli.localize_global_missing_scene COMMAND ${cellmap_exe} localize
+  ${PROJECT_BINARY_DIR}/no_such_scene.pcd ${PROJECT_SOURCE_DIR}/datasets/box_on_pallet/part/part.stl
+  --initial global -o ${PROJECT_BINARY_DIR}/pose.yaml)
+set_tests_properties(cli.localize_global_missing_scene PROPERTIES WILL_FAIL TRUE)

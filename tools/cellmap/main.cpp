@@ -213,7 +213,8 @@ int renderCommand(RenderArgs a) {
 }
 
 struct LocalizeArgs {
-  std::string scene, mesh, initial, config, out, units = "m";
+  std::string scene, mesh, initial, nominal, config, out, units = "m";
+  std::vector<double> viewpoint;
   bool json = false;
 };
 
@@ -226,20 +227,51 @@ int localizeCommand(const LocalizeArgs& a) {
     cellmap::ConfigReader reader(node, source, "", "", fs::absolute(a.config).parent_path());
     config = cellmap::readConfig<cellmap::LocalizeIcpConfig>(reader);
   }
-  const cellmap::Pose T_start =
-      cellmap::YamlNode::loadFile(a.initial)["T_world_part"].asPose(scale);
-  const auto scan = cellmap::readPoints(a.scene, scale);
+  std::optional<cellmap::Pose> nominal;
+  if (a.initial == "global") {
+    config.initial = "global";
+    if (!a.nominal.empty())
+      nominal = cellmap::YamlNode::loadFile(a.nominal)["T_world_part"].asPose(scale);
+  } else {
+    if (!a.nominal.empty())
+      throw cellmap::ConfigError("is only for --initial global (the start pose is the nominal)",
+                                 cellmap::Location{"--nominal", std::nullopt, {}});
+    config.initial = "nominal";
+    nominal = cellmap::YamlNode::loadFile(a.initial)["T_world_part"].asPose(scale);
+  }
+  cellmap::PointFile file = cellmap::readPointFile(a.scene, scale);
+  cellmap::LocalizationScan scan;
+  scan.points = std::move(file.points);
+  scan.origins = std::move(file.origins);
+  if (!a.viewpoint.empty()) {
+    if (a.viewpoint.size() != 3)
+      throw cellmap::ConfigError("expected three numbers x y z",
+                                 cellmap::Location{"--viewpoint", std::nullopt, {}});
+    scan.viewpoint = scale * Eigen::Vector3d(a.viewpoint[0], a.viewpoint[1], a.viewpoint[2]);
+  } else {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : scan.points) centre += p;
+    scan.viewpoint = centre / static_cast<double>(scan.points.size()) + Eigen::Vector3d(0, 0, 1);
+  }
   const auto model = cellmap::loadModel(a.mesh, scale);
   nlohmann::json stats;
-  const cellmap::Localization r = cellmap::localizePart(scan, {}, model, T_start, config, &stats);
+  cellmap::PartPose pose = cellmap::localizePart(scan, model, nominal, config, &stats);
+  const cellmap::Localization& r = pose.result;
   const auto failure = cellmap::gateFailure(r, config);
+  pose.accepted = !failure;
   if (!failure || config.on_failure == "warn") cellmap::writePartPose(r.T_world_part, a.out);
   if (a.json) {
-    auto j = cellmap::toJson(r);
+    auto j = cellmap::toJson(pose);
     for (const auto& [k, v] : stats.items()) j[k] = v;
-    j["accepted"] = !failure;
+    j["accepted"] = pose.accepted;
     std::cout << j.dump(2) << "\n";
   } else {
+    const cellmap::Pose& T_start = pose.T_world_part_initial;
+    if (pose.global)
+      std::printf("global search: fitness %.4f, %zu distinct poses%s, %.2f s\n",
+                  pose.global->fitness, pose.global->hypotheses.size(),
+                  pose.global->ambiguous ? ", AMBIGUOUS (the nominal pose, if given, picked)" : "",
+                  pose.global->seconds);
     const Eigen::Vector3d p = r.T_world_part.translation();
     const Eigen::Vector4d q = cellmap::quaternionXYZW(r.T_world_part);
     std::printf(
@@ -361,7 +393,15 @@ int main(int argc, char** argv) {
   LocalizeArgs largs;
   lc->add_option("SCENE", largs.scene, "the scan (.pcd or .ply)")->required();
   lc->add_option("MESH", largs.mesh, "the part's mesh (STL/PLY/OBJ)")->required();
-  lc->add_option("--initial", largs.initial, "the start pose (YAML with T_world_part)")->required();
+  lc->add_option("--initial", largs.initial,
+                 "the start pose (YAML with T_world_part), or global: search the whole scene")
+      ->required();
+  lc->add_option("--nominal", largs.nominal,
+                 "with --initial global: a pose (YAML) that picks among equally good fits");
+  lc->add_option("--viewpoint", largs.viewpoint,
+                 "with --initial global and a scene without vp_x vp_y vp_z fields: where the "
+                 "sensor was, x y z (default: 1 m above the scene's centroid)")
+      ->expected(3);
   lc->add_option("--config", largs.config,
                  "the keys of localize.icp (a YAML map), see `cellmap stages`");
   lc->add_option("--units", largs.units, "units of the scene, the mesh and the start position")

@@ -1,6 +1,8 @@
 #include "stages/localization/stage/localization_stages.hpp"
 
 #include <yaml-cpp/yaml.h>
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "pipeline/atomic_file.hpp"
@@ -13,17 +15,37 @@
 
 namespace cellmap {
 
-nlohmann::json toJson(const Localization& r) {
-  const Eigen::Vector3d p = r.T_world_part.translation();
-  const Eigen::Vector4d q = quaternionXYZW(r.T_world_part);
-  return {{"T_world_part",
-           {{"position", {p.x(), p.y(), p.z()}}, {"orientation", {q[0], q[1], q[2], q[3]}}}},
-          {"converged", r.converged},
-          {"iterations", r.iterations},
-          {"fitness", r.fitness},
-          {"inlier_rmse_m", r.inlier_rmse_m},
-          {"overlap", r.overlap},
-          {"seconds", r.seconds}};
+namespace {
+
+nlohmann::json poseJson(const Pose& T) {
+  const Eigen::Vector3d p = T.translation();
+  const Eigen::Vector4d q = quaternionXYZW(T);
+  return {{"position", {p.x(), p.y(), p.z()}}, {"orientation", {q[0], q[1], q[2], q[3]}}};
+}
+
+}  // namespace
+
+nlohmann::json toJson(const PartPose& pose) {
+  const Localization& r = pose.result;
+  nlohmann::json j{{"T_world_part", poseJson(r.T_world_part)},
+                   {"T_world_part_initial", poseJson(pose.T_world_part_initial)},
+                   {"converged", r.converged},
+                   {"iterations", r.iterations},
+                   {"fitness", r.fitness},
+                   {"inlier_rmse_m", r.inlier_rmse_m},
+                   {"overlap", r.overlap},
+                   {"seconds", r.seconds},
+                   {"initial", pose.global ? "global" : "nominal"},
+                   {"ambiguous", pose.global && pose.global->ambiguous}};
+  if (pose.global) {
+    nlohmann::json hypotheses = nlohmann::json::array();
+    for (const Hypothesis& h : pose.global->hypotheses)
+      hypotheses.push_back({{"T_world_part", poseJson(h.T_world_part)}, {"fitness", h.fitness}});
+    j["global"] = {{"fitness", pose.global->fitness},
+                   {"seconds", pose.global->seconds},
+                   {"hypotheses", hypotheses}};
+  }
+  return j;
 }
 
 void writePartPose(const Pose& T_world_part, const std::filesystem::path& file) {
@@ -38,13 +60,17 @@ void writePartPose(const Pose& T_world_part, const std::filesystem::path& file) 
 
 namespace {
 
-/// The mean viewing direction of each pass (world frame): the sensors' z axes.
-std::vector<Eigen::Vector3d> passViewDirections(const SensorCloud& cloud) {
-  std::vector<Eigen::Vector3d> sum(cloud.passes.size(), Eigen::Vector3d::Zero());
-  for (const auto& info : cloud.profiles) sum[info.pass] += info.T_world_sensor.rotation().col(2);
+/// The sensors' viewing directions (world frame, their z axes), one per 10 degrees of direction
+/// seen: a circle around the part looks at it from every side, so one mean per pass would not do.
+std::vector<Eigen::Vector3d> viewDirections(const SensorCloud& cloud) {
+  const double same = std::cos(10.0 * M_PI / 180.0);
   std::vector<Eigen::Vector3d> out;
-  for (const auto& s : sum)
-    if (s.norm() > 1e-9) out.push_back(s.normalized());
+  for (const auto& info : cloud.profiles) {
+    const Eigen::Vector3d d = info.T_world_sensor.rotation().col(2).normalized();
+    if (std::none_of(out.begin(), out.end(),
+                     [&](const Eigen::Vector3d& o) { return o.dot(d) >= same; }))
+      out.push_back(d);
+  }
   return out;
 }
 
@@ -81,26 +107,34 @@ class LocalizeIcpStage final : public Stage {
     }
     const TriangleModel model = loadModel(mesh, scale);
 
-    // The start.
-    std::filesystem::path nominal = config_.nominal;
-    if (nominal.empty()) {
-      if (!dataset.part || !dataset.part->nominal_pose)
-        throw InputError("the dataset names no nominal part pose; give localize a 'nominal' file",
-                         at_dataset);
-      nominal = *dataset.part->nominal_pose;
-    }
-    const Pose T_start = YamlNode::loadFile(nominal)["T_world_part"].asPose();
+    // The nominal pose: the start, or with initial: global what picks among equal fits.
+    std::filesystem::path nominal_file = config_.nominal;
+    if (nominal_file.empty() && dataset.part && dataset.part->nominal_pose)
+      nominal_file = *dataset.part->nominal_pose;
+    if (nominal_file.empty() && config_.initial == "nominal")
+      throw InputError(
+          "the dataset names no nominal part pose; give localize a 'nominal' file, or "
+          "initial: global",
+          at_dataset);
+    std::optional<Pose> nominal;
+    if (!nominal_file.empty()) nominal = YamlNode::loadFile(nominal_file)["T_world_part"].asPose();
 
-    std::vector<Eigen::Vector3d> scan;
-    scan.reserve(cloud.size());
-    for (const auto& p : cloud.points) scan.push_back(p.cast<double>());
+    LocalizationScan scan;
+    scan.points.reserve(cloud.size());
+    scan.origins.reserve(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      scan.points.push_back(cloud.points[i].cast<double>());
+      scan.origins.push_back(cloud.origin(i));
+    }
+    scan.view_directions = viewDirections(cloud);
     auto& stats = ctx.stats();
-    const Localization result =
-        localizePart(scan, passViewDirections(cloud), model, T_start, config_, &stats);
+    PartPose pose = localizePart(scan, model, nominal, config_, &stats);
+    const Localization& result = pose.result;
+    const Pose& T_start = pose.T_world_part_initial;
 
     const std::optional<std::string> failure = gateFailure(result, config_);
-    PartPose pose{result, T_start, !failure};
-    const nlohmann::json result_json = toJson(result);  // items() of a temporary would dangle
+    pose.accepted = !failure;
+    const nlohmann::json result_json = toJson(pose);  // items() of a temporary would dangle
     for (const auto& [k, v] : result_json.items()) stats[k] = v;
     stats["start_offset_m"] = translationDistance(T_start, result.T_world_part);
     stats["start_offset_deg"] = rotationAngle(T_start, result.T_world_part) * 180.0 / M_PI;
@@ -161,14 +195,59 @@ std::optional<std::string> gateFailure(const Localization& r, const LocalizeIcpC
   return why.str();
 }
 
-Localization localizePart(const std::vector<Eigen::Vector3d>& scan,
-                          const std::vector<Eigen::Vector3d>& view_directions_world,
-                          const TriangleModel& model, const Pose& T_start,
-                          const LocalizeIcpConfig& config, nlohmann::json* stats) {
+PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
+                      const std::optional<Pose>& nominal, const LocalizeIcpConfig& config,
+                      nlohmann::json* stats) {
+  PartPose pose;
+  if (config.initial == "global") {
+    // No prior: the scan (in the search box) without its support plane, against samples of every
+    // face.
+    std::vector<Eigen::Vector3d> points, origins;
+    if (config.global_search_box.size() == 6) {
+      const auto& b = config.global_search_box;
+      const Eigen::AlignedBox3d box(Eigen::Vector3d(b[0], b[1], b[2]),
+                                    Eigen::Vector3d(b[3], b[4], b[5]));
+      for (std::size_t i = 0; i < scan.points.size(); ++i)
+        if (box.contains(scan.points[i])) {
+          points.push_back(scan.points[i]);
+          if (!scan.origins.empty()) origins.push_back(scan.origins[i]);
+        }
+      if (points.empty()) throw InputError("no scan point lies inside global_search_box");
+    }
+    const bool cropped = config.global_search_box.size() == 6;
+    ScenePrepOptions prep;
+    prep.remove_plane = config.remove_plane;
+    prep.up_axis = Eigen::Vector3d::UnitZ();
+    const PreparedScene prepared =
+        prepareScene(cropped ? points : scan.points, prep, cropped ? origins : scan.origins);
+    SamplingOptions sampling = config.sampling;
+    sampling.spacing_m = std::min(sampling.spacing_m, config.global.voxel_m / 4.0);
+    GlobalOptions global = config.global;
+    global.scene_viewpoint = scan.viewpoint;
+    pose.global = alignGlobal(prepared.points, sampleSurface(model, sampling), global, nominal,
+                              prepared.origins);
+    if (stats) {
+      (*stats)["global_scene_points"] = prepared.points.size();
+      (*stats)["global_support_plane_points_removed"] = prepared.plane_points_removed;
+    }
+    if (!pose.global->found)
+      throw InputError(
+          "the global search found no pose of the part in the scan (no " +
+          std::to_string(config.global.runs) +
+          " sample-consensus run reached global_inlier_fraction " +
+          std::to_string(config.global.inlier_fraction) +
+          "): did the scan see the part, and are global_voxel and the radii right for its size?");
+    pose.T_world_part_initial = pose.global->T_world_part;
+  } else {
+    if (!nominal) throw InputError("initial: nominal needs a nominal pose");
+    pose.T_world_part_initial = *nominal;
+  }
+  const Pose& T_start = pose.T_world_part_initial;
+
   SamplingOptions sampling = config.sampling;
-  if (config.visible_only && !view_directions_world.empty()) {
+  if (config.visible_only && !scan.view_directions.empty()) {
     std::vector<Eigen::Vector3d> views;
-    for (const auto& d : view_directions_world) views.push_back(T_start.rotation().transpose() * d);
+    for (const auto& d : scan.view_directions) views.push_back(T_start.rotation().transpose() * d);
     sampling.view_directions = views;
   }
   const SampledModel samples = sampleSurface(model, sampling);
@@ -178,7 +257,7 @@ Localization localizePart(const std::vector<Eigen::Vector3d>& scan,
   prep.margin_m = config.crop_margin_m;
   prep.remove_plane = config.remove_plane;
   prep.up_axis = Eigen::Vector3d::UnitZ();
-  const PreparedScene prepared = prepareScene(scan, prep);
+  const PreparedScene prepared = prepareScene(scan.points, prep);
   const std::vector<Eigen::Vector3d>& scene = prepared.points;
   if (scene.size() < 100)
     throw InputError("only " + std::to_string(scene.size()) +
@@ -191,15 +270,25 @@ Localization localizePart(const std::vector<Eigen::Vector3d>& scan,
     (*stats)["support_plane_points_removed"] = prepared.plane_points_removed;
     (*stats)["model_samples"] = samples.points.size();
   }
+  // After the global search the part is already about as close as its inlier distance: the
+  // coarse levels, made for starts centimetres off, would only blur thin walls.
+  IcpOptions icp = config.icp;
+  if (pose.global) {
+    const double near = 2.0 * config.global.inlier_distance_m;
+    while (icp.schedule.size() > 1 && icp.schedule.front().max_correspondence_m > near)
+      icp.schedule.erase(icp.schedule.begin());
+  }
   if (config.method == "gicp") {
     GicpOptions gicp;
-    gicp.max_correspondence_m = config.icp.max_correspondence_m;
-    gicp.max_iterations = config.icp.max_iterations;
-    gicp.huber_delta_m = config.icp.huber_delta_m;
-    gicp.schedule = config.icp.schedule;
-    return alignGicp(scene, samples, T_start, gicp);
+    gicp.max_correspondence_m = icp.max_correspondence_m;
+    gicp.max_iterations = icp.max_iterations;
+    gicp.huber_delta_m = icp.huber_delta_m;
+    gicp.schedule = icp.schedule;
+    pose.result = alignGicp(scene, samples, T_start, gicp);
+  } else {
+    pose.result = align(scene, samples, T_start, icp);
   }
-  return align(scene, samples, T_start, config.icp);
+  return pose;
 }
 
 void registerLocalizationStages(Registry& registry) {

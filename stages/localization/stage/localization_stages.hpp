@@ -2,10 +2,12 @@
 /// The localize.* stages: find the part in the scan by ICP against its CAD mesh, and carry the
 /// process path from the part into the world with the pose found.
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "pipeline/artifacts.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/registry.hpp"
+#include "stages/localization/global.hpp"
 #include "stages/localization/icp.hpp"
 #include "stages/localization/model.hpp"
 
@@ -16,6 +18,9 @@ struct LocalizeIcpConfig {
   std::filesystem::path mesh;
   std::string units = "dataset";
   std::filesystem::path nominal;
+  std::string initial = "nominal";
+  GlobalOptions global = defaultGlobal();
+  std::vector<double> global_search_box;
   SamplingOptions sampling;
   bool visible_only = true;
   double crop_margin_m = 0.05;
@@ -36,7 +41,43 @@ struct LocalizeIcpConfig {
     v.choice("units", units, {"dataset", "m", "mm"},
              "units of the mesh's vertices; dataset: as the dataset says");
     v.path("nominal", nominal,
-           "YAML with the starting T_world_part; empty: the dataset's nominal pose");
+           "YAML with the nominal T_world_part; empty: the dataset's nominal pose");
+    v.choice("initial", initial, {"nominal", "global"},
+             "where ICP starts: the nominal pose, or a global search of the whole scan by FPFH "
+             "features and sample consensus (no prior; the nominal pose, if any, only picks among "
+             "equally good fits of a symmetric part)");
+    v.lengthList("global_search_box", global_search_box,
+                 "initial: global - search only the scan inside this world box, [x_min, y_min, "
+                 "z_min, x_max, y_max, z_max] (e.g. the space above the pallet); empty: all of it");
+    v.length("global_voxel", global.voxel_m,
+             "initial: global - the voxel both clouds are averaged to for the features",
+             Range::positive());
+    v.length("global_keypoint_voxel", global.keypoint_voxel_m,
+             "initial: global - one model feature per voxel of this size (0: every voxel)",
+             Range::nonNegative());
+    v.number("global_keypoint_fraction", global.keypoint_fraction,
+             "initial: global - only the most curved this fraction of the model's points (edges, "
+             "corners) are keypoints",
+             Range::closed(0.0, 1.0));
+    v.length("global_normal_radius", global.normal_radius_m,
+             "initial: global - the neighbourhood of the normals", Range::positive());
+    v.length("global_feature_radius", global.feature_radius_m,
+             "initial: global - the neighbourhood of the FPFH features", Range::positive());
+    v.length("global_inlier_distance", global.inlier_distance_m,
+             "initial: global - a model point this near a scan point is an inlier",
+             Range::positive());
+    v.number("global_inlier_fraction", global.inlier_fraction,
+             "initial: global - fraction of the model's features that must be inliers of a pose",
+             Range::closed(0.0, 1.0));
+    v.integer("global_runs", global.runs,
+              "initial: global - independent sample-consensus runs (distinct fits are compared)",
+              Range::atLeast(1));
+    v.integer("global_iterations", global.max_iterations,
+              "initial: global - sample-consensus iterations per run", Range::atLeast(1));
+    v.number("global_ambiguity_tolerance", global.ambiguity_tolerance,
+             "initial: global - a distinct fit within this fraction of the best makes the result "
+             "ambiguous",
+             Range::closed(0.0, 1.0));
     v.length("sample_spacing", sampling.spacing_m, "mean distance between model surface samples",
              Range::positive());
     v.flag("visible_only", visible_only, "sample only the model faces the passes' sensors can see");
@@ -71,21 +112,56 @@ struct LocalizeIcpConfig {
     for (std::size_t i = 0; i < std::min(level_voxels.size(), level_correspondences.size()); ++i)
       icp.schedule.push_back(IcpLevel{level_voxels[i], level_correspondences[i]});
   }
+  /// The config key of an IcpOptions member that validate() names.
+  static std::string icpKey(const std::string& key) {
+    if (key.find(".voxel_m") != std::string::npos) return "level_voxels";
+    if (key.rfind("icp.schedule", 0) == 0) return "level_correspondences";
+    if (key == "icp.max_correspondence_m") return "inlier_distance";
+    if (key == "icp.huber_delta_m") return "huber";
+    return key.rfind("icp.", 0) == 0 ? key.substr(4) : key;
+  }
+  /// The config key of a GlobalOptions member that validate() names ("global.voxel" ->
+  /// "global_voxel").
+  static std::string globalKey(const std::string& key) {
+    if (key == "global.max_iterations") return "global_iterations";
+    return key.rfind("global.", 0) == 0 ? "global_" + key.substr(7) : key;
+  }
+  /// The global search's defaults for parts of a few hundred millimetres scanned at about 1 mm.
+  static GlobalOptions defaultGlobal() {
+    GlobalOptions g;
+    g.voxel_m = 0.008;
+    g.keypoint_voxel_m = 0.016;
+    g.keypoint_fraction = 0.3;
+    g.normal_radius_m = 0.02;
+    g.feature_radius_m = 0.04;
+    g.inlier_distance_m = 0.008;
+    g.runs = 4;
+    g.max_iterations = 5000;
+    return g;
+  }
   void check(ConfigCheck& c) const {
     c.require(level_voxels.size() == level_correspondences.size() && !level_voxels.empty(),
               "level_correspondences",
               "must give one matching distance per level of level_voxels (" +
                   std::to_string(level_voxels.size()) + ")");
+    c.require(global_search_box.empty() ||
+                  (global_search_box.size() == 6 && global_search_box[0] < global_search_box[3] &&
+                   global_search_box[1] < global_search_box[4] &&
+                   global_search_box[2] < global_search_box[5]),
+              "global_search_box",
+              "must be empty or [x_min, y_min, z_min, x_max, y_max, z_max] with each min < max");
     checkOptions(c, sampling);
-    checkOptions(c, icp);
+    checkOptions(c, icp, icpKey);
+    checkOptions(c, global, globalKey);
   }
 };
 
 /// The localization result as an artifact.
 struct PartPose {
-  Localization result;
-  Pose T_world_part_initial = Pose::Identity();
-  bool accepted = false;  ///< passed the quality gate
+  Localization result;                           ///< the fine alignment
+  Pose T_world_part_initial = Pose::Identity();  ///< where it started
+  std::optional<GlobalResult> global;            ///< the global search, with initial: global
+  bool accepted = false;                         ///< passed the quality gate
 };
 
 template <>
@@ -94,20 +170,34 @@ struct ArtifactTraits<PartPose> {
   static std::size_t count(const PartPose&) { return 1; }
 };
 
-/// The result for report.json and `cellmap localize --json`.
-[[nodiscard]] nlohmann::json toJson(const Localization& result);
+/// The result for report.json and `cellmap localize --json`: the fine alignment's values, where it
+/// started, and with initial: global the search's fitness, hypotheses and ambiguity.
+[[nodiscard]] nlohmann::json toJson(const PartPose& pose);
 
 /// Writes `T_world_part: {position, orientation}` (DESIGN.md), atomically.
 void writePartPose(const Pose& T_world_part, const std::filesystem::path& file);
 
-/// One localization: the scan points within crop_margin of the model's box at T_start, the model
-/// sampled (only the faces seen along `view_directions_world`, if visible_only and any are given),
-/// ICP from T_start. Throws InputError when too few scan points lie near the part.
-[[nodiscard]] Localization localizePart(const std::vector<Eigen::Vector3d>& scan,
-                                        const std::vector<Eigen::Vector3d>& view_directions_world,
-                                        const TriangleModel& model, const Pose& T_start,
-                                        const LocalizeIcpConfig& config,
-                                        nlohmann::json* stats = nullptr);
+/// The scan a part is localized in (world frame, m).
+struct LocalizationScan {
+  std::vector<Eigen::Vector3d> points;
+  /// Per point its sensor origin, or empty. The global search turns normals towards them.
+  std::vector<Eigen::Vector3d> origins;
+  /// Where the global search turns normals to when there are no origins.
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  /// The sensors' viewing directions, for sampling only the faces they can see; may be empty.
+  std::vector<Eigen::Vector3d> view_directions;
+};
+
+/// One localization. With initial: nominal, ICP starts at `nominal` (required). With initial:
+/// global, the whole scan (support plane removed) is searched first, and `nominal`, if given, picks
+/// among equally good fits. Then: the scan points within crop_margin of the model's box at the
+/// start, the model sampled (only the faces seen along the view directions, if visible_only), ICP.
+/// Throws InputError when too few scan points lie near the part, or the search finds no pose.
+/// `accepted` is left false: see gateFailure().
+[[nodiscard]] PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
+                                    const std::optional<Pose>& nominal,
+                                    const LocalizeIcpConfig& config,
+                                    nlohmann::json* stats = nullptr);
 
 /// Why a result fails the quality gate (not converged, fitness below min_fitness, RMSE above
 /// max_rmse), or nothing when it passes.
