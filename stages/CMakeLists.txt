@@ -7,6 +7,7 @@ add_subdirectory(multimap)
 add_subdirectory(multimap/stage)
 add_subdirectory(localization)
 add_subdirectory(localization/stage)
+add_subdirectory(import)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages

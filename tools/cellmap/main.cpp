@@ -22,6 +22,7 @@
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/point_file.hpp"
+#include "tools/cellmap/import_command.hpp"
 #include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
 
@@ -370,6 +371,8 @@ int main(int argc, char** argv) {
   lc->add_option("-o,--output", largs.out, "the found pose (YAML)")->required();
   lc->add_flag("--json", largs.json, "the result as JSON");
 
+  const cellmap::cli::ImportCommand import_command(app);
+
   CLI11_PARSE(app, argc, argv);
   setUpLogging(quiet);
   try {
@@ -380,6 +383,7 @@ int main(int argc, char** argv) {
     if (*mm) return multimapCommand(margs);
     if (*rd) return renderCommand(rargs);
     if (*lc) return localizeCommand(largs);
+    if (import_command.chosen()) return import_command.run();
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -1,0 +1,18 @@
+# Vendor-format importers: a sensor's export -> a dataset folder (datasets/README.md). OpenCV reads
+# range images and FileStorage profiles; PCL (private) writes the organized PCDs.
+cellmap_library(import
+  SOURCES
+    dataset_folder.cpp
+    gocator_csv.cpp
+    import.cpp
+    json_file.cpp
+    poses_io.cpp
+    range_image.cpp
+    recording.cpp
+    robot_profiles.cpp
+    sick_json.cpp
+    text_table.cpp
+    xz_csv.cpp
+  PUBLIC_DEPS cellmap::profiles cellmap::pipeline Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS opencv_core opencv_imgcodecs pcl_io pcl_common yaml-cpp)
+target_include_directories(cellmap_import SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -1,0 +1,83 @@
+#pragma once
+/// Turning a VendorRecording into a dataset folder (datasets/README.md): the vendor's profile
+/// frame becomes cellmap's sensor frame, every profile gets its pose (a robot pose log, per-profile
+/// robot poses, or a linear axis), and the folder is written under a temporary name and renamed
+/// into place only when complete.
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/core/geometry.hpp"
+#include "stages/import/poses_io.hpp"
+#include "stages/import/recording.hpp"
+#include "stages/profiles/dataset.hpp"
+
+namespace cellmap::import {
+
+/// Where the profiles were: exactly one of a pose log, the recording's own per-profile poses, or a
+/// linear axis (encoder ticks, a fixed row pitch, or the device's own positions).
+struct MotionOptions {
+  // A linear axis: position of row r along `axis` (world), from T_world_start at the first row.
+  std::optional<double> mm_per_tick;   ///< position = (encoder - first encoder) * mm_per_tick
+  std::optional<double> row_pitch_mm;  ///< position = row * row_pitch_mm
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();  ///< direction of travel in the world
+  Pose T_world_start = Pose::Identity();  ///< the vendor frame in the world at the first row (m)
+
+  // A robot pose log on the robot clock.
+  std::optional<std::filesystem::path> pose_log;
+  PoseFormat pose_format = PoseFormat::Tum;
+  PoseFrame pose_frame = PoseFrame::Flange;  ///< what the log's poses are: flange or sensor
+  double time_offset_s = 0.0;                ///< robot time = sensor time + time_offset_s
+
+  /// Hand-eye calibration T_flange_vendor (poses_io.hpp readHandEye); needed for flange poses.
+  std::optional<std::filesystem::path> hand_eye;
+
+  // Time stamps for inputs without them: start_time_s + row / rate_hz.
+  std::optional<double> rate_hz;
+  double start_time_s = 0.0;
+};
+
+/// How the vendor's profile frame maps into cellmap's sensor frame (z away from the sensor).
+struct FrameOptions {
+  std::optional<ZDirection> z_direction;  ///< default: the format's own
+  /// Height: the sensor origin lies standoff_mm above the vendor's z = 0, so range =
+  /// standoff - height (default: 100 mm above the highest point, rounded up to 10 mm). Range: the
+  /// vendor's z = 0 lies standoff_mm in front of the sensor (default 0).
+  std::optional<double> standoff_mm;
+  std::optional<double> valid_z_min_mm;  ///< vendor z below this is a missing return
+  std::optional<double> valid_z_max_mm;  ///< vendor z above this is a missing return
+};
+
+/// Folder-level choices.
+struct FolderOptions {
+  std::string name;          ///< dataset name; default: the output folder's name
+  std::string format_name;   ///< for the README ("sick-json")
+  std::string command_line;  ///< for the README: how the folder was made
+  bool force = false;        ///< replace a non-empty output folder
+};
+
+/// What an import wrote.
+struct ImportSummary {
+  std::filesystem::path folder;
+  std::size_t passes = 0;
+  std::size_t profiles = 0;
+  std::size_t points = 0;        ///< width * profiles over all passes
+  std::size_t valid_points = 0;  ///< finite points
+  double standoff_mm = 0.0;
+  std::string motion;  ///< one line: where the poses came from
+};
+
+/// Throws InputError if `folder` exists and is not an empty folder (unless force), or if an input
+/// lies inside it; call before reading anything.
+void checkOutputFolder(const std::filesystem::path& folder,
+                       const std::vector<std::filesystem::path>& inputs, bool force);
+
+/// Writes the dataset folder. Throws InputError/ConfigError naming the file, line or option when
+/// the recording and the options do not fit together; nothing is left behind then.
+ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionOptions& motion,
+                                 const FrameOptions& frame, const std::filesystem::path& folder,
+                                 const FolderOptions& options);
+
+}  // namespace cellmap::import

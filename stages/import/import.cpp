@@ -1,0 +1,158 @@
+#include "stages/import/import.hpp"
+
+#include "pipeline/core/error.hpp"
+#include "stages/import/text_table.hpp"
+
+namespace cellmap::import {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+ConfigError optionError(const std::string& option, const std::string& message) {
+  return ConfigError(message, Location{{}, {}, option});
+}
+
+void requireFile(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    throw InputError(fs::exists(file, ec) ? "is not a file" : "file does not exist",
+                     Location{file.string(), {}, {}});
+}
+
+/// robot-profiles: a folder becomes its *.yml/*.yaml files, and supplies the pose list and the
+/// hand-eye calibration when they are not given.
+void expandProfileFolder(ImportRequest& r) {
+  if (r.inputs.size() != 1 || !fs::is_directory(r.inputs.front())) return;
+  const fs::path dir = r.inputs.front();
+  r.inputs.clear();
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string ext = lowerCase(entry.path().extension().string());
+    if (entry.is_regular_file() && (ext == ".yml" || ext == ".yaml"))
+      r.inputs.push_back(entry.path());
+  }
+  if (r.inputs.empty())
+    throw InputError("the folder holds no profile files (*.yml)", Location{dir.string(), {}, {}});
+  if (!r.profile_poses)
+    for (const char* name : {"RobPoses.rob", "robpose.txt"})
+      if (fs::is_regular_file(dir / name)) {
+        r.profile_poses = dir / name;
+        break;
+      }
+  if (!r.motion.hand_eye && fs::is_regular_file(dir / "calibration.sec"))
+    r.motion.hand_eye = dir / "calibration.sec";
+}
+
+}  // namespace
+
+std::optional<Format> formatFromName(const std::string& name) {
+  for (const Format f : {Format::XzCsv, Format::RangeImage, Format::SickJson, Format::GocatorCsv,
+                         Format::RobotProfiles})
+    if (formatName(f) == name) return f;
+  return std::nullopt;
+}
+
+std::string formatName(Format format) {
+  switch (format) {
+    case Format::XzCsv:
+      return "xz-csv";
+    case Format::RangeImage:
+      return "range-image";
+    case Format::SickJson:
+      return "sick-json";
+    case Format::GocatorCsv:
+      return "gocator-csv";
+    case Format::RobotProfiles:
+      return "robot-profiles";
+  }
+  return {};
+}
+
+std::string formatNames() { return "xz-csv, range-image, sick-json, gocator-csv, robot-profiles"; }
+
+ImportSummary importRecording(ImportRequest r) {
+  if (r.inputs.empty()) throw optionError("INPUT", "give at least one input file");
+  if (r.format == Format::RobotProfiles) expandProfileFolder(r);
+  std::vector<fs::path> all = r.inputs;
+  for (const auto& f : r.intensity_images) all.push_back(f);
+  if (r.profile_poses) all.push_back(*r.profile_poses);
+  if (r.motion.pose_log) all.push_back(*r.motion.pose_log);
+  if (r.motion.hand_eye) all.push_back(*r.motion.hand_eye);
+  for (const auto& f : all) requireFile(f);
+  checkOutputFolder(r.output, all, r.folder.force);
+  if (r.folder.format_name.empty()) r.folder.format_name = formatName(r.format);
+
+  VendorRecording rec;
+  const auto addPass = [&rec](VendorPass pass, const fs::path& from) {
+    pass.name = from.stem().string();
+    rec.passes.push_back(std::move(pass));
+  };
+  switch (r.format) {
+    case Format::XzCsv:
+      rec.vendor = "generic XZ CSV";
+      rec.z_direction = ZDirection::Range;
+      for (const auto& f : r.inputs) addPass(readXzCsv(f, r.xz), f);
+      rec.notes.push_back("XZ CSV rows `profile, point, x, z[, intensity]`, values × " +
+                          std::to_string(r.xz.to_mm) + " to mm.");
+      break;
+    case Format::RangeImage: {
+      if (!(r.image.x_pitch_mm > 0)) throw optionError("--x-pitch", "must be > 0 (mm per column)");
+      if (r.image.z_scale_mm == 0.0) throw optionError("--z-scale", "must not be 0 (mm per count)");
+      if (!r.intensity_images.empty() && r.intensity_images.size() != r.inputs.size())
+        throw optionError("--intensity", "give one intensity image per range image (" +
+                                             std::to_string(r.inputs.size()) + ")");
+      rec.vendor = "range image";
+      rec.z_direction = ZDirection::Height;
+      for (std::size_t i = 0; i < r.inputs.size(); ++i) {
+        RangeImageOptions o = r.image;
+        if (!r.intensity_images.empty()) o.intensity = r.intensity_images[i];
+        addPass(readRangeImage(r.inputs[i], o), r.inputs[i]);
+      }
+      rec.notes.push_back("16-bit range image: x = " + std::to_string(r.image.x_offset_mm) +
+                          " + column × " + std::to_string(r.image.x_pitch_mm) +
+                          " mm, z = " + std::to_string(r.image.z_offset_mm) + " + (pixel − " +
+                          std::to_string(r.image.value_offset) + ") × " +
+                          std::to_string(r.image.z_scale_mm) + " mm, pixel " +
+                          std::to_string(r.image.invalid) + " = no return.");
+      break;
+    }
+    case Format::SickJson:
+      rec.vendor = "SICK";
+      rec.model = "AppEngine height map";
+      rec.z_direction = ZDirection::Height;
+      for (const auto& f : r.inputs) addPass(readSickJson(f), f);
+      rec.notes.push_back(
+          "SICK height map JSON: physical = Origin + pixel × PixelSize (mm), pixel 0 = no return "
+          "(HandleZeroPixels: MissingData), the reflectance image as intensity, EncoderValue as "
+          "the encoder.");
+      break;
+    case Format::GocatorCsv:
+      rec.vendor = "LMI";
+      rec.model = "Gocator";
+      rec.z_direction = ZDirection::Height;
+      for (const auto& f : r.inputs) addPass(readGocatorCsv(f, r.gocator), f);
+      rec.notes.push_back(
+          std::string("Gocator CSV export, values in ") +
+          (r.gocator.counts ? "counts × the Info resolutions + the offsets" : "mm") +
+          "; −32768 or empty = no return; Time in µs; Source " + std::to_string(r.gocator.source) +
+          ".");
+      break;
+    case Format::RobotProfiles: {
+      if (!r.profile_poses)
+        throw optionError(
+            "--poses", "give the robot pose of every profile (RobPoses.rob or x y z W P R lines)");
+      rec.vendor = "line profiles with robot poses";
+      rec.z_direction = ZDirection::Range;
+      VendorPass pass = readRobotProfiles(r.inputs, *r.profile_poses);
+      pass.name = "pass_0";
+      rec.passes.push_back(std::move(pass));
+      rec.notes.push_back(
+          "OpenCV YAML profiles (`scan_line`: x, y, z in mm, sensor frame) in name order, one "
+          "flange pose `x y z W P R` (mm, deg, R = Rz·Ry·Rx) per profile.");
+      break;
+    }
+  }
+  return writeDatasetFolder(rec, r.motion, r.frame, r.output, r.folder);
+}
+
+}  // namespace cellmap::import

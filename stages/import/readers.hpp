@@ -1,0 +1,68 @@
+#pragma once
+/// The format readers: each turns a vendor's export into VendorPasses (recording.hpp), checking
+/// every value on the way; a malformed file throws InputError naming the file and the line or key.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "stages/import/recording.hpp"
+
+namespace cellmap::import {
+
+/// Generic XZ CSV (scanCONTROL, Wenglor dumps): a header naming the columns `profile`, `point`,
+/// `x`, `z` and optionally `intensity`, `time` (s) and `encoder`, in any order, separated by
+/// commas, semicolons or tabs; then one row per point. Rows of a profile stay together; the point
+/// number is the column in the profile. An empty or `nan` x or z is a missing return. Without an
+/// `encoder` column the profile number serves as the encoder count.
+struct XzCsvOptions {
+  double to_mm = 1.0;  ///< scale from the file's units to mm (1 for mm, 1000 for m)
+};
+[[nodiscard]] VendorPass readXzCsv(const std::filesystem::path& file, const XzCsvOptions& options);
+
+/// A 16-bit range image (PNG/TIFF): rows = profiles, columns = points;
+/// x = x_offset + column * x_pitch, z = z_offset + (pixel - value_offset) * z_scale (mm); a pixel
+/// equal to `invalid` is a missing return.
+struct RangeImageOptions {
+  double x_pitch_mm = 0.0;    ///< required, > 0
+  double x_offset_mm = 0.0;   ///< x of column 0
+  double z_scale_mm = 0.0;    ///< required, != 0: mm per count
+  double z_offset_mm = 0.0;   ///< z of a pixel equal to value_offset
+  double value_offset = 0.0;  ///< e.g. 32768 for Keyence LJ-X's unsigned encoding
+  long invalid = 0;           ///< the pixel value of a missing return (0 for Keyence LJ-X, SICK)
+  std::optional<std::filesystem::path> intensity;  ///< an 8/16-bit image of the same size
+};
+[[nodiscard]] VendorPass readRangeImage(const std::filesystem::path& file,
+                                        const RangeImageOptions& options);
+
+/// A SICK AppEngine height map (`Object.save` JSON): [Image(uint16 range), Image(uint8
+/// reflectance), SensorData(MetaData EncoderValue per row)]; pixels base64 in the endianness the
+/// file states; physical = Origin + pixel * PixelSize; 0 = missing where HandleZeroPixels is
+/// MissingData. Rows lie Origin.y + row * PixelSize.y along the motion (y_mm).
+[[nodiscard]] VendorPass readSickJson(const std::filesystem::path& file);
+
+/// A Gocator CSV export (LMI's recorded-data export): the `Info` section (XResolution,
+/// ZResolution), and a `Profile` (resampled: the header row's x positions) or `RawProfile`
+/// (per-frame X and Z rows) section with Frame, Source, Time (µs), Encoder, Y (mm), Axis columns;
+/// −32768 or an empty cell is invalid.
+struct GocatorOptions {
+  /// Values are counts: x = X Offset + count * XResolution, z = Z Offset + count * ZResolution
+  /// (and a resampled column's x = X Offset + index * XResolution). Otherwise they are mm.
+  bool counts = false;
+  std::string section;  ///< "Profile" or "RawProfile"; empty: the one the file has
+  int source = 0;       ///< the Source to import (0 = top)
+};
+[[nodiscard]] VendorPass readGocatorCsv(const std::filesystem::path& file,
+                                        const GocatorOptions& options);
+
+/// RobCalibrator-style profiles: one OpenCV FileStorage YAML per profile with `scan_line`, a flat
+/// list of x, y, z triplets (mm, sensor frame, .Nan = no return), plus one flange pose per profile
+/// (poses_io.hpp readPoseList). The profiles are taken in the natural order of their names
+/// (p1, p2, ..., p10). Rows are padded with NaN to the longest profile.
+[[nodiscard]] VendorPass readRobotProfiles(std::vector<std::filesystem::path> files,
+                                           const std::filesystem::path& poses);
+
+/// Sorts paths by name with numbers compared by value (p2 before p10).
+void sortNaturally(std::vector<std::filesystem::path>& files);
+
+}  // namespace cellmap::import

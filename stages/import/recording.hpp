@@ -1,0 +1,53 @@
+#pragma once
+/// What the format readers produce: each pass as the sensor exported it, in the vendor's own
+/// profile frame and in mm, before it becomes a dataset folder (dataset_folder.hpp).
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pipeline/core/geometry.hpp"
+
+namespace cellmap::import {
+
+/// Which way the vendor's z points.
+enum class ZDirection {
+  Range,   ///< away from the sensor (scanCONTROL, the RobCalibrator profiles): cellmap's sensor z
+  Height,  ///< towards the sensor (Keyence, SICK, Gocator height maps)
+};
+
+/// One recorded pass in the vendor's profile frame: x along the laser line, z as the vendor
+/// reports it (see ZDirection), y = 0 unless the vendor writes one; mm; NaN = no return.
+struct VendorPass {
+  std::string name;                   ///< pass name (folder name in the dataset)
+  std::size_t width = 0;              ///< points per profile
+  std::size_t rows = 0;               ///< profiles
+  std::vector<float> x;               ///< rows * width, row-major
+  std::vector<float> y;               ///< rows * width
+  std::vector<float> z;               ///< rows * width
+  std::vector<float> intensity;       ///< empty, or rows * width
+  std::vector<double> time_s;         ///< empty, or per row: sensor clock, s
+  std::vector<std::int64_t> encoder;  ///< empty, or per row: encoder count
+  std::vector<double> y_mm;  ///< empty, or per row: the device's own position along its motion
+  std::vector<Pose> T_world_flange;            ///< empty, or per row: the robot's flange pose (m)
+  std::vector<std::filesystem::path> sources;  ///< every file read for this pass (copied to raw/)
+
+  /// Makes room for rows x width NaN points.
+  void resize(std::size_t rows_, std::size_t width_, bool with_intensity);
+  [[nodiscard]] std::size_t index(std::size_t row, std::size_t col) const {
+    return row * width + col;
+  }
+};
+
+/// A whole recording: its passes and what the reader knows about the sensor.
+struct VendorRecording {
+  std::string vendor;                           ///< free text for dataset.yaml
+  std::string model;                            ///< free text for dataset.yaml
+  ZDirection z_direction = ZDirection::Height;  ///< the format's own convention
+  std::vector<VendorPass> passes;
+  std::vector<std::filesystem::path> extra_sources;  ///< pose logs, calibration: copied to raw/
+  std::vector<std::string> notes;  ///< facts for the dataset's README (what was read, how)
+};
+
+}  // namespace cellmap::import

@@ -1,0 +1,60 @@
+#pragma once
+/// Reading the vendors' text exports (CSV dumps, pose logs) cell by cell, so every complaint names
+/// the file, the line and what was expected there.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pipeline/core/error.hpp"
+
+namespace cellmap::import {
+
+/// One non-blank line of a text file, split into cells.
+struct TextRow {
+  int line = 0;                    ///< 1-based line number in the file
+  std::vector<std::string> cells;  ///< trimmed cells
+};
+
+/// How cells are separated.
+enum class Separator {
+  Whitespace,  ///< runs of spaces and tabs (and commas): pose logs
+  Detect,      ///< the first of ',', ';', '\t' that the first row contains; CSV dumps
+  Comma,
+};
+
+/// A whole text file as rows: blank lines and `#` comments (when `hash_comments`) are skipped.
+/// Throws InputError naming the file if it cannot be read or holds no row.
+class TextTable {
+ public:
+  TextTable(const std::filesystem::path& path, Separator separator, bool hash_comments);
+
+  [[nodiscard]] const std::string& file() const { return file_; }
+  [[nodiscard]] const std::vector<TextRow>& rows() const { return rows_; }
+
+  [[nodiscard]] Location at(const TextRow& row) const { return Location{file_, row.line, {}}; }
+  /// "expected <what> in column <c> ('<name>'), got '<cell>'" at that row.
+  [[noreturn]] void failCell(const TextRow& row, std::size_t column, const std::string& what,
+                             const std::string& column_name = {}) const;
+
+  /// The cell as a finite number, or failCell().
+  [[nodiscard]] double number(const TextRow& row, std::size_t column,
+                              const std::string& column_name = {}) const;
+  /// The cell as an integer, or failCell().
+  [[nodiscard]] std::int64_t integer(const TextRow& row, std::size_t column,
+                                     const std::string& column_name = {}) const;
+
+ private:
+  std::string file_;
+  std::vector<TextRow> rows_;
+};
+
+/// A finite number, with an optional leading '+'; false for anything else.
+[[nodiscard]] bool parseNumber(std::string_view text, double& value);
+/// An integer, with an optional leading '+'; false for anything else.
+[[nodiscard]] bool parseInteger(std::string_view text, std::int64_t& value);
+/// Lower case ASCII.
+[[nodiscard]] std::string lowerCase(std::string text);
+
+}  // namespace cellmap::import
