@@ -9,6 +9,7 @@
 #include "pipeline/core/error.hpp"
 #include "stages/import/poses_io.hpp"
 #include "stages/import/readers.hpp"
+#include "stages/import/text_table.hpp"
 
 namespace cellmap::import {
 
@@ -43,6 +44,22 @@ bool naturalLess(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j;
 }
 
+/// OpenCV's parser reports "<file>(<line>): <what>" (in `func` on OpenCV 4.6, in `err` on
+/// others): the error names the line.
+InputError parseError(const cv::Exception& e, const fs::path& file) {
+  for (const std::string& text : {e.func, e.err}) {
+    const auto close = text.rfind("): ");
+    const auto open = close == std::string::npos ? close : text.rfind('(', close);
+    if (open == std::string::npos) continue;
+    std::int64_t line = 0;
+    if (!parseInteger(std::string_view(text).substr(open + 1, close - open - 1), line)) continue;
+    return InputError("not valid OpenCV YAML: " + text.substr(close + 3),
+                      Location{file.string(), static_cast<int>(line), {}});
+  }
+  return InputError(std::string("OpenCV could not parse the file: ") + e.what(),
+                    Location{file.string(), {}, {}});
+}
+
 /// The x, y, z triplets of one profile file (mm).
 std::vector<Eigen::Vector3f> readScanLine(const fs::path& file) {
   const Location at{file.string(), {}, "scan_line"};
@@ -62,8 +79,7 @@ std::vector<Eigen::Vector3f> readScanLine(const fs::path& file) {
       values.push_back(static_cast<double>(*it));
     }
   } catch (const cv::Exception& e) {
-    throw InputError(std::string("OpenCV could not parse the file: ") + e.err,
-                     Location{file.string(), {}, {}});
+    throw parseError(e, file);
   }
   if (values.empty() || values.size() % 3 != 0)
     throw InputError("expected x, y, z triplets, got " + std::to_string(values.size()) + " values",

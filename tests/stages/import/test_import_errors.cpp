@@ -106,6 +106,10 @@ TEST(ImportErrors, RobotProfilesNeedOnePosePerProfile) {
   const std::string triplets = errorOf([&] { (void)importRecording(r); });
   EXPECT_TRUE(has(triplets, "p2.yml")) << triplets;
   EXPECT_TRUE(has(triplets, "scan_line: expected x, y, z triplets, got 2 values")) << triplets;
+  writeFile(dir / "scans" / "p2.yml", "%YAML:1.0\n---\nscan_line: [ 1., 0.,\n  3., [0.\n");
+  const std::string syntax = errorOf([&] { (void)importRecording(r); });
+  EXPECT_TRUE(has(syntax, "p2.yml:4")) << syntax;
+  EXPECT_TRUE(has(syntax, "not valid OpenCV YAML")) << syntax;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 

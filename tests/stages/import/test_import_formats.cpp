@@ -237,6 +237,20 @@ TEST(ImportSickJson, EncoderAxisAgreesWithTheRowPitch) {
   EXPECT_TRUE(hasPoint(result, 2, Eigen::Vector3d(-1, 0.5, 2 + 1600 * 0.01) * 1e-3));
 }
 
+TEST(ImportSickJson, SeveralFilesAreSeveralPasses) {
+  TempDir dir;
+  ImportRequest r;
+  r.format = Format::SickJson;
+  r.inputs = {writeFile(dir / "a.json", sickJson(true)),
+              writeFile(dir / "b.json", sickJson(false))};
+  r.output = dir / "out";
+  r.frame.valid_z_max_mm = 2 + 1301.5 * 0.01;  // drops row 2 and the last pixels of row 1
+  const LoadResult result = importAndLoad(r);
+  EXPECT_EQ(result.cloud.passes, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(result.cloud.size(), 2u * 6u);
+  for (const auto& p : result.cloud.points) EXPECT_LE(p.z() * 1e3, 2 + 1301.5 * 0.01);
+}
+
 // --- 4. Gocator CSV -------------------------------------------------------------------------
 
 const char* kGocatorInfo =
