@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
@@ -74,6 +75,29 @@ Pose Trajectory::at(double t) const {
   const auto& b = *it;
   const auto& a = *(it - 1);
   return interpolate(a.T, b.T, (t - a.t) / (b.t - a.t));
+}
+
+namespace {
+std::string fixedDecimals(double v, int decimals) {
+  if (std::abs(v) < 0.5 * std::pow(10.0, -decimals)) v = 0.0;  // no "-0.000"
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+}  // namespace
+
+std::string tumText(const std::vector<StampedPose>& poses, const std::string& comment,
+                    int time_decimals) {
+  std::string out = "# " + comment + "\n# t x y z qx qy qz qw\n";
+  for (const auto& p : poses) {
+    const Eigen::Vector3d t = p.T.translation();
+    const Eigen::Vector4d q = quaternionXYZW(p.T);
+    out += fixedDecimals(p.t, time_decimals);
+    for (int i = 0; i < 3; ++i) out += " " + fixedDecimals(t[i], 9);
+    for (int i = 0; i < 4; ++i) out += " " + fixedDecimals(q[i], 9);
+    out += "\n";
+  }
+  return out;
 }
 
 }  // namespace cellmap

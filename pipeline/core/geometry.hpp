@@ -50,4 +50,9 @@ class Trajectory {
   std::vector<StampedPose> poses_;
 };
 
+/// A pose log as the TUM text readTumTrajectory() reads: `# <comment>`, `# t x y z qx qy qz qw`,
+/// then one line per pose (t with time_decimals decimals, position and quaternion with 9).
+[[nodiscard]] std::string tumText(const std::vector<StampedPose>& poses, const std::string& comment,
+                                  int time_decimals = 6);
+
 }  // namespace cellmap

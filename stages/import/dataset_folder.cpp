@@ -186,19 +186,6 @@ std::string stampsCsv(const PassPlan& p) {
   return out;
 }
 
-std::string tum(const std::vector<StampedPose>& poses, const std::string& comment) {
-  std::string out = "# " + comment + "\n# t x y z qx qy qz qw\n";
-  for (const auto& p : poses) {
-    const Eigen::Vector3d t = p.T.translation();
-    const Eigen::Vector4d q = quaternionXYZW(p.T);
-    out += fixed(p.t, 9);
-    for (int i = 0; i < 3; ++i) out += " " + fixed(t[i], 9);
-    for (int i = 0; i < 4; ++i) out += " " + fixed(q[i], 12);
-    out += "\n";
-  }
-  return out;
-}
-
 /// Copies the inputs into raw/ under their own names (a clash gets the input's number in front).
 std::vector<std::string> copyRaw(const std::vector<fs::path>& files, const fs::path& raw) {
   fs::create_directories(raw);
@@ -406,8 +393,10 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
       writeProfiles(dir / "profiles.pcd", filtered, width, T_sensor_vendor_mm);
       writeText(dir / "stamps.csv", stampsCsv(p));
       writeText(dir / "poses.tum",
-                tum(p.poses, flange ? "T_world_flange as the robot reported it, robot clock"
-                                    : "T_world_sensor, sensor clock"));
+                tumText(p.poses,
+                        flange ? "T_world_flange as the robot reported it, robot clock"
+                               : "T_world_sensor, sensor clock",
+                        9));
       sources.insert(sources.end(), p.pass->sources.begin(), p.pass->sources.end());
     }
     if (motion.pose_log) sources.push_back(*motion.pose_log);

@@ -251,16 +251,7 @@ void writeStampsCsv(const fs::path& path, const std::vector<double>& stamps) {
 
 void writeTum(const fs::path& path, const std::vector<StampedPose>& poses,
               const std::string& comment) {
-  std::string out = "# " + comment + "\n# t x y z qx qy qz qw\n";
-  for (const auto& p : poses) {
-    const Eigen::Vector3d t = p.T.translation();
-    const Eigen::Vector4d q = quaternionXYZW(p.T);
-    out += fmt(p.t, 6);
-    for (int i = 0; i < 3; ++i) out += " " + fmt(t[i], 9);
-    for (int i = 0; i < 4; ++i) out += " " + fmt(q[i], 9);
-    out += "\n";
-  }
-  writeTextAtomically(path, out);
+  writeTextAtomically(path, tumText(poses, comment));
 }
 
 void writeDataset(const SceneConfig& scene, const SimulatedDataset& data, const fs::path& out_dir) {

@@ -16,6 +16,16 @@ namespace cellmap::import::test {
 using cellmap::test::TempDir;
 using cellmap::test::writeFile;
 
+/// A request to import `inputs` in `format` into `output`, every other option at its default.
+inline ImportRequest requestFor(Format format, std::vector<std::filesystem::path> inputs,
+                                std::filesystem::path output) {
+  ImportRequest r;
+  r.format = format;
+  r.inputs = std::move(inputs);
+  r.output = std::move(output);
+  return r;
+}
+
 /// Imports and loads the written folder back as a dataset (readDataset + loadDataset).
 inline LoadResult importAndLoad(const ImportRequest& request) {
   (void)importRecording(request);

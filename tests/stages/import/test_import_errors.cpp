@@ -9,6 +9,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::errorOf;
+using test::requestFor;
 using test::TempDir;
 using test::writeFile;
 
@@ -23,10 +24,7 @@ void expectNothingWritten(const TempDir& dir) {
 }
 
 ImportRequest xzRequest(const TempDir& dir, const std::string& csv) {
-  ImportRequest r;
-  r.format = Format::XzCsv;
-  r.inputs = {writeFile(dir / "scan.csv", csv)};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::XzCsv, {writeFile(dir / "scan.csv", csv)}, dir / "out");
   r.motion.row_pitch_mm = 1.0;
   return r;
 }
@@ -95,10 +93,7 @@ TEST(ImportErrors, RobotProfilesNeedOnePosePerProfile) {
   writeFile(dir / "scans" / "RobPoses.rob", R"({"RobPoses": [[0, 0, 0, 0, 0, 0]]})");
   writeFile(dir / "scans" / "calibration.sec",
             R"({"Solution": {"HTM": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}})");
-  ImportRequest r;
-  r.format = Format::RobotProfiles;
-  r.inputs = {dir / "scans"};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::RobotProfiles, {dir / "scans"}, dir / "out");
   const std::string count = errorOf([&] { (void)importRecording(r); });
   EXPECT_TRUE(has(count, "RobPoses.rob")) << count;
   EXPECT_TRUE(has(count, "1 poses but 2 profile files")) << count;
@@ -181,10 +176,9 @@ TEST(ImportOutput, AFailedImportKeepsThePreviousDataset) {
 
 TEST(ImportOutput, AnInputInsideTheOutputIsRefusedEvenWithForce) {
   TempDir dir;
-  ImportRequest r;
-  r.format = Format::XzCsv;
-  r.inputs = {writeFile(dir / "out" / "scan.csv", "profile,point,x,z\n0,0,1,2\n")};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(
+      Format::XzCsv, {writeFile(dir / "out" / "scan.csv", "profile,point,x,z\n0,0,1,2\n")},
+      dir / "out");
   r.folder.force = true;
   r.motion.row_pitch_mm = 1.0;
   const std::string e = errorOf([&] { (void)importRecording(r); });

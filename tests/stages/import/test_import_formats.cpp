@@ -15,6 +15,7 @@ namespace {
 
 using test::base64;
 using test::importAndLoad;
+using test::requestFor;
 using test::TempDir;
 using test::writeFile;
 
@@ -47,10 +48,8 @@ std::string xzCsv(bool with_time) {
 
 TEST(ImportXzCsv, EncoderAxisPutsProfilesAlongY) {
   TempDir dir;
-  ImportRequest r;
-  r.format = Format::XzCsv;
-  r.inputs = {writeFile(dir / "scan.csv", xzCsv(false))};
-  r.output = dir / "out";
+  ImportRequest r =
+      requestFor(Format::XzCsv, {writeFile(dir / "scan.csv", xzCsv(false))}, dir / "out");
   r.motion.mm_per_tick = 0.5;  // the profile number is the encoder: 10, 11, 12
   const LoadResult result = importAndLoad(r);
   ASSERT_EQ(result.cloud.profiles.size(), 3u);
@@ -72,10 +71,7 @@ TEST(ImportXzCsv, MetresAndATumPoseLogWithTimeOffset) {
   TempDir dir;
   std::string csv = xzCsv(true);
   // The same numbers read as metres.
-  ImportRequest r;
-  r.format = Format::XzCsv;
-  r.inputs = {writeFile(dir / "scan.csv", csv)};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::XzCsv, {writeFile(dir / "scan.csv", csv)}, dir / "out");
   r.xz.to_mm = 1000.0;
   // The sensor moves along world x at 1 m/s, turned 90 deg about z; robot clock 0.1 s ahead.
   r.motion.pose_log = writeFile(dir / "robot.tum",
@@ -114,10 +110,7 @@ TEST(ImportRangeImage, KeyencePngOnARowPitch) {
   TempDir dir;
   const auto png = dir / "height.png";
   ASSERT_TRUE(cv::imwrite(png.string(), rangeImage(32768, 0.01)));
-  ImportRequest r;
-  r.format = Format::RangeImage;
-  r.inputs = {png};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::RangeImage, {png}, dir / "out");
   r.image.x_pitch_mm = 0.2;
   r.image.x_offset_mm = -0.4;
   r.image.z_scale_mm = 0.01;
@@ -144,11 +137,8 @@ TEST(ImportRangeImage, SickTiffWithKukaFlangePosesAndHandEye) {
   ASSERT_TRUE(cv::imwrite(tiff.string(), rangeImage(0, 0.01)));
   cv::Mat intensity(4, 5, CV_8UC1, cv::Scalar(77));
   ASSERT_TRUE(cv::imwrite((dir / "intensity.png").string(), intensity));
-  ImportRequest r;
-  r.format = Format::RangeImage;
-  r.inputs = {tiff};
+  ImportRequest r = requestFor(Format::RangeImage, {tiff}, dir / "out");
   r.intensity_images = {dir / "intensity.png"};
-  r.output = dir / "out";
   r.image.x_pitch_mm = 0.2;
   r.image.z_scale_mm = 0.01;
   r.frame.standoff_mm = 200;
@@ -204,10 +194,8 @@ std::string sickJson(bool big_endian) {
 TEST(ImportSickJson, PhysicalIsOriginPlusPixelTimesSizeInBothEndiannesses) {
   for (const bool big : {true, false}) {
     TempDir dir;
-    ImportRequest r;
-    r.format = Format::SickJson;
-    r.inputs = {writeFile(dir / "map.json", sickJson(big))};
-    r.output = dir / "out";
+    ImportRequest r =
+        requestFor(Format::SickJson, {writeFile(dir / "map.json", sickJson(big))}, dir / "out");
     const LoadResult result = importAndLoad(r);
     EXPECT_EQ(result.cloud.size(), 11u);
     for (int row = 0; row < 3; ++row)
@@ -227,10 +215,8 @@ TEST(ImportSickJson, PhysicalIsOriginPlusPixelTimesSizeInBothEndiannesses) {
 
 TEST(ImportSickJson, EncoderAxisAgreesWithTheRowPitch) {
   TempDir dir;
-  ImportRequest r;
-  r.format = Format::SickJson;
-  r.inputs = {writeFile(dir / "map.json", sickJson(true))};
-  r.output = dir / "out";
+  ImportRequest r =
+      requestFor(Format::SickJson, {writeFile(dir / "map.json", sickJson(true))}, dir / "out");
   r.motion.mm_per_tick = 0.05;               // 5 ticks per row -> the 0.25 mm of PixelSize.y
   r.motion.axis = Eigen::Vector3d(0, 2, 0);  // normalized
   const LoadResult result = importAndLoad(r);
@@ -239,11 +225,10 @@ TEST(ImportSickJson, EncoderAxisAgreesWithTheRowPitch) {
 
 TEST(ImportSickJson, SeveralFilesAreSeveralPasses) {
   TempDir dir;
-  ImportRequest r;
-  r.format = Format::SickJson;
-  r.inputs = {writeFile(dir / "a.json", sickJson(true)),
-              writeFile(dir / "b.json", sickJson(false))};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(
+      Format::SickJson,
+      {writeFile(dir / "a.json", sickJson(true)), writeFile(dir / "b.json", sickJson(false))},
+      dir / "out");
   r.frame.valid_z_max_mm = 2 + 1301.5 * 0.01;  // drops row 2 and the last pixels of row 1
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.passes, (std::vector<std::string>{"a", "b"}));
@@ -281,10 +266,8 @@ TEST(ImportGocatorCsv, ResampledProfilesInMmWithTimeEncoderAndY) {
   }
   csv += "End\n";
   // The empty last Z cell of every frame is an invalid point too.
-  ImportRequest r;
-  r.format = Format::GocatorCsv;
-  r.inputs = {writeFile(dir / "gocator.csv", csv)};
-  r.output = dir / "out";
+  ImportRequest r =
+      requestFor(Format::GocatorCsv, {writeFile(dir / "gocator.csv", csv)}, dir / "out");
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.size(), 8u);
   for (int f = 0; f < 3; ++f) {
@@ -312,10 +295,7 @@ TEST(ImportGocatorCsv, RawProfilesInCountsUseTheInfoResolutions) {
       "1,0,500,4,0,0,0,0,X,-10,0,-32768\n"
       "1,0,500,4,0,0,0,0,Z,200,400,600\n"
       "End\n";
-  ImportRequest r;
-  r.format = Format::GocatorCsv;
-  r.inputs = {writeFile(dir / "raw.csv", csv)};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::GocatorCsv, {writeFile(dir / "raw.csv", csv)}, dir / "out");
   r.gocator.counts = true;
   r.motion.mm_per_tick = 0.25;
   const LoadResult result = importAndLoad(r);
@@ -349,10 +329,7 @@ TEST(ImportRobotProfiles, FlangePoseTimesHandEyeTimesPointInNameOrder) {
   writeFile(
       folder / "calibration.sec",
       R"({"Solution": {"HTM": [[0, -1, 0, 10], [1, 0, 0, 0], [0, 0, 1, 30], [0, 0, 0, 1]]}})");
-  ImportRequest r;
-  r.format = Format::RobotProfiles;
-  r.inputs = {folder};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::RobotProfiles, {folder}, dir / "out");
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.size(), 7u);
   Pose hand_eye = Pose::Identity();

@@ -13,6 +13,7 @@ namespace cellmap::import {
 namespace {
 
 using test::importAndLoad;
+using test::requestFor;
 using test::TempDir;
 
 struct SickCase {
@@ -37,10 +38,7 @@ Extent extentMm(const LoadResult& r) {
 }
 
 LoadResult importSick(const std::filesystem::path& file, const TempDir& dir) {
-  ImportRequest r;
-  r.format = Format::SickJson;
-  r.inputs = {file};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::SickJson, {file}, dir / "out");
   return importAndLoad(r);
 }
 
@@ -161,10 +159,7 @@ Sphere fitSphere(const std::vector<Eigen::Vector3d>& pts) {
 }
 
 Sphere importSphere(const std::filesystem::path& folder, const TempDir& dir) {
-  ImportRequest r;
-  r.format = Format::RobotProfiles;
-  r.inputs = {folder};
-  r.output = dir / "out";
+  ImportRequest r = requestFor(Format::RobotProfiles, {folder}, dir / "out");
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.profiles.size(), 15u);
   std::vector<Eigen::Vector3d> mm;
