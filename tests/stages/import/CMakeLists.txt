@@ -8,3 +8,20 @@ cellmap_test(test_import
     test_poses_io.cpp
   DEPS cellmap::import opencv_core opencv_imgcodecs)
 target_include_directories(test_import SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+# The command line: a malformed input is one message and a non-zero exit; a real export imports.
+set(import_exe $<TARGET_FILE:cellmap>)
+add_test(NAME cli.import_missing_input COMMAND ${import_exe} import xz-csv
+  ${PROJECT_BINARY_DIR}/no_such_scan.csv -o ${PROJECT_BINARY_DIR}/import_missing --row-pitch 1)
+set_tests_properties(cli.import_missing_input PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.import_missing_input_message COMMAND ${import_exe} import xz-csv
+  ${PROJECT_BINARY_DIR}/no_such_scan.csv -o ${PROJECT_BINARY_DIR}/import_missing --row-pitch 1)
+set_tests_properties(cli.import_missing_input_message PROPERTIES
+  PASS_REGULAR_EXPRESSION "error file does not exist \\(.*no_such_scan.csv\\)")
+if(EXISTS ${CELLMAP_SHARED_DATA}/sick_heightmaps)
+  add_test(NAME cli.import_sick_strip COMMAND ${import_exe} import sick-json
+    ${CELLMAP_SHARED_DATA}/sick_heightmaps/StripGroove_image_9.json
+    -o ${PROJECT_BINARY_DIR}/import_strip --force)
+  set_tests_properties(cli.import_sick_strip PROPERTIES
+    PASS_REGULAR_EXPRESSION "imported 1 pass\\(es\\), 550 profiles, 226177 of 356400 points valid")
+endif()
