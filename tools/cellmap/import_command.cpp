@@ -16,7 +16,7 @@ struct ImportCommand::Args {
   std::string format, output, name, units = "mm", preset, values = "mm", section, z_direction,
                                     pose_format = "tum", pose_frame = "flange", poses, hand_eye;
   std::vector<std::string> inputs, intensity;
-  bool force = false;
+  bool force = false, quiet = false;
   RangeImageOptions image;
   int source = 0;
   double standoff = 0, mm_per_tick = 0, row_pitch = 0, time_offset = 0, rate = 0, start_time = 0;
@@ -60,6 +60,7 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       ->required();
   sub_->add_option("-o,--output", a.output, "the dataset folder to write")->required();
   sub_->add_flag("--force", a.force, "replace a non-empty output folder");
+  sub_->add_flag("-q,--quiet", a.quiet, "only warnings and errors");
   sub_->add_option("--name", a.name, "the dataset's name (default: the folder's)");
   // Formats.
   sub_->add_option("--units", a.units, "xz-csv: units of x and z")
@@ -181,6 +182,7 @@ int ImportCommand::run() const {
   if (given("--rate")) m.rate_hz = a.rate;
   m.start_time_s = a.start_time;
 
+  if (a.quiet) spdlog::set_level(spdlog::level::warn);
   const ImportSummary s = importRecording(r);
   spdlog::info("imported {} pass(es), {} profiles, {} of {} points valid -> {}", s.passes,
                s.profiles, s.valid_points, s.points, s.folder.string());
