@@ -5,8 +5,9 @@ cellmap_test(test_import
     test_import_errors.cpp
     test_import_formats.cpp
     test_import_real.cpp
+    test_laser_line.cpp
     test_poses_io.cpp
-  DEPS cellmap::import opencv_core opencv_imgcodecs)
+  DEPS cellmap::import opencv_core opencv_imgcodecs opencv_imgproc)
 target_include_directories(test_import SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # The command line: a malformed input is one message and a non-zero exit; a real export imports.
