@@ -7,9 +7,11 @@ add_subdirectory(multimap)
 add_subdirectory(multimap/stage)
 add_subdirectory(localization)
 add_subdirectory(localization/stage)
+add_subdirectory(registration)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages
   SOURCES all_stages.cpp
   PUBLIC_DEPS cellmap::profiles cellmap::filtering cellmap::mapping cellmap::export
-    cellmap::multimap_stage cellmap::localization_stage)
+    cellmap::multimap_stage cellmap::localization_stage
+    cellmap::registration)

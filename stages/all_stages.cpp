@@ -6,6 +6,7 @@
 #include "stages/mapping/mapping_stages.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/profiles_stages.hpp"
+#include "stages/registration/registration_stages.hpp"
 
 namespace cellmap {
 
@@ -16,6 +17,7 @@ void registerAllStages(Registry& registry) {
   registerExportStages(registry);
   registerMultimapStages(registry);
   registerLocalizationStages(registry);
+  registerRegistrationStages(registry);
 }
 
 }  // namespace cellmap

@@ -1,5 +1,6 @@
 #include "stages/localization/alignment_support.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -234,6 +235,29 @@ std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& po
   }
   for (std::size_t i = 0; i < sums.size(); ++i) sums[i] /= counts[i];
   return sums;
+}
+
+std::vector<Eigen::Vector3d> estimateNormals(const std::vector<Eigen::Vector3d>& points, int k,
+                                             int threads) {
+  std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::Zero());
+  if (points.size() < 3) return normals;
+  const KdTree tree(points);
+  parallelFor(points.size(), threads, [&](std::size_t begin, std::size_t end, int) {
+    std::vector<int> neighbours;
+    for (std::size_t i = begin; i < end; ++i) {
+      tree.nearestK(points[i], k, neighbours);
+      if (neighbours.size() < 3) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const int j : neighbours) mean += points[j];
+      mean /= static_cast<double>(neighbours.size());
+      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+      for (const int j : neighbours)
+        covariance += (points[j] - mean) * (points[j] - mean).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+      normals[i] = solver.eigenvectors().col(0);
+    }
+  });
+  return normals;
 }
 
 Pose exponential(const Eigen::Matrix<double, 6, 1>& delta) {

@@ -64,6 +64,11 @@ void parallelFor(std::size_t n, int threads,
 [[nodiscard]] std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& points,
                                                         double voxel_m);
 
+/// Unit normals from the principal components of each point's k nearest neighbours (sign
+/// unknown: no viewpoint); zero where the neighbourhood is too small to tell.
+[[nodiscard]] std::vector<Eigen::Vector3d> estimateNormals(
+    const std::vector<Eigen::Vector3d>& points, int k, int threads);
+
 /// The rigid motion exp(delta) for delta = (rotation vector, translation).
 [[nodiscard]] Pose exponential(const Eigen::Matrix<double, 6, 1>& delta);
 

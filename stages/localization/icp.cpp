@@ -1,7 +1,6 @@
 #include "stages/localization/icp.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,31 +16,6 @@ template <typename T>
 ConfigError optionError(const std::string& key, const std::string& rule, T value) {
   return ConfigError(rule + ", got " + std::to_string(value),
                      Location{"", std::nullopt, "icp." + key});
-}
-
-/// Unit normals from the principal components of each point's k nearest neighbours; zero where
-/// the neighbourhood is too small to tell.
-std::vector<Eigen::Vector3d> estimateNormals(const std::vector<Eigen::Vector3d>& points, int k,
-                                             int threads) {
-  std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::Zero());
-  if (points.size() < 3) return normals;
-  const alignment::KdTree tree(points);
-  alignment::parallelFor(points.size(), threads, [&](std::size_t begin, std::size_t end, int) {
-    std::vector<int> neighbours;
-    for (std::size_t i = begin; i < end; ++i) {
-      tree.nearestK(points[i], k, neighbours);
-      if (neighbours.size() < 3) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const int j : neighbours) mean += points[j];
-      mean /= static_cast<double>(neighbours.size());
-      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-      for (const int j : neighbours)
-        covariance += (points[j] - mean) * (points[j] - mean).transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-      normals[i] = solver.eigenvectors().col(0);
-    }
-  });
-  return normals;
 }
 
 }  // namespace
@@ -95,7 +69,7 @@ Localization align(const std::vector<Eigen::Vector3d>& scene, const SampledModel
   for (const IcpLevel& level : options.schedule) {
     const std::vector<Eigen::Vector3d> points = alignment::voxelAverage(scene, level.voxel_m);
     const std::vector<Eigen::Vector3d> normals =
-        estimateNormals(points, options.normal_neighbours, threads);
+        alignment::estimateNormals(points, options.normal_neighbours, threads);
     const double max_squared = level.max_correspondence_m * level.max_correspondence_m;
     result.converged = false;
     for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
