@@ -1,6 +1,8 @@
 #include "stages/filtering/filtering_stages.hpp"
 
 #include "stages/filtering/crop_box.hpp"
+#include "stages/filtering/outlier_removal.hpp"
+#include "stages/filtering/profile_spikes.hpp"
 #include "stages/filtering/voxel_grid.hpp"
 
 namespace cellmap {
@@ -76,6 +78,101 @@ class VoxelGridStage final : public Stage {
   Config config_;
 };
 
+class StatisticalOutlierStage final : public Stage {
+ public:
+  struct Config {
+    StatisticalOutlierOptions options;
+    void visit(FieldVisitor& v) {
+      v.integer("mean_k", options.mean_k, "neighbours whose mean distance is taken per point",
+                Range::atLeast(1));
+      v.number("stddev_mul", options.stddev_mul,
+               "removed when that mean exceeds the cloud's by this many standard deviations",
+               Range::positive());
+    }
+    void check(ConfigCheck& c) const { checkOptions(c, options); }
+  };
+  explicit StatisticalOutlierStage(Config config) : config_(std::move(config)) {}
+  std::vector<Port> inputs() const override { return cloudPort(); }
+  std::vector<Port> outputs() const override { return cloudPort(); }
+
+  void run(StageContext& ctx) override {
+    const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
+    requireCloud(in, "filter.statistical_outlier");
+    OutlierRemovalResult result = statisticalOutlierRemoval(in, config_.options);
+    ctx.stats()["points_removed"] = result.points_removed;
+    ctx.artifacts().put("cloud", std::move(result.cloud));
+  }
+
+ private:
+  Config config_;
+};
+
+class RadiusOutlierStage final : public Stage {
+ public:
+  struct Config {
+    RadiusOutlierOptions options;
+    void visit(FieldVisitor& v) {
+      v.length("radius", options.radius_m, "radius of the neighbourhood", Range::positive());
+      v.integer("min_neighbours", options.min_neighbours,
+                "a point with fewer other points within radius is removed", Range::atLeast(1));
+    }
+    void check(ConfigCheck& c) const { checkOptions(c, options); }
+  };
+  explicit RadiusOutlierStage(Config config) : config_(std::move(config)) {}
+  std::vector<Port> inputs() const override { return cloudPort(); }
+  std::vector<Port> outputs() const override { return cloudPort(); }
+
+  void run(StageContext& ctx) override {
+    const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
+    requireCloud(in, "filter.radius_outlier");
+    OutlierRemovalResult result = radiusOutlierRemoval(in, config_.options);
+    ctx.stats()["points_removed"] = result.points_removed;
+    if (result.cloud.empty())
+      ctx.warn("filter.radius_outlier removed every point: is the radius below the point spacing?");
+    ctx.artifacts().put("cloud", std::move(result.cloud));
+  }
+
+ private:
+  Config config_;
+};
+
+class ProfileSpikesStage final : public Stage {
+ public:
+  struct Config {
+    ProfileSpikeOptions options;
+    void visit(FieldVisitor& v) {
+      v.length("threshold", options.threshold_m,
+               "a run this far in range from both sides' continuation is an artefact",
+               Range::positive());
+      v.integer("max_run", options.max_run, "longest run of points judged as one artefact",
+                Range::atLeast(1));
+      v.length("max_gap", options.max_gap_m,
+               "points farther apart along the laser line are not neighbours", Range::positive());
+      v.flag("remove_isolated", options.remove_isolated,
+             "also remove pieces of at most max_run points between gaps");
+    }
+    void check(ConfigCheck& c) const { checkOptions(c, options); }
+  };
+  explicit ProfileSpikesStage(Config config) : config_(std::move(config)) {}
+  std::vector<Port> inputs() const override { return cloudPort(); }
+  std::vector<Port> outputs() const override { return cloudPort(); }
+
+  void run(StageContext& ctx) override {
+    const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
+    requireCloud(in, "filter.profile_spikes");
+    ProfileSpikeResult result = profileSpikes(in, config_.options);
+    ctx.stats()["spikes"] = result.spikes;
+    ctx.stats()["mixed_pixels"] = result.mixed_pixels;
+    ctx.stats()["isolated"] = result.isolated;
+    ctx.stats()["points_removed"] = result.spikes + result.mixed_pixels + result.isolated;
+    ctx.stats()["profiles"] = result.profiles;
+    ctx.artifacts().put("cloud", std::move(result.cloud));
+  }
+
+ private:
+  Config config_;
+};
+
 }  // namespace
 
 void registerFilteringStages(Registry& registry) {
@@ -84,6 +181,17 @@ void registerFilteringStages(Registry& registry) {
   registry.add(stageInfo<VoxelGridStage>(
       "filter.voxel_grid",
       "one point per voxel (PCL VoxelGrid centroid), with the ray of the nearest input point"));
+  registry.add(stageInfo<StatisticalOutlierStage>(
+      "filter.statistical_outlier",
+      "removes points whose mean neighbour distance is unusually large (PCL "
+      "StatisticalOutlierRemoval)"));
+  registry.add(stageInfo<RadiusOutlierStage>(
+      "filter.radius_outlier",
+      "removes points with too few neighbours within a radius (PCL RadiusOutlierRemoval)"));
+  registry.add(stageInfo<ProfileSpikesStage>(
+      "filter.profile_spikes",
+      "line-laser artefacts along each profile: spikes and mixed pixels at depth jumps (run it "
+      "before any voxel grid)"));
 }
 
 }  // namespace cellmap

@@ -1,0 +1,293 @@
+// The outlier filters and the profile-wise spike filter: synthetic profiles with known artefacts,
+// and the real line-laser recordings beside the checkout (openlmd robscan, RobCalibrator).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "pipeline/core/error.hpp"
+#include "stages/filtering/filtering_stages.hpp"
+#include "stages/filtering/outlier_removal.hpp"
+#include "stages/filtering/profile_spikes.hpp"
+#include "tests/support/stage_harness.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+using ::testing::HasSubstr;
+
+/// Profiles seen from 0.5 m above the floor (sensor z down, x along the line, profiles 2 mm
+/// apart in y): a 0.1 m high block (depth jumps at x = +-50 mm), a 60 deg ramp up to a ledge that
+/// ends in a 52 mm drop, 1 mm point pitch, 0.1 mm range noise. Artefacts at known places: single
+/// and double spikes on the flat parts, one mixed pixel at every drop.
+struct SyntheticProfiles {
+  SensorCloud cloud;
+  std::set<std::size_t> spikes, mixed;  ///< point indices
+};
+
+double surface(double x) {
+  if (x > -0.05 && x < 0.05) return 0.4;                                  // block top
+  if (x >= 0.1 && x < 0.13) return 0.5 - (x - 0.1) * std::tan(M_PI / 3);  // ramp
+  if (x >= 0.13 && x < 0.16) return 0.5 - 0.03 * std::tan(M_PI / 3);      // ledge
+  return 0.5;                                                             // floor
+}
+
+SyntheticProfiles syntheticProfiles(int profiles = 40) {
+  SyntheticProfiles s;
+  s.cloud.passes = {"synthetic"};
+  std::mt19937 rng(test::kSeed);
+  std::normal_distribution<double> noise(0.0, 0.0001);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::Matrix3d down = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  for (int k = 0; k < profiles; ++k) {
+    ProfileInfo info;
+    info.index = static_cast<std::uint32_t>(k);
+    info.T_world_sensor.linear() = down;
+    info.T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.002 * k, 0.5);
+    s.cloud.profiles.push_back(info);
+    const auto push = [&](double x, double z) {
+      s.cloud.push((info.T_world_sensor * Eigen::Vector3d(x, 0.0, z)).cast<float>(),
+                   static_cast<std::uint32_t>(k));
+      return s.cloud.size() - 1;
+    };
+    // Drops (near side first, far side after) where a mixed pixel sits between the two levels.
+    const std::vector<double> drops = {-0.05, 0.05, 0.16};
+    for (int c = -200; c < 200; ++c) {
+      const double x = 0.001 * c + 0.0005;
+      for (const double d : drops)
+        if (x - 0.001 < d && d <= x) {
+          const double a = surface(d - 0.0005), b = surface(d + 0.0005);
+          s.mixed.insert(push(d, a + (0.3 + 0.4 * unit(rng)) * (b - a)));
+        }
+      const double z = surface(x) + noise(rng);
+      // Spikes on the flat floor and block top only, away from the edges.
+      const bool flat = std::abs(x + 0.15) < 0.04 || std::abs(x) < 0.03 || x > 0.18;
+      if (flat && c % 37 == 0) {
+        s.spikes.insert(push(x, z + (unit(rng) < 0.5 ? -1 : 1) * (0.003 + 0.01 * unit(rng))));
+      } else if (flat && c % 53 == 0) {
+        s.spikes.insert(push(x, z - 0.005));  // two in a row
+        s.spikes.insert(push(x + 0.0002, z - 0.0052));
+      } else {
+        push(x, z);
+      }
+    }
+  }
+  return s;
+}
+
+TEST(ProfileSpikes, RemovesExactlyTheKnownArtefactsAndKeepsTheRamp) {
+  const SyntheticProfiles s = syntheticProfiles();
+  const ProfileSpikeResult result = profileSpikes(s.cloud, ProfileSpikeOptions{});
+  EXPECT_EQ(result.spikes, s.spikes.size());
+  EXPECT_EQ(result.mixed_pixels, s.mixed.size());
+  EXPECT_EQ(result.isolated, 0u);
+  EXPECT_EQ(result.profiles, 40u);
+  // Exactly the artefacts are gone: the kept points are the others, in order, with their rays.
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
+    if (s.spikes.count(i) || s.mixed.count(i)) continue;
+    ASSERT_LT(j, result.cloud.size());
+    EXPECT_EQ(result.cloud.points[j], s.cloud.points[i]);
+    EXPECT_EQ(result.cloud.profile[j], s.cloud.profile[i]);
+    ++j;
+  }
+  EXPECT_EQ(j, result.cloud.size());
+  EXPECT_EQ(result.cloud.profiles.size(), s.cloud.profiles.size());
+}
+
+TEST(ProfileSpikes, OrderOfThePointsDoesNotMatter) {
+  SyntheticProfiles s = syntheticProfiles(4);
+  const ProfileSpikeResult in_order = profileSpikes(s.cloud, ProfileSpikeOptions{});
+  // Reverse the cloud: profiles interleave differently and run backwards.
+  std::reverse(s.cloud.points.begin(), s.cloud.points.end());
+  std::reverse(s.cloud.profile.begin(), s.cloud.profile.end());
+  const ProfileSpikeResult reversed = profileSpikes(s.cloud, ProfileSpikeOptions{});
+  EXPECT_EQ(reversed.spikes, in_order.spikes);
+  EXPECT_EQ(reversed.mixed_pixels, in_order.mixed_pixels);
+}
+
+TEST(ProfileSpikes, IsolatedPointsOnlyWhenAsked) {
+  SensorCloud c;
+  c.passes = {"p"};
+  c.profiles.resize(1);
+  for (int i = 0; i < 20; ++i) c.push(Eigen::Vector3f(0.001f * i, 0.0f, 0.5f), 0);
+  c.push(Eigen::Vector3f(0.05f, 0.0f, 0.5f), 0);  // 31 mm beyond the others along the line
+  ProfileSpikeOptions o;
+  EXPECT_EQ(profileSpikes(c, o).cloud.size(), 21u);
+  o.remove_isolated = true;
+  const ProfileSpikeResult r = profileSpikes(c, o);
+  EXPECT_EQ(r.isolated, 1u);
+  EXPECT_EQ(r.cloud.size(), 20u);
+}
+
+TEST(ProfileSpikes, BadOptionsNameTheirKey) {
+  ProfileSpikeOptions o;
+  o.max_run = 0;
+  try {
+    (void)profileSpikes(SensorCloud{}, o);
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "max_run");
+  }
+}
+
+/// A 1 mm grid on a plane with a few far outliers, two profiles.
+SensorCloud planeWithOutliers(std::size_t& outliers) {
+  SensorCloud c;
+  c.passes = {"p"};
+  c.profiles.resize(2);
+  c.profiles[1].T_world_sensor.translation() = Eigen::Vector3d(0, 0, 1);
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 60; ++j)
+      c.push(Eigen::Vector3f(0.001f * i, 0.001f * j, 0.0f), i < 30 ? 0u : 1u);
+  const std::vector<Eigen::Vector3f> far = {
+      {0.03f, 0.03f, 0.02f}, {0.1f, 0.0f, 0.0f}, {0.01f, 0.05f, -0.03f}};
+  for (const auto& p : far) c.push(p, 1);
+  outliers = far.size();
+  return c;
+}
+
+TEST(OutlierRemoval, StatisticalAndRadiusRemoveTheFarPointsAndKeepRays) {
+  std::size_t outliers = 0;
+  const SensorCloud c = planeWithOutliers(outliers);
+  const OutlierRemovalResult s = statisticalOutlierRemoval(c, StatisticalOutlierOptions{});
+  RadiusOutlierOptions radius;
+  radius.radius_m = 0.0012;
+  radius.min_neighbours = 2;
+  const OutlierRemovalResult r = radiusOutlierRemoval(c, radius);
+  for (const OutlierRemovalResult* result : {&s, &r}) {
+    EXPECT_EQ(result->points_removed, outliers);
+    ASSERT_EQ(result->cloud.size(), c.size() - outliers);
+    for (std::size_t i = 0; i < result->cloud.size(); ++i) {
+      EXPECT_EQ(result->cloud.points[i], c.points[i]);
+      EXPECT_EQ(result->cloud.profile[i], c.profile[i]);
+    }
+  }
+  // A grid corner has 2 others within 1.2 mm (its edge neighbours), an edge point 3: at 3 only
+  // the four corners go too, so min_neighbours counts the others, not the point itself.
+  radius.min_neighbours = 3;
+  EXPECT_EQ(radiusOutlierRemoval(c, radius).points_removed, outliers + 4);
+}
+
+Registry registry() {
+  Registry r;
+  registerFilteringStages(r);
+  return r;
+}
+
+TEST(LineLaserFilterStages, ReportWhatTheyRemoved) {
+  const SyntheticProfiles s = syntheticProfiles(8);
+  test::TempDir dir;
+  Artifacts a;
+  a.put("cloud", s.cloud);
+  const auto spikes =
+      test::runStage(registry(), "filter.profile_spikes", "threshold: 1 mm", a, dir.path());
+  EXPECT_EQ(spikes.stats["spikes"], s.spikes.size());
+  EXPECT_EQ(spikes.stats["mixed_pixels"], s.mixed.size());
+  EXPECT_EQ(spikes.stats["points_removed"], s.spikes.size() + s.mixed.size());
+  const auto stat =
+      test::runStage(registry(), "filter.statistical_outlier", "mean_k: 10", a, dir.path());
+  EXPECT_TRUE(stat.stats.contains("points_removed"));
+  const auto radius = test::runStage(registry(), "filter.radius_outlier",
+                                     "radius: 0.1 mm\nmin_neighbours: 5", a, dir.path());
+  EXPECT_EQ(a.get<SensorCloud>("cloud").size(), 0u);
+  EXPECT_EQ(radius.warnings.size(), 1u);
+  EXPECT_THAT(test::configErrorOf(registry(), "filter.profile_spikes", "max_run: 0"),
+              HasSubstr("max_run: must be >= 1"));
+  EXPECT_THAT(test::configErrorOf(registry(), "filter.radius_outlier", "radius: -1 mm"),
+              HasSubstr("radius"));
+}
+
+/// The real robscan cloud (no profiles, so no spike filter): what the outlier filters remove.
+TEST(LineLaserFiltersOnRealData, OpenLmdRobscanOutliers) {
+  CELLMAP_REQUIRE_SHARED_DATA(dir, "openlmd_robot_linescan");
+  pcl::PointCloud<pcl::PointXYZ> pcd;
+  ASSERT_EQ(pcl::io::loadPCDFile(dir / "downsampled.pcd", pcd), 0);
+  SensorCloud cloud;
+  cloud.passes = {"robscan"};
+  cloud.profiles.resize(1);
+  for (const auto& q : pcd)
+    if (std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))
+      cloud.push({q.x, q.y, q.z}, 0);
+  const OutlierRemovalResult s = statisticalOutlierRemoval(cloud, StatisticalOutlierOptions{});
+  RadiusOutlierOptions radius;
+  radius.radius_m = 0.002;
+  const OutlierRemovalResult r = radiusOutlierRemoval(cloud, radius);
+  std::printf(
+      "openlmd robscan, %zu points: statistical_outlier (k 20, 3 sigma) removed %zu, "
+      "radius_outlier (2 mm, 3 neighbours) removed %zu\n",
+      cloud.size(), s.points_removed, r.points_removed);
+  // A downsampled real scan: some outliers, but only a small fraction of the points.
+  EXPECT_GT(s.points_removed, 0u);
+  EXPECT_LT(s.points_removed, cloud.size() / 50);
+  EXPECT_LT(r.points_removed, cloud.size() / 50);
+}
+
+/// A RobCalibrator profile file (OpenCV YAML): `scan_line: [x, 0, z, ...]` in mm, sensor frame,
+/// ".Nan" where there is no return.
+std::vector<Eigen::Vector3d> readScanLine(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const auto open = s.find('['), close = s.find(']');
+  std::vector<double> values;
+  std::stringstream list(s.substr(open + 1, close - open - 1));
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    std::stringstream word(item);
+    std::string w;
+    word >> w;
+    values.push_back(w == ".Nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(w));
+  }
+  std::vector<Eigen::Vector3d> points;
+  for (std::size_t i = 0; i + 2 < values.size(); i += 3)
+    points.emplace_back(values[i] * 1e-3, values[i + 1] * 1e-3, values[i + 2] * 1e-3);
+  return points;
+}
+
+/// The real sphere profiles of RobCalibrator: what the spike filter removes from 15 clean
+/// profiles of a 40 mm sphere (0.03 mm pitch).
+TEST(LineLaserFiltersOnRealData, RobCalibratorSphereProfiles) {
+  CELLMAP_REQUIRE_SHARED_DATA(dir, "robcal_line_profiles");
+  SensorCloud cloud;
+  cloud.passes = {"sphere"};
+  std::size_t nan = 0;
+  for (int k = 1; k <= 15; ++k) {
+    ProfileInfo info;
+    info.index = static_cast<std::uint32_t>(k - 1);
+    cloud.profiles.push_back(info);
+    for (const Eigen::Vector3d& p :
+         readScanLine(dir / "ScanData" / ("p" + std::to_string(k) + ".yml"))) {
+      if (!p.allFinite()) {
+        ++nan;
+        continue;
+      }
+      cloud.push(p.cast<float>(), info.index);
+    }
+  }
+  ASSERT_GT(cloud.size(), 15u * 1000u);
+  ProfileSpikeOptions o;
+  o.threshold_m = 0.0005;
+  o.max_gap_m = 0.001;
+  const ProfileSpikeResult r = profileSpikes(cloud, o);
+  std::printf(
+      "robcal sphere, 15 profiles, %zu points (%zu no return): profile_spikes (0.5 mm, "
+      "max_run 2, 1 mm gap) removed %zu spikes, %zu mixed pixels\n",
+      cloud.size(), nan, r.spikes, r.mixed_pixels);
+  // A smooth sphere: the filter must leave almost every point.
+  EXPECT_LT(r.spikes + r.mixed_pixels, cloud.size() / 200);
+}
+
+}  // namespace
+}  // namespace cellmap
