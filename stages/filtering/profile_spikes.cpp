@@ -10,9 +10,11 @@
 namespace cellmap {
 namespace {
 
-/// One point of a profile in the sensor frame: its position along the line (x) and its range (z).
+/// One point of a profile in the sensor frame: the angle of its ray in the laser plane (seen from
+/// the emitter, the sensor origin) and its range (z). Range noise runs along the ray, so it moves
+/// a point in range only, never in angle.
 struct ProfilePoint {
-  double along = 0.0;
+  double along = 0.0;  ///< ray angle, rad
   double range = 0.0;
   std::size_t index = 0;  ///< in the cloud
 };
@@ -39,8 +41,11 @@ Verdict judge(const std::vector<ProfilePoint>& piece, std::size_t begin, std::si
     const double from_left = extrapolate(left, left_far, piece[m].along);
     const double from_right = extrapolate(right, right_far, piece[m].along);
     const double r = piece[m].range;
-    if (std::abs(r - from_left) <= threshold || std::abs(r - from_right) <= threshold)
-      return Verdict::Keep;  // it continues one side
+    // It continues a side: that side's line, or (should the side's far point be an artefact
+    // itself) its nearest point.
+    if (std::abs(r - from_left) <= threshold || std::abs(r - from_right) <= threshold ||
+        std::abs(r - left.range) <= threshold || std::abs(r - right.range) <= threshold)
+      return Verdict::Keep;
     between = between && r > std::min(from_left, from_right) && r < std::max(from_left, from_right);
   }
   const double middle = 0.5 * (piece[begin].along + piece[end - 1].along);
@@ -86,7 +91,7 @@ ProfileSpikeResult profileSpikes(const SensorCloud& cloud, const ProfileSpikeOpt
     points.clear();
     for (std::size_t n = start[k]; n < start[k + 1]; ++n) {
       const Eigen::Vector3d s = T_sensor_world * cloud.points[order[n]].cast<double>();
-      points.push_back({s.x(), s.z(), order[n]});
+      points.push_back({std::atan2(s.x(), s.z()), s.z(), order[n]});
     }
     std::sort(points.begin(), points.end(), [](const ProfilePoint& a, const ProfilePoint& b) {
       return a.along < b.along || (a.along == b.along && a.index < b.index);

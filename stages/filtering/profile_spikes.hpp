@@ -1,8 +1,10 @@
 #pragma once
-/// A profile-wise filter for line-laser artefacts. Within one profile the points are put in order
-/// along the laser line (sensor x, the order of the sensor's columns) and each short run of points
-/// is compared with the surface on either side of it, extrapolated along the profile:
+/// A profile-wise filter for line-laser artefacts. Within one profile the points are put in ray
+/// order (by the angle of their ray in the laser plane, seen from the emitter at the sensor
+/// origin; DESIGN.md's sensor frame: z the range direction) and each short run of points is
+/// compared with the surface on either side of it, extrapolated along the profile in angle:
 ///
+/// (A run that lies within threshold of a side's line, or of that side's nearest point, stays.)
 ///   - a **spike**: the run jumps away in range from both sides while the two sides continue each
 ///     other (an isolated wrong return: a reflection, a speckle);
 ///   - a **mixed pixel**: the two sides lie on different surfaces (a range discontinuity, e.g.
@@ -26,9 +28,10 @@ struct ProfileSpikeOptions {
   double threshold_m = 0.001;
   /// Longest run of consecutive points judged as one artefact (>= 1).
   int max_run = 2;
-  /// Consecutive points farther apart than this along the laser line (m, sensor x) are not
-  /// neighbours: the profile is split there, and a piece of at most max_run points is isolated.
-  /// (Along the line only: across a depth jump neighbours are far apart in range, not in x.)
+  /// Consecutive points farther apart than this across the laser line (m: their angle apart
+  /// times the nearer range) are not neighbours: the profile is split there, and a piece of at
+  /// most max_run points is isolated. (Across the rays only: at a depth jump neighbours are far
+  /// apart in range, not in angle.)
   double max_gap_m = 0.005;
   /// Remove isolated points (pieces of at most max_run points between gaps) too.
   bool remove_isolated = false;

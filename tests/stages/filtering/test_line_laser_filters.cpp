@@ -27,19 +27,32 @@ namespace {
 using ::testing::HasSubstr;
 
 /// Profiles seen from 0.5 m above the floor (sensor z down, x along the line, profiles 2 mm
-/// apart in y): a 0.1 m high block (depth jumps at x = +-50 mm), a 60 deg ramp up to a ledge that
-/// ends in a 52 mm drop, 1 mm point pitch, 0.1 mm range noise. Artefacts at known places: single
-/// and double spikes on the flat parts, one mixed pixel at every drop.
+/// apart in y), cast as a fan of 400 rays 2 mrad apart from the emitter: a 0.1 m high block
+/// (|x| < 50 mm), a 60 deg ramp up to a ledge that ends in a 52 mm drop, 0.1 mm range noise.
+/// Artefacts at known places: single and double spikes on the flat parts, one mixed pixel at each
+/// depth jump (the block's two edges, the ledge's), between the two sides in range.
 struct SyntheticProfiles {
   SensorCloud cloud;
   std::set<std::size_t> spikes, mixed;  ///< point indices
 };
 
-double surface(double x) {
-  if (x > -0.05 && x < 0.05) return 0.4;                                  // block top
-  if (x >= 0.1 && x < 0.13) return 0.5 - (x - 0.1) * std::tan(M_PI / 3);  // ramp
-  if (x >= 0.13 && x < 0.16) return 0.5 - 0.03 * std::tan(M_PI / 3);      // ledge
-  return 0.5;                                                             // floor
+/// Range (sensor z) where the ray at `angle` first meets the scene; *flat: it hit a flat part.
+double castRay(double angle, bool* flat) {
+  const double tan_a = std::tan(angle);
+  const double slope = std::tan(M_PI / 3);
+  double best = 0.5;  // the floor
+  *flat = true;
+  const auto consider = [&](double z, double x0, double x1, bool is_flat) {
+    const double x = z * tan_a;
+    if (x >= x0 && x < x1 && z < best) {
+      best = z;
+      *flat = is_flat;
+    }
+  };
+  consider(0.4, -0.05, 0.05, true);                                         // block top
+  consider((0.5 + 0.1 * slope) / (1.0 + slope * tan_a), 0.1, 0.13, false);  // ramp
+  consider(0.5 - 0.03 * slope, 0.13, 0.16, true);                           // ledge
+  return best;
 }
 
 SyntheticProfiles syntheticProfiles(int profiles = 40) {
@@ -48,38 +61,40 @@ SyntheticProfiles syntheticProfiles(int profiles = 40) {
   std::mt19937 rng(test::kSeed);
   std::normal_distribution<double> noise(0.0, 0.0001);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  Eigen::Matrix3d down = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  const Eigen::Matrix3d down = Eigen::Vector3d(1, -1, -1).asDiagonal();
   for (int k = 0; k < profiles; ++k) {
     ProfileInfo info;
     info.index = static_cast<std::uint32_t>(k);
     info.T_world_sensor.linear() = down;
     info.T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.002 * k, 0.5);
     s.cloud.profiles.push_back(info);
-    const auto push = [&](double x, double z) {
-      s.cloud.push((info.T_world_sensor * Eigen::Vector3d(x, 0.0, z)).cast<float>(),
-                   static_cast<std::uint32_t>(k));
+    const auto push = [&](double angle, double range) {
+      const Eigen::Vector3d p(range * std::tan(angle), 0.0, range);
+      s.cloud.push((info.T_world_sensor * p).cast<float>(), static_cast<std::uint32_t>(k));
       return s.cloud.size() - 1;
     };
-    // Drops (near side first, far side after) where a mixed pixel sits between the two levels.
-    const std::vector<double> drops = {-0.05, 0.05, 0.16};
+    double previous = 0.0;
+    bool previous_flat = true;
     for (int c = -200; c < 200; ++c) {
-      const double x = 0.001 * c + 0.0005;
-      for (const double d : drops)
-        if (x - 0.001 < d && d <= x) {
-          const double a = surface(d - 0.0005), b = surface(d + 0.0005);
-          s.mixed.insert(push(d, a + (0.3 + 0.4 * unit(rng)) * (b - a)));
-        }
-      const double z = surface(x) + noise(rng);
-      // Spikes on the flat floor and block top only, away from the edges.
-      const bool flat = std::abs(x + 0.15) < 0.04 || std::abs(x) < 0.03 || x > 0.18;
-      if (flat && c % 37 == 0) {
-        s.spikes.insert(push(x, z + (unit(rng) < 0.5 ? -1 : 1) * (0.003 + 0.01 * unit(rng))));
-      } else if (flat && c % 53 == 0) {
-        s.spikes.insert(push(x, z - 0.005));  // two in a row
-        s.spikes.insert(push(x + 0.0002, z - 0.0052));
+      const double angle = 0.002 * c + 0.001;
+      bool flat = true;
+      const double range = castRay(angle, &flat);
+      // A depth jump between this ray and the one before: a mixed pixel in between.
+      if (c > -200 && std::abs(range - previous) > 0.02)
+        s.mixed.insert(
+            push(angle - 0.001, previous + (0.3 + 0.4 * unit(rng)) * (range - previous)));
+      const double z = range + noise(rng);
+      const bool spike_here = flat && previous_flat && std::abs(range - previous) < 1e-9;
+      if (spike_here && c % 37 == 0) {
+        s.spikes.insert(push(angle, z + (unit(rng) < 0.5 ? -1 : 1) * (0.003 + 0.01 * unit(rng))));
+      } else if (spike_here && c % 53 == 0) {
+        s.spikes.insert(push(angle, z - 0.005));  // two in a row
+        s.spikes.insert(push(angle + 0.0002, z - 0.0052));
       } else {
-        push(x, z);
+        push(angle, z);
       }
+      previous = range;
+      previous_flat = flat;
     }
   }
   return s;
@@ -266,6 +281,9 @@ TEST(LineLaserFiltersOnRealData, RobCalibratorSphereProfiles) {
   for (int k = 1; k <= 15; ++k) {
     ProfileInfo info;
     info.index = static_cast<std::uint32_t>(k - 1);
+    // The files' sensor frame has its origin near the part (z about -16 mm), not at the emitter;
+    // the filter orders rays from the origin, so put the emitter 200 mm back along z.
+    info.T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, -0.2);
     cloud.profiles.push_back(info);
     for (const Eigen::Vector3d& p :
          readScanLine(dir / "ScanData" / ("p" + std::to_string(k) + ".yml"))) {
