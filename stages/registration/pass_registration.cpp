@@ -91,31 +91,30 @@ Alignment alignNdt(const Points& source, const SampledModel& target, const Regis
   return a;
 }
 
+/// IcpOptions or GicpOptions from the registration's keys (their other members keep their
+/// defaults).
+template <class Options>
+Options localizationOptions(const RegistrationOptions& o, int threads) {
+  Options out;
+  out.max_correspondence_m = o.inlier_distance_m;
+  out.max_iterations = o.max_iterations;
+  out.convergence_translation_m = o.convergence_translation_m;
+  out.convergence_rotation_rad = o.convergence_rotation_rad;
+  out.schedule = schedule(o);
+  out.threads = threads;
+  return out;
+}
+
 Alignment alignPass(const Points& source, const SampledModel& target, const RegistrationOptions& o,
                     int threads) {
   if (o.method == RegistrationMethod::Ndt) return alignNdt(source, target, o);
   // The localization library aligns a scene to a model; here the scene is the pass and the
   // model the reference, so its T_part_world is the correction.
-  Localization l;
-  if (o.method == RegistrationMethod::Icp) {
-    IcpOptions icp;
-    icp.max_correspondence_m = o.inlier_distance_m;
-    icp.max_iterations = o.max_iterations;
-    icp.convergence_translation_m = o.convergence_translation_m;
-    icp.convergence_rotation_rad = o.convergence_rotation_rad;
-    icp.schedule = schedule(o);
-    icp.threads = threads;
-    l = align(source, target, Pose::Identity(), icp);
-  } else {
-    GicpOptions gicp;
-    gicp.max_correspondence_m = o.inlier_distance_m;
-    gicp.max_iterations = o.max_iterations;
-    gicp.convergence_translation_m = o.convergence_translation_m;
-    gicp.convergence_rotation_rad = o.convergence_rotation_rad;
-    gicp.schedule = schedule(o);
-    gicp.threads = threads;
-    l = alignGicp(source, target, Pose::Identity(), gicp);
-  }
+  const Localization l =
+      o.method == RegistrationMethod::Icp
+          ? align(source, target, Pose::Identity(), localizationOptions<IcpOptions>(o, threads))
+          : alignGicp(source, target, Pose::Identity(),
+                      localizationOptions<GicpOptions>(o, threads));
   return {l.T_world_part.inverse(), l.converged, l.iterations};
 }
 
