@@ -20,7 +20,9 @@ stages:
     final_correspondence: 2 mm
     max_iterations: 30
     inlier_distance: 3 mm
-    min_fitness: 0.25
+    # The straight-down pass covers far more floor than the circle: only ~25 % of its points
+    # have a circle point within 3 mm, so the gate sits below that.
+    min_fitness: 0.15
     max_rmse: 0.5 mm
     on_failure: stop
 
