@@ -2,7 +2,11 @@
 cellmap_library(mapping
   SOURCES
     octomap_insert.cpp
+    scan_update.cpp
+    endpoint_insert.cpp
+    octree_compare.cpp
     octree_stats.cpp
     octree_io.cpp
     mapping_stages.cpp
-  PUBLIC_DEPS cellmap::pipeline octomap octomath)
+  PUBLIC_DEPS cellmap::pipeline octomap octomath
+  PRIVATE_DEPS Threads::Threads)

@@ -1,16 +1,38 @@
 #include "stages/mapping/mapping_stages.hpp"
 
+#include "stages/mapping/endpoint_insert.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_stats.hpp"
 
 namespace cellmap {
 namespace {
 
+/// The statistics and warnings of a map.* stage, and its tree as the `octree` artifact.
+/// `beyond_range_effect` says what happened to the points beyond max_range.
+void publish(StageContext& ctx, OctomapResult result, const std::string& beyond_range_effect) {
+  const auto& s = result.stats;
+  auto& stats = ctx.stats();
+  stats["profiles_inserted"] = s.profiles_inserted;
+  stats["profiles_empty"] = s.profiles_empty;
+  stats["points_inserted"] = s.points_inserted;
+  stats["points_beyond_range"] = s.points_beyond_range;
+  stats["points_per_second"] = s.points_per_second;
+  const OctreeStats tree_stats = octreeStats(*result.tree);
+  stats["octree"] = toJson(tree_stats);
+  if (s.points_beyond_range * 10 > s.points_inserted)
+    ctx.warn(std::to_string(s.points_beyond_range) + " of " + std::to_string(s.points_inserted) +
+             " points lie beyond max_range: " + beyond_range_effect);
+  if (tree_stats.occupied_leaves == 0)
+    ctx.warn("no voxel is occupied in the map: check max_range, prob_hit and occupancy_threshold");
+  ctx.artifacts().put("octree", std::shared_ptr<octomap::OcTree>(std::move(result.tree)));
+}
+
 /// map.octomap: every profile's points inserted with rays from that profile's sensor origin.
 class OctomapStage final : public Stage {
  public:
   struct Config {
     OctomapOptions options;
+    std::string method = "parallel";
     void visit(FieldVisitor& v) {
       v.length("resolution", options.resolution_m, "leaf voxel edge (the paper: 3.2 mm)",
                Range::positive());
@@ -31,6 +53,12 @@ class OctomapStage final : public Stage {
       v.flag("discretize", options.discretize,
              "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
+      v.choice("method", method, {"parallel", "stock"},
+               "parallel: ray keys on `threads` threads, applied in profile order on one; stock: "
+               "one OctoMap insertPointCloud per profile (the baseline); the same tree");
+      v.integer("threads", options.threads, "threads of the parallel method; 0: one per core",
+                Range::nonNegative());
+      options.method = method == "stock" ? InsertMethod::Stock : InsertMethod::Parallel;
     }
     void check(ConfigCheck& c) const { checkOptions(c, options); }
   };
@@ -45,23 +73,45 @@ class OctomapStage final : public Stage {
         buildOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
           ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
         });
-    const auto& s = result.stats;
-    auto& stats = ctx.stats();
-    stats["profiles_inserted"] = s.profiles_inserted;
-    stats["profiles_empty"] = s.profiles_empty;
-    stats["points_inserted"] = s.points_inserted;
-    stats["points_beyond_range"] = s.points_beyond_range;
-    stats["points_per_second"] = s.points_per_second;
-    const OctreeStats tree_stats = octreeStats(*result.tree);
-    stats["octree"] = toJson(tree_stats);
-    if (s.points_beyond_range * 10 > s.points_inserted)
-      ctx.warn(
-          std::to_string(s.points_beyond_range) + " of " + std::to_string(s.points_inserted) +
-          " points lie beyond max_range: their rays were cut and their ends not marked occupied");
-    if (tree_stats.occupied_leaves == 0)
-      ctx.warn(
-          "no voxel is occupied in the map: check max_range, prob_hit and occupancy_threshold");
-    ctx.artifacts().put("octree", std::shared_ptr<octomap::OcTree>(std::move(result.tree)));
+    publish(ctx, std::move(result), "their rays were cut and their ends not marked occupied");
+  }
+
+ private:
+  Config config_;
+};
+
+/// map.endpoints: the voxel of every point marked occupied; no rays, no free space.
+class EndpointsStage final : public Stage {
+ public:
+  struct Config {
+    EndpointOptions options;
+    void visit(FieldVisitor& v) {
+      v.length("resolution", options.resolution_m, "leaf voxel edge", Range::positive());
+      v.length("max_range", options.max_range_m,
+               "points farther than this from their sensor are dropped; <= 0: unlimited");
+      v.number("prob_hit", options.prob_hit, "occupancy probability of a hit update",
+               Range::open(0.5, 1.0));
+      v.number("clamping_max", options.clamping_max,
+               "upper clamping bound of a voxel's probability", Range::open(0.5, 1.0));
+      v.number("occupancy_threshold", options.occupancy_threshold,
+               "probability above which a voxel is occupied", Range::open(0.0, 1.0));
+      v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
+    }
+    void check(ConfigCheck& c) const { checkOptions(c, options); }
+  };
+  explicit EndpointsStage(Config config) : config_(std::move(config)) {}
+  std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
+  std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
+
+  void run(StageContext& ctx) override {
+    const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+    if (cloud.empty())
+      throw InputError("map.endpoints got an empty cloud: there is nothing to map");
+    OctomapResult result =
+        buildEndpointOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
+          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+        });
+    publish(ctx, std::move(result), "they were not marked");
   }
 
  private:
@@ -74,6 +124,11 @@ void registerMappingStages(Registry& registry) {
   registry.add(stageInfo<OctomapStage>("map.octomap",
                                        "inserts the cloud into an OctoMap profile by profile, "
                                        "carving free space along the true rays"));
+  registry.add(stageInfo<EndpointsStage>(
+      "map.endpoints",
+      "occupied-only: marks the voxel of every point, casts no rays and carves no free space "
+      "(tens of times faster; unknown is not free, so only for users who need the obstacles "
+      "alone)"));
 }
 
 }  // namespace cellmap

@@ -3,10 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/mapping/scan_update.hpp"
 
 namespace cellmap {
 
@@ -31,6 +36,7 @@ void OctomapOptions::validate() const {
   if (!inOpen(occupancy_threshold, 0.0, 1.0))
     badOption("occupancy_threshold", occupancy_threshold, "in (0, 1)");
   // Outside (clamping_min, clamping_max) nothing could ever become occupied, or everything would.
+  if (threads < 0) badOption("threads", threads, ">= 0 (0: one per core)");
   if (!inOpen(occupancy_threshold, clamping_min, clamping_max))
     badOption("occupancy_threshold", occupancy_threshold,
               "between clamping_min and clamping_max, or no voxel could change its state");
@@ -52,11 +58,213 @@ void checkKeyRange(const SensorCloud& cloud, double resolution_m) {
   throw ConfigError(msg.str(), Location{{}, {}, "resolution"});
 }
 
+ProfileGroups groupByProfile(const SensorCloud& cloud) {
+  // A counting sort: stable, so a profile's points keep their order in the cloud.
+  const std::size_t n_profiles = cloud.profiles.size();
+  ProfileGroups groups;
+  groups.begin.assign(n_profiles + 1, 0);
+  for (const auto p : cloud.profile) ++groups.begin[p + 1];
+  for (std::size_t p = 0; p < n_profiles; ++p) groups.begin[p + 1] += groups.begin[p];
+  groups.order.resize(cloud.size());
+  std::vector<std::size_t> next(groups.begin.begin(), groups.begin.end() - 1);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    groups.order[next[cloud.profile[i]]++] = static_cast<std::uint32_t>(i);
+  return groups;
+}
+
+void checkOrigins(const SensorCloud& cloud, const ProfileGroups& groups) {
+  for (std::size_t p = 0; p < cloud.profiles.size(); ++p)
+    if (groups.count(p) > 0 && !cloud.profiles[p].origin().allFinite())
+      throw Error("profile " + std::to_string(p) + " has a non-finite sensor origin");
+}
+
+octomap::point3d sensorOrigin(const ProfileInfo& profile) {
+  const Eigen::Vector3d origin = profile.origin();
+  return octomap::point3d(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                          static_cast<float>(origin.z()));
+}
+
+namespace {
+
+/// The points of one profile as OctoMap's floats; counts those beyond max_range (> 0) from its
+/// origin.
+std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups, std::size_t p,
+                          double max_range, std::vector<octomap::point3d>& out) {
+  const Eigen::Vector3d origin = cloud.profiles[p].origin();
+  std::size_t beyond = 0;
+  out.clear();
+  for (std::size_t n = groups.begin[p]; n < groups.begin[p + 1]; ++n) {
+    const Eigen::Vector3f& q = cloud.points[groups.order[n]];
+    out.emplace_back(q.x(), q.y(), q.z());
+    if (max_range > 0.0 && (q.cast<double>() - origin).norm() > max_range) ++beyond;
+  }
+  return beyond;
+}
+
+/// One OcTree::insertPointCloud per profile.
+void insertStock(const SensorCloud& cloud, const ProfileGroups& groups,
+                 const OctomapOptions& options, double max_range, octomap::OcTree& tree,
+                 OctomapInsertStats& stats, const OctomapProgress& progress) {
+  const std::size_t n_profiles = cloud.profiles.size();
+  std::vector<octomap::point3d> points;
+  octomap::Pointcloud scan;
+  for (std::size_t p = 0; p < n_profiles; ++p) {
+    if (groups.count(p) > 0) {
+      stats.points_beyond_range += gatherProfile(cloud, groups, p, max_range, points);
+      scan.clear();
+      scan.reserve(points.size());
+      for (const octomap::point3d& q : points) scan.push_back(q);
+      tree.insertPointCloud(scan, sensorOrigin(cloud.profiles[p]), max_range, options.lazy_eval,
+                            options.discretize);
+    }
+    if (progress) progress(p + 1, n_profiles);
+  }
+}
+
+/// The parallel method. Workers take the next profile not yet taken (at most `window` ahead of
+/// the one being applied, so the updates waiting in memory stay bounded) and compute its updates
+/// into its slot; the calling thread applies the slots in profile order, and computes a profile
+/// itself while the next one to apply is not ready.
+class ParallelInsert {
+ public:
+  ParallelInsert(const SensorCloud& cloud, const ProfileGroups& groups,
+                 const OctomapOptions& options, double max_range, octomap::OcTree& tree)
+      : cloud_(cloud),
+        groups_(groups),
+        options_(options),
+        max_range_(max_range),
+        tree_(tree),
+        geometry_(options.resolution_m),
+        threads_(options.threads > 0
+                     ? static_cast<std::size_t>(options.threads)
+                     : std::max<std::size_t>(1, std::thread::hardware_concurrency())),
+        window_(8 * threads_),
+        slots_(window_) {}
+
+  void run(OctomapInsertStats& stats, const OctomapProgress& progress) {
+    const std::size_t n_profiles = cloud_.profiles.size();
+    std::vector<std::thread> workers;
+    // Stops and joins the workers however the loop below ends (a worker's error, or a progress
+    // callback that throws).
+    struct Joiner {
+      ParallelInsert& self;
+      std::vector<std::thread>& workers;
+      ~Joiner() {
+        {
+          const std::lock_guard<std::mutex> lock(self.mutex_);
+          self.stop_ = true;
+        }
+        self.space_.notify_all();
+        for (std::thread& w : workers) w.join();
+      }
+    } joiner{*this, workers};
+    for (std::size_t t = 1; t < threads_; ++t) workers.emplace_back([this] { work(); });
+
+    ScanScratch scratch;
+    TreeUpdater updater(tree_);
+    for (std::size_t p = 0; p < n_profiles; ++p) {
+      Slot& slot = slots_[p % window_];
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        while (!slot.ready) {
+          if (error_) std::rethrow_exception(error_);
+          if (canTake()) {
+            const std::size_t q = next_compute_++;
+            lock.unlock();
+            compute(q, scratch);
+            lock.lock();
+            slots_[q % window_].ready = true;
+          } else {
+            ready_.wait(lock);
+          }
+        }
+      }
+      updater.apply(slot.cells);
+      stats.points_beyond_range += slot.beyond_range;
+      {
+        const std::lock_guard<std::mutex> lock(mutex_);
+        slot.ready = false;
+        next_apply_ = p + 1;
+      }
+      space_.notify_all();
+      if (progress) progress(p + 1, n_profiles);
+    }
+  }
+
+ private:
+  struct Slot {
+    std::vector<PackedCell> cells;
+    std::size_t beyond_range = 0;
+    bool ready = false;  ///< guarded by mutex_
+  };
+
+  /// Whether a profile is left to compute and its slot is free (call with mutex_ held).
+  bool canTake() const {
+    return next_compute_ < cloud_.profiles.size() && next_compute_ < next_apply_ + window_;
+  }
+
+  void compute(std::size_t p, ScanScratch& scratch) {
+    Slot& slot = slots_[p % window_];
+    slot.cells.clear();
+    slot.beyond_range = 0;
+    if (groups_.count(p) == 0) return;
+    slot.beyond_range = gatherProfile(cloud_, groups_, p, max_range_, scratch.points);
+    computeScanUpdate(geometry_, scratch.points, sensorOrigin(cloud_.profiles[p]), max_range_,
+                      options_.discretize, scratch, slot.cells);
+  }
+
+  void work() {
+    ScanScratch scratch;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+      space_.wait(lock, [this] {
+        return stop_ || error_ || next_compute_ >= cloud_.profiles.size() || canTake();
+      });
+      if (stop_ || error_ || next_compute_ >= cloud_.profiles.size()) return;
+      const std::size_t p = next_compute_++;
+      lock.unlock();
+      try {
+        compute(p, scratch);
+      } catch (...) {
+        lock.lock();
+        error_ = std::current_exception();
+        ready_.notify_all();
+        return;
+      }
+      lock.lock();
+      slots_[p % window_].ready = true;
+      ready_.notify_all();
+    }
+  }
+
+  const SensorCloud& cloud_;
+  const ProfileGroups& groups_;
+  const OctomapOptions& options_;
+  const double max_range_;
+  octomap::OcTree& tree_;
+  const octomap::OcTree geometry_;  ///< asked only for keys, by every thread
+  const std::size_t threads_;
+  const std::size_t window_;
+  std::vector<Slot> slots_;  ///< profile p's updates in slots_[p % window_]
+
+  std::mutex mutex_;
+  std::condition_variable ready_;  ///< a slot became ready, or a worker failed
+  std::condition_variable space_;  ///< a slot became free, or the workers must stop
+  std::size_t next_compute_ = 0;
+  std::size_t next_apply_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+};
+
+}  // namespace
+
 OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& options,
                           const OctomapProgress& progress) {
   options.validate();
   checkConsistent(cloud);
   checkKeyRange(cloud, options.resolution_m);
+  const ProfileGroups groups = groupByProfile(cloud);
+  checkOrigins(cloud, groups);
   const auto start = std::chrono::steady_clock::now();
 
   OctomapResult result;
@@ -68,48 +276,27 @@ OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& option
   tree.setClampingThresMax(options.clamping_max);
   tree.setOccupancyThres(options.occupancy_threshold);
 
-  // Group the points by profile with a counting sort (stable: input order within a profile).
-  const std::size_t n_profiles = cloud.profiles.size();
-  std::vector<std::size_t> begin(n_profiles + 1, 0);
-  for (const auto p : cloud.profile) ++begin[p + 1];
-  for (std::size_t p = 0; p < n_profiles; ++p) begin[p + 1] += begin[p];
-  std::vector<std::uint32_t> order(cloud.size());
-  {
-    std::vector<std::size_t> next(begin.begin(), begin.end() - 1);
-    for (std::size_t i = 0; i < cloud.size(); ++i)
-      order[next[cloud.profile[i]]++] = static_cast<std::uint32_t>(i);
-  }
-
   const double max_range = options.max_range_m > 0.0 ? options.max_range_m : -1.0;
   auto& stats = result.stats;
-  octomap::Pointcloud scan;
-  for (std::size_t p = 0; p < n_profiles; ++p) {
-    const std::size_t count = begin[p + 1] - begin[p];
-    if (count == 0) {
+  bool prune = options.prune;
+  if (options.method == InsertMethod::Stock) {
+    insertStock(cloud, groups, options, max_range, tree, stats, progress);
+  } else {
+    ParallelInsert(cloud, groups, options, max_range, tree).run(stats, progress);
+    // The parallel method always evaluates lazily; OctoMap's eager updates prune as they go, so
+    // the same tree needs the pruning at the end.
+    prune = prune || !options.lazy_eval;
+  }
+  for (std::size_t p = 0; p < cloud.profiles.size(); ++p) {
+    if (groups.count(p) == 0) {
       ++stats.profiles_empty;
     } else {
-      const Eigen::Vector3d origin = cloud.profiles[p].origin();
-      if (!origin.allFinite())
-        throw Error("profile " + std::to_string(p) + " has a non-finite sensor origin");
-      const octomap::point3d sensor_origin(static_cast<float>(origin.x()),
-                                           static_cast<float>(origin.y()),
-                                           static_cast<float>(origin.z()));
-      scan.clear();
-      scan.reserve(count);
-      for (std::size_t n = begin[p]; n < begin[p + 1]; ++n) {
-        const Eigen::Vector3f& q = cloud.points[order[n]];
-        scan.push_back(q.x(), q.y(), q.z());
-        if (max_range > 0.0 && (q.cast<double>() - origin).norm() > max_range)
-          ++stats.points_beyond_range;
-      }
-      tree.insertPointCloud(scan, sensor_origin, max_range, options.lazy_eval, options.discretize);
       ++stats.profiles_inserted;
-      stats.points_inserted += count;
+      stats.points_inserted += groups.count(p);
     }
-    if (progress) progress(p + 1, n_profiles);
   }
   tree.updateInnerOccupancy();
-  if (options.prune) tree.prune();
+  if (prune) tree.prune();
 
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.points_per_second =

@@ -4,12 +4,25 @@
 #include <octomap/OcTree.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
+
+/// How buildOctree() puts the profiles into the tree. Both build exactly the same tree: the same
+/// nodes, log-odds and file bytes (tested), for every combination of the other options.
+enum class InsertMethod {
+  /// One OcTree::insertPointCloud per profile: OctoMap's own code, the baseline.
+  Stock,
+  /// The profiles' voxel updates (OctoMap's ray keys, deduplicated per profile, occupied winning
+  /// over free) computed on `threads` threads, while one thread applies them strictly in profile
+  /// order, descending from where the path to the previous voxel branches off.
+  Parallel,
+};
 
 /// Options of buildOctree(). Probabilities are OctoMap's sensor model.
 struct OctomapOptions {
@@ -36,6 +49,10 @@ struct OctomapOptions {
   /// Collapse nodes whose eight children are equal leaves at the end. Without lazy_eval OctoMap
   /// already prunes while inserting, so this only matters together with lazy_eval.
   bool prune = true;
+  /// Stock or parallel insertion (the same tree).
+  InsertMethod method = InsertMethod::Parallel;
+  /// Threads of the parallel method, the applying one included; 0: one per core.
+  int threads = 0;
 
   /// Throws ConfigError naming the member if a value is out of range.
   void validate() const;
@@ -61,14 +78,32 @@ struct OctomapResult {
 /// OctoMap's keys at that resolution (+-resolution * 2^15 around the world origin).
 void checkKeyRange(const SensorCloud& cloud, double resolution_m);
 
+/// The points of a cloud grouped by profile: profile p's points are
+/// points[order[begin[p]]] ... points[order[begin[p + 1] - 1]], in their order in the cloud.
+struct ProfileGroups {
+  std::vector<std::size_t> begin;    ///< profiles + 1 offsets into order
+  std::vector<std::uint32_t> order;  ///< point indices
+  [[nodiscard]] std::size_t count(std::size_t profile) const {
+    return begin[profile + 1] - begin[profile];
+  }
+};
+[[nodiscard]] ProfileGroups groupByProfile(const SensorCloud& cloud);
+
+/// Throws Error naming the first profile with points whose sensor origin is not finite.
+void checkOrigins(const SensorCloud& cloud, const ProfileGroups& groups);
+
+/// A profile's sensor origin as OctoMap's float point.
+[[nodiscard]] octomap::point3d sensorOrigin(const ProfileInfo& profile);
+
 /// Called after each profile with the number done and the total.
 using OctomapProgress = std::function<void(std::size_t profiles_done, std::size_t profiles_total)>;
 
 /// Builds the OcTree: the points are grouped by their profile (in profile index order, contiguous
-/// or not), and each group is inserted with insertPointCloud(points, profile origin, max range),
-/// i.e. ray casting from the profile's own sensor origin. Ends with updateInnerOccupancy() and,
-/// when options.prune, prune(). Throws ConfigError for bad options, Error for an inconsistent
-/// cloud or a non-finite origin.
+/// or not), and each group is inserted as insertPointCloud(points, profile origin, max range)
+/// does, i.e. ray casting from the profile's own sensor origin (options.method says whether by
+/// that call or by the parallel method that builds the same tree). Ends with
+/// updateInnerOccupancy() and, when options.prune, prune(). Throws ConfigError for bad options,
+/// Error for an inconsistent cloud or a non-finite origin (before inserting anything).
 [[nodiscard]] OctomapResult buildOctree(const SensorCloud& cloud,
                                         const OctomapOptions& options = {},
                                         const OctomapProgress& progress = {});

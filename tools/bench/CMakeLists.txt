@@ -1,2 +1,3 @@
 add_subdirectory(multimap)
 add_subdirectory(localize)
+add_subdirectory(insert)
