@@ -1,8 +1,10 @@
 #include "stages/mapping/endpoint_insert.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
@@ -84,8 +86,12 @@ OctomapResult buildEndpointOctree(const SensorCloud& cloud, const EndpointOption
     if (progress) progress(p + 1, n_profiles);
   }
 
+  // In the tree's depth-first order, so that each descent starts from the previous voxel's path.
+  std::vector<std::pair<PackedCell, std::uint32_t>> sorted(cells.size());
+  for (std::size_t i = 0; i < cells.size(); ++i) sorted[i] = {cells[i], hits[i]};
+  std::sort(sorted.begin(), sorted.end());
   TreeUpdater updater(tree);
-  for (std::size_t i = 0; i < cells.size(); ++i) updater.applyHits(cells[i], hits[i]);
+  for (const auto& [cell, count] : sorted) updater.applyHits(cell, count);
   tree.updateInnerOccupancy();
   if (options.prune) tree.prune();
 

@@ -6,6 +6,31 @@ namespace cellmap {
 
 namespace {
 constexpr unsigned kInitialBits = 10;
+
+/// Sorts cells (49 significant bits) by LSD radix sort in 11-bit digits, skipping the digits that
+/// all cells share (the high bits of a profile's voxels mostly agree). `tmp` is scratch.
+void radixSort(std::vector<PackedCell>& cells, std::vector<PackedCell>& tmp) {
+  constexpr unsigned kBits = 11, kDigits = 5;  // 55 >= 49 bits
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  static thread_local std::vector<std::uint32_t> counts(kDigits * kBuckets);
+  std::fill(counts.begin(), counts.end(), 0u);
+  for (const PackedCell c : cells)
+    for (unsigned d = 0; d < kDigits; ++d)
+      ++counts[d * kBuckets + ((c >> (d * kBits)) & (kBuckets - 1))];
+  tmp.resize(cells.size());
+  for (unsigned d = 0; d < kDigits; ++d) {
+    std::uint32_t* count = &counts[d * kBuckets];
+    if (count[(cells.front() >> (d * kBits)) & (kBuckets - 1)] == cells.size()) continue;
+    std::uint32_t offset = 0;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::uint32_t n = count[b];
+      count[b] = offset;
+      offset += n;
+    }
+    for (const PackedCell c : cells) tmp[count[(c >> (d * kBits)) & (kBuckets - 1)]++] = c;
+    cells.swap(tmp);
+  }
+}
 }  // namespace
 
 CellIndex::CellIndex() : slots_(std::size_t{1} << kInitialBits), shift_(64 - kInitialBits) {}
@@ -70,12 +95,21 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
     scan = &scratch.discrete;
   }
 
-  index.clear();
+  // Every ray's voxels and every end voxel go into one list, sorted and merged: sorting brings
+  // a voxel's updates together, free before occupied, and the merge keeps one update per voxel,
+  // occupied if any (computeUpdate erases the occupied voxels from its free set). A small
+  // direct-mapped filter of recent voxels drops most repeats first (neighbouring rays of a fan
+  // share their voxels near the sensor); it only has to be cheap, not complete.
+  std::fill(scratch.recent.begin(), scratch.recent.end(), ~PackedCell{0});
   cells.clear();
   const auto addFree = [&](const octomap::KeyRay& ray) {
     for (const octomap::OcTreeKey& key : ray) {
-      index.insert(packKey(key), static_cast<std::uint32_t>(cells.size()), inserted);
-      if (inserted) cells.push_back(packKey(key));
+      const PackedCell cell = packKey(key);
+      PackedCell& seen =
+          scratch.recent[(cell * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
+      if (seen == cell) continue;
+      seen = cell;
+      cells.push_back(cell);
     }
   };
   octomap::KeyRay& ray = scratch.ray;
@@ -84,20 +118,22 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
     if (max_range < 0.0 || (p - origin).norm() <= max_range) {
       if (geometry.computeRayKeys(origin, p, ray)) addFree(ray);
       octomap::OcTreeKey key;
-      if (geometry.coordToKeyChecked(p, key)) {
-        // Occupied wins over free within a scan (computeUpdate erases such voxels from the free
-        // set): flag the voxel wherever it first appeared.
-        const std::uint32_t at =
-            index.insert(packKey(key), static_cast<std::uint32_t>(cells.size()), inserted);
-        if (inserted) cells.push_back(packKey(key));
-        cells[at] |= kOccupiedBit;
-      }
+      if (geometry.coordToKeyChecked(p, key)) cells.push_back(packKey(key) | kOccupiedBit);
     } else {
       const octomap::point3d direction = (p - origin).normalized();
       const octomap::point3d new_end = origin + direction * static_cast<float>(max_range);
       if (geometry.computeRayKeys(origin, new_end, ray)) addFree(ray);
     }
   }
+  if (cells.empty()) return;
+  radixSort(cells, scratch.sorted);
+  // Merge runs of one voxel into its last (greatest) update: occupied if any was.
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i + 1 < cells.size() && (cells[i + 1] >> 1) == (cells[i] >> 1)) continue;
+    cells[out++] = cells[i];
+  }
+  cells.resize(out);
 }
 
 TreeUpdater::TreeUpdater(octomap::OcTree& tree)
@@ -107,22 +143,24 @@ TreeUpdater::TreeUpdater(octomap::OcTree& tree)
       clamp_min_(static_cast<float>(tree.getClampingThresMinLog())),
       clamp_max_(static_cast<float>(tree.getClampingThresMaxLog())) {}
 
-octomap::OcTreeNode* TreeUpdater::leaf(const octomap::OcTreeKey& key, bool& existed) {
+octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
   existed = true;
   unsigned depth = 0;
+  const std::uint64_t code = cell >> 1;
   if (have_path_) {
-    // The nodes down to depth d are shared with the previous key iff the top d bits of all three
-    // key components agree.
-    const unsigned diff =
-        static_cast<unsigned>((key[0] ^ last_[0]) | (key[1] ^ last_[1]) | (key[2] ^ last_[2]));
+    // The nodes down to depth d are shared with the previous voxel iff the top d three-bit groups
+    // of their Morton codes agree.
+    const std::uint64_t diff = code ^ (last_ >> 1);
     if (diff == 0) return path_[kDepth];
-    depth = static_cast<unsigned>(__builtin_clz(diff)) - (32 - kDepth);
+    const unsigned highest = 63u - static_cast<unsigned>(__builtin_clzll(diff));
+    depth = kDepth - 1 - highest / 3;
   } else {
     path_[0] = tree_.getRoot();
   }
   for (; depth < kDepth; ++depth) {
     octomap::OcTreeNode* node = path_[depth];
-    const unsigned child = octomap::computeChildIdx(key, static_cast<int>(kDepth - 1 - depth));
+    // OctoMap's computeChildIdx: x, y, z bits of this level as bits 0, 1, 2.
+    const unsigned child = static_cast<unsigned>(code >> (3 * (kDepth - 1 - depth))) & 7u;
     if (tree_.nodeChildExists(node, child)) {
       path_[depth + 1] = tree_.getNodeChild(node, child);
     } else {
@@ -132,19 +170,20 @@ octomap::OcTreeNode* TreeUpdater::leaf(const octomap::OcTreeKey& key, bool& exis
       existed = false;
     }
   }
-  last_ = key;
+  last_ = cell;
   have_path_ = true;
   return path_[kDepth];
 }
 
-void TreeUpdater::update(const octomap::OcTreeKey& key, bool occupied, std::uint32_t times) {
+void TreeUpdater::update(PackedCell cell, std::uint32_t times) {
+  const bool occupied = (cell & kOccupiedBit) != 0;
   if (tree_.getRoot() == nullptr) {
     // Only OctoMap can plant the root: let it make the first update.
-    tree_.updateNode(key, occupied, true);
+    tree_.updateNode(unpackKey(cell), occupied, true);
     if (--times == 0) return;
   }
   bool existed = false;
-  octomap::OcTreeNode* node = leaf(key, existed);
+  octomap::OcTreeNode* node = leaf(cell, existed);
   const float change = occupied ? hit_ : miss_;
   for (; times > 0; --times, existed = true) {
     // updateNode's early exit: an existing voxel already clamped in the update's direction.
@@ -156,11 +195,11 @@ void TreeUpdater::update(const octomap::OcTreeKey& key, bool occupied, std::uint
 }
 
 void TreeUpdater::apply(const std::vector<PackedCell>& cells) {
-  for (const PackedCell cell : cells) update(unpackKey(cell), (cell & kOccupiedBit) != 0, 1);
+  for (const PackedCell cell : cells) update(cell, 1);
 }
 
 void TreeUpdater::applyHits(PackedCell cell, std::uint32_t hits) {
-  if (hits > 0) update(unpackKey(cell), true, hits);
+  if (hits > 0) update(cell | kOccupiedBit, hits);
 }
 
 }  // namespace cellmap

@@ -16,23 +16,48 @@
 
 namespace cellmap {
 
-/// A voxel key in 48 bits (x | y << 16 | z << 32); kOccupiedBit marks an occupied update.
+/// A voxel update: the voxel's key as a 48-bit Morton code (x, y, z bits interleaved, x lowest)
+/// shifted up by one, and in bit 0 whether the update is a hit. Sorting cells sorts them in the
+/// tree's depth-first order: neighbours in the list share the longest paths from the root.
 using PackedCell = std::uint64_t;
-inline constexpr PackedCell kOccupiedBit = PackedCell{1} << 48;
-inline constexpr PackedCell kKeyMask = kOccupiedBit - 1;
+inline constexpr PackedCell kOccupiedBit = 1;
+
+namespace detail {
+/// The 16 bits of v spread to every third bit.
+[[nodiscard]] inline std::uint64_t spreadBits(std::uint64_t v) {
+  v &= 0xffff;
+  v = (v | v << 16) & 0x0000ff0000ffull;
+  v = (v | v << 8) & 0x00f00f00f00full;
+  v = (v | v << 4) & 0x0c30c30c30c3ull;
+  v = (v | v << 2) & 0x249249249249ull;
+  return v;
+}
+/// The inverse of spreadBits.
+[[nodiscard]] inline std::uint64_t gatherBits(std::uint64_t v) {
+  v &= 0x249249249249ull;
+  v = (v | v >> 2) & 0x0c30c30c30c3ull;
+  v = (v | v >> 4) & 0x00f00f00f00full;
+  v = (v | v >> 8) & 0x0000ff0000ffull;
+  v = (v | v >> 16) & 0xffff;
+  return v;
+}
+}  // namespace detail
 
 [[nodiscard]] inline PackedCell packKey(const octomap::OcTreeKey& key) {
-  return PackedCell{key[0]} | PackedCell{key[1]} << 16 | PackedCell{key[2]} << 32;
+  return (detail::spreadBits(key[0]) | detail::spreadBits(key[1]) << 1 |
+          detail::spreadBits(key[2]) << 2)
+         << 1;
 }
 [[nodiscard]] inline octomap::OcTreeKey unpackKey(PackedCell cell) {
-  return octomap::OcTreeKey(static_cast<octomap::key_type>(cell & 0xffff),
-                            static_cast<octomap::key_type>((cell >> 16) & 0xffff),
-                            static_cast<octomap::key_type>((cell >> 32) & 0xffff));
+  const std::uint64_t m = cell >> 1;
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(detail::gatherBits(m)),
+                            static_cast<octomap::key_type>(detail::gatherBits(m >> 1)),
+                            static_cast<octomap::key_type>(detail::gatherBits(m >> 2)));
 }
 
 /// A set of packed keys, each with a 32-bit value: open addressing with linear probing, cleared in
-/// constant time (a generation number per slot). Several times faster than OctoMap's KeySet (a
-/// node-based std::unordered_set) for the ~10^4 keys of one scan.
+/// constant time (a generation number per slot); no allocation per key, unlike OctoMap's KeySet
+/// (a node-based std::unordered_set).
 class CellIndex {
  public:
   CellIndex();
@@ -57,17 +82,21 @@ class CellIndex {
 
 /// What one worker thread reuses from scan to scan.
 struct ScanScratch {
+  static constexpr unsigned kRecentBits = 12;
   octomap::KeyRay ray;
-  CellIndex index;
   std::vector<octomap::point3d> points;  ///< the scan's points (filled by the caller)
+  CellIndex index;                       ///< discretize: the distinct end voxels
   std::vector<octomap::point3d> discrete;
+  std::vector<PackedCell> sorted;  ///< the radix sort's second buffer
+  /// A direct-mapped cache of recently listed free voxels, 2^kRecentBits of them.
+  std::vector<PackedCell> recent = std::vector<PackedCell>(std::size_t{1} << kRecentBits);
 };
 
 /// The updates of one scan as insertPointCloud(points, origin, max_range, lazy, discretize)
 /// computes them (its computeUpdate / computeDiscreteUpdate, without a bounding box): every voxel
-/// once, in the order its first ray reaches it, occupied ones flagged with kOccupiedBit. `geometry`
-/// is only asked for keys (any tree of the target's resolution; const, so threads may share it).
-/// Replaces `cells`.
+/// once, occupied ones flagged with kOccupiedBit, sorted (depth-first order). `geometry` is only
+/// asked for keys (any tree of the target's resolution; const, so threads may share it), with
+/// OctoMap's own computeRayKeys and coordToKeyChecked, so the keys are OctoMap's. Replaces `cells`.
 void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octomap::point3d>& points,
                        const octomap::point3d& origin, double max_range, bool discretize,
                        ScanScratch& scratch, std::vector<PackedCell>& cells);
@@ -80,21 +109,21 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
 class TreeUpdater {
  public:
   explicit TreeUpdater(octomap::OcTree& tree);
-  /// One update per cell, hit or miss by its kOccupiedBit.
+  /// One update per cell, hit or miss by its kOccupiedBit; fastest in sorted order.
   void apply(const std::vector<PackedCell>& cells);
   /// `hits` occupied updates of one voxel, as `hits` updateNode(key, true) calls in a row.
   void applyHits(PackedCell cell, std::uint32_t hits);
 
  private:
-  /// The leaf of `key`, created with its path if absent; `existed` tells whether it was there.
-  octomap::OcTreeNode* leaf(const octomap::OcTreeKey& key, bool& existed);
+  /// The leaf of `cell`, created with its path if absent; `existed` tells whether it was there.
+  octomap::OcTreeNode* leaf(PackedCell cell, bool& existed);
   /// `times` updateNode(key, occupied, true) calls in a row (times >= 1).
-  void update(const octomap::OcTreeKey& key, bool occupied, std::uint32_t times);
+  void update(PackedCell cell, std::uint32_t times);
 
   octomap::OcTree& tree_;
   static constexpr unsigned kDepth = 16;
   octomap::OcTreeNode* path_[kDepth + 1] = {};  ///< the nodes from the root to the last leaf
-  octomap::OcTreeKey last_;
+  PackedCell last_ = 0;
   bool have_path_ = false;
   float hit_, miss_, clamp_min_, clamp_max_;
 };
