@@ -30,18 +30,16 @@ void EndpointOptions::validate() const {
 OctomapResult buildEndpointOctree(const SensorCloud& cloud, const EndpointOptions& options,
                                   const OctomapProgress& progress) {
   options.validate();
-  checkConsistent(cloud);
-  checkKeyRange(cloud, options.resolution_m);
-  const ProfileGroups groups = groupByProfile(cloud);
-  checkOrigins(cloud, groups);
+  const ProfileGroups groups = checkedGroups(cloud, options.resolution_m);
   const auto start = std::chrono::steady_clock::now();
-
   OctomapResult result;
-  result.tree = std::make_unique<octomap::OcTree>(options.resolution_m);
+  OctomapOptions model;  // no miss is ever applied: its probability and clamping do not matter
+  model.resolution_m = options.resolution_m;
+  model.prob_hit = options.prob_hit;
+  model.clamping_max = options.clamping_max;
+  model.occupancy_threshold = options.occupancy_threshold;
+  result.tree = emptyTree(model);
   octomap::OcTree& tree = *result.tree;
-  tree.setProbHit(options.prob_hit);
-  tree.setClampingThresMax(options.clamping_max);
-  tree.setOccupancyThres(options.occupancy_threshold);
   const double max_range = options.max_range_m > 0.0 ? options.max_range_m : -1.0;
 
   // Count the profiles that hit each voxel (a voxel once per profile, as insertPointCloud's
@@ -92,12 +90,9 @@ OctomapResult buildEndpointOctree(const SensorCloud& cloud, const EndpointOption
   std::sort(sorted.begin(), sorted.end());
   TreeUpdater updater(tree);
   for (const auto& [cell, count] : sorted) updater.applyHits(cell, count);
-  tree.updateInnerOccupancy();
-  if (options.prune) tree.prune();
-
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  stats.points_per_second =
-      stats.seconds > 0.0 ? static_cast<double>(stats.points_inserted) / stats.seconds : 0.0;
+  finishBuild(tree, options.prune,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              stats);
   return result;
 }
 

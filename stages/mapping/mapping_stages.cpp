@@ -7,9 +7,17 @@
 namespace cellmap {
 namespace {
 
-/// The statistics and warnings of a map.* stage, and its tree as the `octree` artifact.
-/// `beyond_range_effect` says what happened to the points beyond max_range.
-void publish(StageContext& ctx, OctomapResult result, const std::string& beyond_range_effect) {
+/// A map.* stage's run: `build(cloud, progress)` on the `cloud` artifact, its statistics and
+/// warnings, its tree as the `octree` artifact. `beyond_range_effect` says what happened to the
+/// points beyond max_range.
+template <class Build>
+void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
+              const std::string& beyond_range_effect) {
+  const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+  if (cloud.empty()) throw InputError(stage + " got an empty cloud: there is nothing to map");
+  OctomapResult result = build(cloud, [&ctx](std::size_t done, std::size_t total) {
+    ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+  });
   const auto& s = result.stats;
   auto& stats = ctx.stats();
   stats["profiles_inserted"] = s.profiles_inserted;
@@ -49,7 +57,8 @@ class OctomapStage final : public Stage {
       v.number("occupancy_threshold", options.occupancy_threshold,
                "probability above which a voxel is occupied", Range::open(0.0, 1.0));
       v.flag("lazy_eval", options.lazy_eval,
-             "update inner nodes once at the end instead of per profile (same tree, faster)");
+             "stock method: update inner nodes once at the end instead of per profile (same "
+             "tree, faster); the parallel method always does");
       v.flag("discretize", options.discretize,
              "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
@@ -67,13 +76,12 @@ class OctomapStage final : public Stage {
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
   void run(StageContext& ctx) override {
-    const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
-    if (cloud.empty()) throw InputError("map.octomap got an empty cloud: there is nothing to map");
-    OctomapResult result =
-        buildOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
-          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
-        });
-    publish(ctx, std::move(result), "their rays were cut and their ends not marked occupied");
+    mapCloud(
+        ctx, "map.octomap",
+        [this](const SensorCloud& cloud, const OctomapProgress& progress) {
+          return buildOctree(cloud, config_.options, progress);
+        },
+        "their rays were cut and their ends not marked occupied");
   }
 
  private:
@@ -104,14 +112,12 @@ class EndpointsStage final : public Stage {
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
   void run(StageContext& ctx) override {
-    const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
-    if (cloud.empty())
-      throw InputError("map.endpoints got an empty cloud: there is nothing to map");
-    OctomapResult result =
-        buildEndpointOctree(cloud, config_.options, [&ctx](std::size_t done, std::size_t total) {
-          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
-        });
-    publish(ctx, std::move(result), "they were not marked");
+    mapCloud(
+        ctx, "map.endpoints",
+        [this](const SensorCloud& cloud, const OctomapProgress& progress) {
+          return buildEndpointOctree(cloud, config_.options, progress);
+        },
+        "they were not marked");
   }
 
  private:

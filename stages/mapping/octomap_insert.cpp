@@ -78,6 +78,35 @@ void checkOrigins(const SensorCloud& cloud, const ProfileGroups& groups) {
       throw Error("profile " + std::to_string(p) + " has a non-finite sensor origin");
 }
 
+ProfileGroups checkedGroups(const SensorCloud& cloud, double resolution_m) {
+  checkConsistent(cloud);
+  checkKeyRange(cloud, resolution_m);
+  ProfileGroups groups = groupByProfile(cloud);
+  checkOrigins(cloud, groups);
+  return groups;
+}
+
+std::unique_ptr<octomap::OcTree> emptyTree(const OctomapOptions& options) {
+  auto tree = std::make_unique<octomap::OcTree>(options.resolution_m);
+  tree->setProbHit(options.prob_hit);
+  tree->setProbMiss(options.prob_miss);
+  tree->setClampingThresMin(options.clamping_min);
+  tree->setClampingThresMax(options.clamping_max);
+  tree->setOccupancyThres(options.occupancy_threshold);
+  return tree;
+}
+
+void finishBuild(octomap::OcTree& tree, bool prune, double seconds_so_far,
+                 OctomapInsertStats& stats) {
+  const auto start = std::chrono::steady_clock::now();
+  tree.updateInnerOccupancy();
+  if (prune) tree.prune();
+  stats.seconds = seconds_so_far +
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.points_per_second =
+      stats.seconds > 0.0 ? static_cast<double>(stats.points_inserted) / stats.seconds : 0.0;
+}
+
 octomap::point3d sensorOrigin(const ProfileInfo& profile) {
   const Eigen::Vector3d origin = profile.origin();
   return octomap::point3d(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
@@ -261,20 +290,11 @@ class ParallelInsert {
 OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& options,
                           const OctomapProgress& progress) {
   options.validate();
-  checkConsistent(cloud);
-  checkKeyRange(cloud, options.resolution_m);
-  const ProfileGroups groups = groupByProfile(cloud);
-  checkOrigins(cloud, groups);
+  const ProfileGroups groups = checkedGroups(cloud, options.resolution_m);
   const auto start = std::chrono::steady_clock::now();
-
   OctomapResult result;
-  result.tree = std::make_unique<octomap::OcTree>(options.resolution_m);
+  result.tree = emptyTree(options);
   octomap::OcTree& tree = *result.tree;
-  tree.setProbHit(options.prob_hit);
-  tree.setProbMiss(options.prob_miss);
-  tree.setClampingThresMin(options.clamping_min);
-  tree.setClampingThresMax(options.clamping_max);
-  tree.setOccupancyThres(options.occupancy_threshold);
 
   const double max_range = options.max_range_m > 0.0 ? options.max_range_m : -1.0;
   auto& stats = result.stats;
@@ -295,12 +315,9 @@ OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& option
       stats.points_inserted += groups.count(p);
     }
   }
-  tree.updateInnerOccupancy();
-  if (prune) tree.prune();
-
-  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  stats.points_per_second =
-      stats.seconds > 0.0 ? static_cast<double>(stats.points_inserted) / stats.seconds : 0.0;
+  finishBuild(tree, prune,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              stats);
   return result;
 }
 

@@ -41,7 +41,9 @@ struct OctomapOptions {
   /// Probability above which a voxel counts as occupied, in (0, 1).
   double occupancy_threshold = 0.5;
   /// Update inner nodes only once at the end (OctoMap's lazy_eval) instead of after every
-  /// profile: the same tree, log-odds and file bytes (tested), in about half the time.
+  /// profile: the same tree, log-odds and file bytes (tested), in about a fifth of the time.
+  /// Only the stock method reads it: the parallel method always evaluates lazily (and prunes at
+  /// the end when this is false, as OctoMap's eager updates prune as they go).
   bool lazy_eval = true;
   /// Insert one ray per distinct end voxel of a profile (OctoMap's discretize): faster when many
   /// points of a profile share a voxel, at the cost of counting them as one hit.
@@ -91,6 +93,17 @@ struct ProfileGroups {
 
 /// Throws Error naming the first profile with points whose sensor origin is not finite.
 void checkOrigins(const SensorCloud& cloud, const ProfileGroups& groups);
+
+/// The checks every build runs before it inserts anything (checkConsistent, checkKeyRange,
+/// checkOrigins), and the cloud's profile groups.
+[[nodiscard]] ProfileGroups checkedGroups(const SensorCloud& cloud, double resolution_m);
+
+/// An empty tree with the options' resolution and sensor model.
+[[nodiscard]] std::unique_ptr<octomap::OcTree> emptyTree(const OctomapOptions& options);
+
+/// The end of every build: updateInnerOccupancy(), prune() if asked, the stats' time and rate.
+void finishBuild(octomap::OcTree& tree, bool prune, double seconds_so_far,
+                 OctomapInsertStats& stats);
 
 /// A profile's sensor origin as OctoMap's float point.
 [[nodiscard]] octomap::point3d sensorOrigin(const ProfileInfo& profile);

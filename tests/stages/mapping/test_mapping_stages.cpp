@@ -19,12 +19,18 @@ Registry registry() {
   return r;
 }
 
-TEST(OctomapStage, BuildsTheTreeWithTheConfiguredResolution) {
+/// One profile seen from (0, 0, 0.5): 21 points along x on the plane z = 0.
+SensorCloud lineProfile() {
   SensorCloud c;
   c.passes = {"p"};
   c.profiles.resize(1);
   c.profiles[0].T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
   for (int i = -10; i <= 10; ++i) c.push(Eigen::Vector3f(0.01f * i, 0.0f, 0.0f), 0);
+  return c;
+}
+
+TEST(OctomapStage, BuildsTheTreeWithTheConfiguredResolution) {
+  SensorCloud c = lineProfile();
   test::TempDir dir;
   Artifacts a;
   a.put("cloud", c);
@@ -83,12 +89,8 @@ TEST(OctomapStage, BothMethodsBuildTheSameTree) {
 }
 
 TEST(EndpointsStage, MarksThePointsAndNothingFree) {
-  SensorCloud c;
-  c.passes = {"p"};
-  c.profiles.resize(2);
-  c.profiles[0].T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
-  c.profiles[1].T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
-  for (int i = -10; i <= 10; ++i) c.push(Eigen::Vector3f(0.01f * i, 0.0f, 0.0f), 0);
+  SensorCloud c = lineProfile();
+  c.profiles.push_back(c.profiles[0]);  // a second profile, without points
   test::TempDir dir;
   Artifacts a;
   a.put("cloud", c);
@@ -128,11 +130,7 @@ TEST(EndpointsStage, RefusesAnEmptyCloudAndWarnsOnFarPoints) {
   empty.put("cloud", SensorCloud{});
   EXPECT_THROW((void)test::runStage(registry(), "map.endpoints", "", empty, dir.path()),
                InputError);
-  SensorCloud c;
-  c.passes = {"p"};
-  c.profiles.resize(1);
-  c.profiles[0].T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
-  for (int i = -10; i <= 10; ++i) c.push(Eigen::Vector3f(0.01f * i, 0.0f, 0.0f), 0);
+  SensorCloud c = lineProfile();
   Artifacts a;
   a.put("cloud", c);
   const auto run = test::runStage(registry(), "map.endpoints", "resolution: 10 mm\nmax_range: 0.2",
@@ -164,11 +162,7 @@ TEST(OctomapStage, CloudBeyondTheKeyRangeIsAnErrorNotAClippedMap) {
 }
 
 TEST(OctomapStage, WarnsWhenRaysAreCutOrNothingIsOccupied) {
-  SensorCloud c;
-  c.passes = {"p"};
-  c.profiles.resize(1);
-  c.profiles[0].T_world_sensor.translation() = Eigen::Vector3d(0.0, 0.0, 0.5);
-  for (int i = -10; i <= 10; ++i) c.push(Eigen::Vector3f(0.01f * i, 0.0f, 0.0f), 0);
+  SensorCloud c = lineProfile();
   test::TempDir dir;
   Artifacts a;
   a.put("cloud", c);
