@@ -1,6 +1,6 @@
 #pragma once
 /// An occupancy map of the scanned surface alone: every point marks its own voxel occupied, no
-/// ray is cast, no free space is carved. Tens to hundreds of times faster than ray casting (see
+/// ray is cast, no free space is carved. Over a hundred times faster than ray casting (see
 /// tools/bench/insert), for users who need only the obstacles. The map knows nothing about free
 /// space: a voxel that is not occupied is unknown, never free, and a planner must not read its
 /// absence as "known to be empty".

@@ -133,7 +133,7 @@ void registerMappingStages(Registry& registry) {
   registry.add(stageInfo<EndpointsStage>(
       "map.endpoints",
       "occupied-only: marks the voxel of every point, casts no rays and carves no free space "
-      "(tens of times faster; unknown is not free, so only for users who need the obstacles "
+      "(over a hundred times faster; unknown is not free: for users who need the obstacles "
       "alone)"));
 }
 

@@ -1,5 +1,5 @@
-// bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N] [--no-big]
-//              [--no-eager] [--only-parallel]
+// bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N]
+//              [--no-default] [--no-big] [--no-eager] [--only-parallel]
 //
 // OctoMap insertion side by side in one run, on the same clouds at the paper's 3.2 mm:
 //   stock eager  one OcTree::insertPointCloud per profile, lazy_eval = false (OctoMap's default)
@@ -50,6 +50,7 @@ struct Args {
   std::size_t big_points = 5'000'000;
   int threads = 0;
   bool big = true;
+  bool default_cloud = true;
   bool eager = true;
   bool only_parallel = false;  ///< for profiling: the parallel method alone, nothing compared
 };
@@ -75,6 +76,8 @@ Args parseArgs(int argc, char** argv) {
       a.threads = std::max(0, std::atoi(value().c_str()));
     } else if (arg == "--no-big") {
       a.big = false;
+    } else if (arg == "--no-default") {
+      a.default_cloud = false;
     } else if (arg == "--no-eager") {
       a.eager = false;
     } else if (arg == "--only-parallel") {
@@ -82,7 +85,7 @@ Args parseArgs(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N] "
-                   "[--no-big] [--no-eager] [--only-parallel]\n");
+                   "[--no-default] [--no-big] [--no-eager] [--only-parallel]\n");
       std::exit(2);
     }
   }
@@ -279,7 +282,8 @@ int main(int argc, char** argv) {
   const Args args = parseArgs(argc, argv);
   try {
     const Methods methods{args.eager, !args.only_parallel};
-    bool ok = benchCloud("default pipeline (config/default.yaml)", pipelineCloud({}, true),
+    bool ok = !args.default_cloud ||
+              benchCloud("default pipeline (config/default.yaml)", pipelineCloud({}, true),
                          args.runs, args.threads, methods);
     if (args.big) {
       const TempFolder folder("bench_insert_sim");
