@@ -100,16 +100,18 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
   // occupied if any (computeUpdate erases the occupied voxels from its free set). A small
   // direct-mapped filter of recent voxels drops most repeats first (neighbouring rays of a fan
   // share their voxels near the sensor); it only has to be cheap, not complete.
-  std::fill(scratch.recent.begin(), scratch.recent.end(), ~PackedCell{0});
+  std::fill(scratch.recent.begin(), scratch.recent.end(), ~std::uint64_t{0});  // no key
   cells.clear();
   const auto addFree = [&](const octomap::KeyRay& ray) {
     for (const octomap::OcTreeKey& key : ray) {
-      const PackedCell cell = packKey(key);
-      PackedCell& seen =
-          scratch.recent[(cell * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
-      if (seen == cell) continue;
-      seen = cell;
-      cells.push_back(cell);
+      // The filter holds plain keys, so a repeat costs no Morton code.
+      const std::uint64_t plain =
+          std::uint64_t{key[0]} | std::uint64_t{key[1]} << 16 | std::uint64_t{key[2]} << 32;
+      std::uint64_t& seen =
+          scratch.recent[(plain * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
+      if (seen == plain) continue;
+      seen = plain;
+      cells.push_back(packKey(key));
     }
   };
   octomap::KeyRay& ray = scratch.ray;

@@ -88,8 +88,9 @@ struct ScanScratch {
   CellIndex index;                       ///< discretize: the distinct end voxels
   std::vector<octomap::point3d> discrete;
   std::vector<PackedCell> sorted;  ///< the radix sort's second buffer
-  /// A direct-mapped cache of recently listed free voxels, 2^kRecentBits of them.
-  std::vector<PackedCell> recent = std::vector<PackedCell>(std::size_t{1} << kRecentBits);
+  /// A direct-mapped cache of the keys (x | y << 16 | z << 32) of recently listed free voxels,
+  /// 2^kRecentBits of them.
+  std::vector<std::uint64_t> recent = std::vector<std::uint64_t>(std::size_t{1} << kRecentBits);
 };
 
 /// The updates of one scan as insertPointCloud(points, origin, max_range, lazy, discretize)
