@@ -1,0 +1,207 @@
+#include "stages/mapping/scan_update.hpp"
+
+#include <algorithm>
+
+namespace cellmap {
+
+namespace {
+constexpr unsigned kInitialBits = 10;
+
+/// Sorts cells (49 significant bits) by LSD radix sort in 11-bit digits, skipping the digits that
+/// all cells share (the high bits of a profile's voxels mostly agree). `tmp` is scratch.
+void radixSort(std::vector<PackedCell>& cells, std::vector<PackedCell>& tmp) {
+  constexpr unsigned kBits = 11, kDigits = 5;  // 55 >= 49 bits
+  constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+  static thread_local std::vector<std::uint32_t> counts(kDigits * kBuckets);
+  std::fill(counts.begin(), counts.end(), 0u);
+  for (const PackedCell c : cells)
+    for (unsigned d = 0; d < kDigits; ++d)
+      ++counts[d * kBuckets + ((c >> (d * kBits)) & (kBuckets - 1))];
+  tmp.resize(cells.size());
+  for (unsigned d = 0; d < kDigits; ++d) {
+    std::uint32_t* count = &counts[d * kBuckets];
+    if (count[(cells.front() >> (d * kBits)) & (kBuckets - 1)] == cells.size()) continue;
+    std::uint32_t offset = 0;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::uint32_t n = count[b];
+      count[b] = offset;
+      offset += n;
+    }
+    for (const PackedCell c : cells) tmp[count[(c >> (d * kBits)) & (kBuckets - 1)]++] = c;
+    cells.swap(tmp);
+  }
+}
+}  // namespace
+
+CellIndex::CellIndex() : slots_(std::size_t{1} << kInitialBits), shift_(64 - kInitialBits) {}
+
+void CellIndex::clear() {
+  size_ = 0;
+  if (++current_ != 0) return;
+  // The generation wrapped around (after 4 G clears): forget the old marks for real.
+  for (Slot& s : slots_) s.generation = 0;
+  current_ = 1;
+}
+
+std::uint32_t& CellIndex::insert(PackedCell key, std::uint32_t value, bool& inserted) {
+  if ((size_ + 1) * 2 > slots_.size()) grow();
+  const std::size_t mask = slots_.size() - 1;
+  // Fibonacci hashing: the top bits of key * 2^64 / phi spread neighbouring keys apart.
+  std::size_t i = static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  while (true) {
+    Slot& s = slots_[i];
+    if (s.generation != current_) {
+      s = Slot{key, value, current_};
+      ++size_;
+      inserted = true;
+      return s.value;
+    }
+    if (s.key == key) {
+      inserted = false;
+      return s.value;
+    }
+    i = (i + 1) & mask;
+  }
+}
+
+void CellIndex::grow() {
+  std::vector<Slot> old(slots_.size() * 2);
+  old.swap(slots_);
+  --shift_;
+  const std::uint32_t generation = current_;
+  current_ = 1;
+  for (Slot& s : slots_) s.generation = 0;
+  size_ = 0;
+  bool inserted = false;
+  for (const Slot& s : old)
+    if (s.generation == generation) insert(s.key, s.value, inserted);
+}
+
+void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octomap::point3d>& points,
+                       const octomap::point3d& origin, double max_range, bool discretize,
+                       ScanScratch& scratch, std::vector<PackedCell>& cells) {
+  CellIndex& index = scratch.index;
+  bool inserted = false;
+  const std::vector<octomap::point3d>* scan = &points;
+  if (discretize) {
+    // computeDiscreteUpdate: one ray to the centre of each distinct end voxel, in first-hit order.
+    index.clear();
+    scratch.discrete.clear();
+    for (const octomap::point3d& p : points) {
+      const octomap::OcTreeKey key = geometry.coordToKey(p);
+      index.insert(packKey(key), 0, inserted);
+      if (inserted) scratch.discrete.push_back(geometry.keyToCoord(key));
+    }
+    scan = &scratch.discrete;
+  }
+
+  // Every ray's voxels and every end voxel go into one list, sorted and merged: sorting brings
+  // a voxel's updates together, free before occupied, and the merge keeps one update per voxel,
+  // occupied if any (computeUpdate erases the occupied voxels from its free set). A small
+  // direct-mapped filter of recent voxels drops most repeats first (neighbouring rays of a fan
+  // share their voxels near the sensor); it only has to be cheap, not complete.
+  std::fill(scratch.recent.begin(), scratch.recent.end(), ~std::uint64_t{0});  // no key
+  cells.clear();
+  const auto addFree = [&](const octomap::KeyRay& ray) {
+    for (const octomap::OcTreeKey& key : ray) {
+      // The filter holds plain keys, so a repeat costs no Morton code.
+      const std::uint64_t plain =
+          std::uint64_t{key[0]} | std::uint64_t{key[1]} << 16 | std::uint64_t{key[2]} << 32;
+      std::uint64_t& seen =
+          scratch.recent[(plain * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
+      if (seen == plain) continue;
+      seen = plain;
+      cells.push_back(packKey(key));
+    }
+  };
+  octomap::KeyRay& ray = scratch.ray;
+  for (const octomap::point3d& p : *scan) {
+    // computeUpdate's tests and arithmetic, in its float/double mix, so every key is the same.
+    if (max_range < 0.0 || (p - origin).norm() <= max_range) {
+      if (geometry.computeRayKeys(origin, p, ray)) addFree(ray);
+      octomap::OcTreeKey key;
+      if (geometry.coordToKeyChecked(p, key)) cells.push_back(packKey(key) | kOccupiedBit);
+    } else {
+      const octomap::point3d direction = (p - origin).normalized();
+      const octomap::point3d new_end = origin + direction * static_cast<float>(max_range);
+      if (geometry.computeRayKeys(origin, new_end, ray)) addFree(ray);
+    }
+  }
+  if (cells.empty()) return;
+  radixSort(cells, scratch.sorted);
+  // Merge runs of one voxel into its last (greatest) update: occupied if any was.
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (i + 1 < cells.size() && (cells[i + 1] >> 1) == (cells[i] >> 1)) continue;
+    cells[out++] = cells[i];
+  }
+  cells.resize(out);
+}
+
+TreeUpdater::TreeUpdater(octomap::OcTree& tree)
+    : tree_(tree),
+      hit_(static_cast<float>(tree.getProbHitLog())),
+      miss_(static_cast<float>(tree.getProbMissLog())),
+      clamp_min_(static_cast<float>(tree.getClampingThresMinLog())),
+      clamp_max_(static_cast<float>(tree.getClampingThresMaxLog())) {}
+
+octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
+  existed = true;
+  unsigned depth = 0;
+  const std::uint64_t code = cell >> 1;
+  if (have_path_) {
+    // The nodes down to depth d are shared with the previous voxel iff the top d three-bit groups
+    // of their Morton codes agree.
+    const std::uint64_t diff = code ^ (last_ >> 1);
+    if (diff == 0) return path_[kDepth];
+    const unsigned highest = 63u - static_cast<unsigned>(__builtin_clzll(diff));
+    depth = kDepth - 1 - highest / 3;
+  } else {
+    path_[0] = tree_.getRoot();
+  }
+  for (; depth < kDepth; ++depth) {
+    octomap::OcTreeNode* node = path_[depth];
+    // OctoMap's computeChildIdx: x, y, z bits of this level as bits 0, 1, 2.
+    const unsigned child = static_cast<unsigned>(code >> (3 * (kDepth - 1 - depth))) & 7u;
+    if (tree_.nodeChildExists(node, child)) {
+      path_[depth + 1] = tree_.getNodeChild(node, child);
+    } else {
+      // Never a pruned leaf to expand: this tree is not pruned while it grows, so every inner node
+      // has a child.
+      path_[depth + 1] = tree_.createNodeChild(node, child);
+      existed = false;
+    }
+  }
+  last_ = cell;
+  have_path_ = true;
+  return path_[kDepth];
+}
+
+void TreeUpdater::update(PackedCell cell, std::uint32_t times) {
+  const bool occupied = (cell & kOccupiedBit) != 0;
+  if (tree_.getRoot() == nullptr) {
+    // Only OctoMap can plant the root: let it make the first update.
+    tree_.updateNode(unpackKey(cell), occupied, true);
+    if (--times == 0) return;
+  }
+  bool existed = false;
+  octomap::OcTreeNode* node = leaf(cell, existed);
+  const float change = occupied ? hit_ : miss_;
+  for (; times > 0; --times, existed = true) {
+    // updateNode's early exit: an existing voxel already clamped in the update's direction.
+    if (existed && ((change >= 0 && node->getLogOdds() >= clamp_max_) ||
+                    (change <= 0 && node->getLogOdds() <= clamp_min_)))
+      return;
+    tree_.updateNodeLogOdds(node, change);
+  }
+}
+
+void TreeUpdater::apply(const std::vector<PackedCell>& cells) {
+  for (const PackedCell cell : cells) update(cell, 1);
+}
+
+void TreeUpdater::applyHits(PackedCell cell, std::uint32_t hits) {
+  if (hits > 0) update(cell | kOccupiedBit, hits);
+}
+
+}  // namespace cellmap
