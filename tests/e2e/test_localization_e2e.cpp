@@ -141,6 +141,8 @@ TEST_P(LocalizeStage, BadKeysAreNamedInTheStagesTerms) {
   EXPECT_THAT(error("global_search_box: [0, 0, 0, 1, -1, 1]"), HasSubstr("global_search_box"));
   EXPECT_THAT(error("global_voxel: 0 mm"), HasSubstr("global_voxel"));
   EXPECT_THAT(error("global_runs: 0"), HasSubstr("global_runs"));
+  EXPECT_THAT(error("plane_distance: 0 mm"), HasSubstr("plane_distance"));
+  EXPECT_THAT(error("plane_max_angle: 100 deg"), HasSubstr("plane_max_angle"));
   EXPECT_THAT(error("level_voxels: [8 mm, 4 mm]"), HasSubstr("level_correspondences"));
   EXPECT_EQ(error("initial: global\nglobal_search_box: [-1, -1, 0, 1, 1, 1]"), "no error");
 }

@@ -218,6 +218,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
     ScenePrepOptions prep;
     prep.remove_plane = config.remove_plane;
     prep.up_axis = Eigen::Vector3d::UnitZ();
+    prep.plane_distance_m = config.plane_distance_m;
+    prep.plane_max_angle_rad = config.plane_max_angle_rad;
     const PreparedScene prepared =
         prepareScene(cropped ? points : scan.points, prep, cropped ? origins : scan.origins);
     SamplingOptions sampling = config.sampling;
@@ -257,6 +259,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
   prep.margin_m = config.crop_margin_m;
   prep.remove_plane = config.remove_plane;
   prep.up_axis = Eigen::Vector3d::UnitZ();
+  prep.plane_distance_m = config.plane_distance_m;
+  prep.plane_max_angle_rad = config.plane_max_angle_rad;
   const PreparedScene prepared = prepareScene(scan.points, prep);
   const std::vector<Eigen::Vector3d>& scene = prepared.points;
   if (scene.size() < 100)

@@ -1,6 +1,7 @@
 #pragma once
 /// The localize.* stages: find the part in the scan by ICP against its CAD mesh, and carry the
 /// process path from the part into the world with the pose found.
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
 
@@ -25,6 +26,8 @@ struct LocalizeIcpConfig {
   bool visible_only = true;
   double crop_margin_m = 0.05;
   bool remove_plane = true;
+  double plane_distance_m = 0.002;
+  double plane_max_angle_rad = 10.0 * M_PI / 180.0;
   std::string method = "icp";  ///< set by the stage: icp (localize.icp) or gicp (localize.gicp)
   IcpOptions icp;
   std::vector<double> level_voxels{0.008, 0.004, 0.002};
@@ -105,6 +108,11 @@ struct LocalizeIcpConfig {
              "when the gate fails: stop the pipeline (a wrong pose means a wrong path) or warn");
     v.flag("remove_plane", remove_plane,
            "remove the support plane (horizontal in the world) the part stands on, by RANSAC");
+    v.length("plane_distance", plane_distance_m,
+             "scan points this near the support plane are removed with it", Range::positive());
+    v.angle("plane_max_angle", plane_max_angle_rad,
+            "the support plane's normal is at most this far from the world's z axis",
+            Range::closed(0.0, M_PI / 2.0));
     v.flag("transform_path", transform_path, "carry the process path from the part into the world");
     v.text("pose_file", pose_file, "the found pose, written to the output folder");
     v.text("path_file", path_file, "the world path, written to the output folder");

@@ -3,7 +3,9 @@
 // Side by side in one run, on the same scene, model and start (20 mm and 10 degrees off the truth)
 // and with the same coarse-to-fine correspondence distances (the IcpOptions default schedule,
 // the scene voxel-averaged per level the same way for every method):
-//   ours ICP   cellmap::align (point-to-plane)
+//   ours ICP   cellmap::align (point-to-plane), ICP alone
+//   ours stage cellmap::localizePart, the localize.icp stage's work around the same ICP: the mesh
+//              sampled (1 mm), the scene cropped around the start, then the ICP
 //   ours GICP  cellmap::alignGicp (plane-to-plane)
 //   PCL ICP    pcl::IterativeClosestPoint<PointXYZ, PointXYZ>
 //   PCL GICP   pcl::GeneralizedIterativeClosestPoint<PointXYZ, PointXYZ>
@@ -42,6 +44,7 @@
 #include "stages/localization/gicp.hpp"
 #include "stages/localization/icp.hpp"
 #include "stages/localization/model.hpp"
+#include "stages/localization/stage/localization_stages.hpp"
 
 namespace {
 
@@ -197,13 +200,24 @@ Row timed(const std::string& method, int runs, const Pose& T_truth,
           cellmap::rotationAngle(T, T_truth) / kDeg};
 }
 
-void benchmark(const Scene& scene, const SampledModel& model, int runs) {
+void benchmark(const Scene& scene, const cellmap::TriangleModel& mesh, const SampledModel& model,
+               int runs) {
   const Pose start = perturbed(scene.T_world_part);
   const cellmap::IcpOptions icp_options;
   const cellmap::GicpOptions gicp_options;
   std::vector<Row> rows;
   rows.push_back(timed("ours ICP", runs, scene.T_world_part, [&] {
     return cellmap::align(scene.points, model, start, icp_options).T_world_part;
+  }));
+  // The whole stage around the same ICP: the mesh sampled, the scene cropped around the start.
+  rows.push_back(timed("ours stage", runs, scene.T_world_part, [&] {
+    cellmap::LocalizeIcpConfig config;
+    config.icp = icp_options;
+    config.visible_only = false;
+    config.remove_plane = false;
+    cellmap::LocalizationScan scan;
+    scan.points = scene.points;
+    return cellmap::localizePart(scan, mesh, start, config).result.T_world_part;
   }));
   rows.push_back(timed("ours GICP", runs, scene.T_world_part, [&] {
     return cellmap::alignGicp(scene.points, model, start, gicp_options).T_world_part;
@@ -219,7 +233,7 @@ void benchmark(const Scene& scene, const SampledModel& model, int runs) {
     gicp.setRotationEpsilon(1e-6);
     return pclAlign(gicp, scene.points, model.points, start, icp_options);
   }));
-  const double fastest_pcl = std::min(rows[2].seconds, rows[3].seconds);
+  const double fastest_pcl = std::min(rows[3].seconds, rows[4].seconds);
   std::printf("\n%s: %zu scene points, %zu model samples, median of %d runs\n", scene.name.c_str(),
               scene.points.size(), model.points.size(), runs);
   std::printf("  %-10s %10s %10s %10s %14s\n", "method", "time [s]", "dt [mm]", "dR [deg]",
@@ -227,7 +241,7 @@ void benchmark(const Scene& scene, const SampledModel& model, int runs) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     std::printf("  %-10s %10.4f %10.4f %10.4f", rows[i].method.c_str(), rows[i].seconds,
                 rows[i].translation_mm, rows[i].rotation_deg);
-    if (i < 2)
+    if (i < 3)
       std::printf(" %13.1fx\n", fastest_pcl / rows[i].seconds);
     else
       std::printf(" %14s\n", "");
@@ -253,7 +267,7 @@ int main(int argc, char** argv) {
   T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
   T.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
   for (const std::size_t count : {std::size_t{100000}, std::size_t{1000000}})
-    benchmark(syntheticScene(mesh, count, T), model, runs);
+    benchmark(syntheticScene(mesh, count, T), mesh, model, runs);
 
   if (have_bunny)
     for (const std::string scan : {"bun000", "bun045", "bun090", "bun315"}) {
@@ -261,7 +275,7 @@ int main(int argc, char** argv) {
       if (scene.points.empty() ||
           !bunnyTruth(bunny / "data" / "bun.conf", scan + ".ply", scene.T_world_part))
         continue;
-      benchmark(scene, model, runs);
+      benchmark(scene, mesh, model, runs);
     }
   return 0;
 }
