@@ -17,6 +17,7 @@
 #include "pipeline/yaml_io.hpp"
 #include "stages/all_stages.hpp"
 #include "stages/export/octree_writer.hpp"
+#include "stages/localization/model.hpp"
 #include "stages/localization/stage/localization_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
@@ -192,7 +193,7 @@ int multimapCommand(const MultimapArgs& a) {
 }
 
 struct RenderArgs {
-  std::string map, path, out;
+  std::string map, path, out, model, pose, units = "m";
   cellmap::render::RenderOptions options;
   std::vector<double> look_at;
 };
@@ -206,6 +207,23 @@ int renderCommand(RenderArgs a) {
       throw cellmap::ConfigError("expected three numbers x y z",
                                  cellmap::Location{"--look-at", std::nullopt, {}});
     a.options.look_at = Eigen::Vector3d(a.look_at[0], a.look_at[1], a.look_at[2]);
+  }
+  if (a.model.empty() != a.pose.empty())
+    throw cellmap::ConfigError(
+        "--model and --pose go together: the mesh and where it sits",
+        cellmap::Location{a.model.empty() ? "--pose" : "--model", std::nullopt, {}});
+  if (!a.model.empty()) {
+    // The part's faces that face the camera, one sample per ~12 mm, placed by the pose.
+    const double scale = a.units == "mm" ? 1e-3 : 1.0;
+    const cellmap::Pose T = cellmap::YamlNode::loadFile(a.pose)["T_world_part"].asPose();
+    const double az = a.options.azimuth_deg * M_PI / 180.0;
+    const double el = a.options.elevation_deg * M_PI / 180.0;
+    const Eigen::Vector3d ray_world(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
+                                    -std::sin(el));
+    const cellmap::SamplingOptions seen{
+        0.012, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
+    for (const auto& p : cellmap::sampleSurface(cellmap::loadModel(a.model, scale), seen).points)
+      a.options.points.push_back(T * p);
   }
   const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);
   spdlog::info("drew {} of {} occupied leaves in {} voxel sizes in {:.2f} s -> {}",
@@ -389,6 +407,12 @@ int main(int argc, char** argv) {
   rd->add_option("--look-at", rargs.look_at, "the world point at the picture's centre: x y z (m)")
       ->expected(3);
   rd->add_option("--title", rargs.options.title, "a title at the top");
+  rd->add_option("--model", rargs.model,
+                 "a part's mesh (STL/PLY/OBJ) drawn as dots on top, placed by --pose");
+  rd->add_option("--pose", rargs.pose, "the part's pose (YAML with T_world_part, m)");
+  rd->add_option("--model-units", rargs.units, "units of the mesh's vertices")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
 
   auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");
   LocalizeArgs largs;

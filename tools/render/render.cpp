@@ -401,6 +401,10 @@ void RenderOptions::validate() const {
   if (!(zoom > 0.0) || !std::isfinite(zoom)) fail("zoom", "must be > 0", zoom);
   if (!(path_width_px > 0.0) || !std::isfinite(path_width_px))
     fail("path_width_px", "must be > 0", path_width_px);
+  if (!(point_px > 0.0) || !std::isfinite(point_px)) fail("point_px", "must be > 0", point_px);
+  for (const Eigen::Vector3d& p : points)
+    if (!p.allFinite())
+      throw ConfigError("a point to draw is not finite", Location{"", std::nullopt, "points"});
   if (look_at && !look_at->allFinite())
     throw ConfigError("must be finite", Location{{}, {}, "look_at"});
 }
@@ -511,6 +515,20 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     });
     painter.paint(tree.getRoot(), Eigen::Vector3d::Zero(), 0);
     out.stats.leaves_drawn = painter.drawn;
+
+    // The points on top of the map.
+    const int radius =
+        std::max(1, static_cast<int>(std::lround(0.5 * options.point_px * kSubPixel)));
+    out.stats.points_drawn = 0;
+    for (const Eigen::Vector3d& q : options.points) {
+      const Eigen::Vector2d p = cam.project(q);
+      if (p.x() < 0 || p.y() < 0 || p.x() >= options.width || p.y() >= options.height) continue;
+      cv::circle(image,
+                 cv::Point(static_cast<int>(std::lround(p.x() * kSubPixel)),
+                           static_cast<int>(std::lround(p.y() * kSubPixel))),
+                 radius, bgr(kPointsRgb), cv::FILLED, cv::LINE_AA, kSubPixelShift);
+      ++out.stats.points_drawn;
+    }
 
     // The path on top: a white halo, the line, a dot per waypoint.
     if (waypoints.empty()) return;

@@ -36,6 +36,10 @@ struct RenderOptions {
   bool legend = true;          ///< draw the box of voxel sizes, colours and leaf counts
   std::string title;           ///< drawn at the top when not empty (ASCII)
   double path_width_px = 4.0;  ///< width of the path's line, px (> 0)
+  /// World points (m) drawn on top of the map as dots, under the path: e.g. a localized part's
+  /// surface samples, to show how it sits in the scan. They do not enter the automatic fit.
+  std::vector<Eigen::Vector3d> points;
+  double point_px = 2.0;  ///< diameter of those dots, px (> 0)
 
   /// Throws ConfigError naming the key and the rule.
   void validate() const;
@@ -57,6 +61,7 @@ struct RenderStats {
   std::size_t leaves_drawn = 0;     ///< of those, the ones that fall (partly) inside the picture
   std::vector<VoxelSize> sizes;     ///< finest first; the legend lists exactly these
   std::size_t waypoints_drawn = 0;  ///< waypoints of the path drawn on top
+  std::size_t points_drawn = 0;     ///< RenderOptions::points that fall inside the picture
   /// The legend's box in the picture, {x, y, width, height} px (all 0 without a legend). It sits
   /// in the corner where it covers the fewest drawn pixels.
   std::array<int, 4> legend_px{};
@@ -99,6 +104,8 @@ struct RenderResult {
 
 /// The colour of the path's line and waypoint dots, {R, G, B}.
 inline constexpr std::array<std::uint8_t, 3> kPathRgb{228, 26, 28};
+/// The colour of RenderOptions::points, {R, G, B}.
+inline constexpr std::array<std::uint8_t, 3> kPointsRgb{214, 0, 214};
 /// The background, {R, G, B}.
 inline constexpr std::array<std::uint8_t, 3> kBackgroundRgb{255, 255, 255};
 

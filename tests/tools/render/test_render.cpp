@@ -219,6 +219,23 @@ TEST(Render, PathIsDrawnOnTopWhereItProjects) {
   EXPECT_EQ(countPixels(render(tree, nullptr, opt), kPathRgb), 0u);
 }
 
+TEST(Render, PointsAreDrawnOnTopWhereTheyProject) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  opt.legend = false;
+  EXPECT_EQ(countPixels(render(tree, nullptr, opt), kPointsRgb), 0u);
+  opt.points = {Vector3d(0.1, 0.1, 0.2), Vector3d(0.0, 0.05, 0.1)};  // on and in the big cube
+  opt.point_px = 5.0;
+  const RenderResult r = render(tree, nullptr, opt);
+  EXPECT_EQ(r.stats.points_drawn, 2u);
+  for (const auto& p : opt.points)
+    EXPECT_TRUE(nearColour(r, r.camera.project(p), kPointsRgb, 1)) << p.transpose();
+  opt.points.push_back(Vector3d(0.0, std::nan(""), 0.0));
+  EXPECT_THROW((void)render(tree, nullptr, opt), ConfigError);
+}
+
 TEST(Render, LegendAndTitleAddText) {
   const auto tree = twoSizeTree();
   RenderOptions opt;
