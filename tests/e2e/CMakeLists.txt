@@ -24,3 +24,7 @@ add_test(NAME cli.localize_global_missing_scene COMMAND ${cellmap_exe} localize
   ${PROJECT_BINARY_DIR}/no_such_scene.pcd ${PROJECT_SOURCE_DIR}/datasets/box_on_pallet/part/part.stl
   --initial global -o ${PROJECT_BINARY_DIR}/pose.yaml)
 set_tests_properties(cli.localize_global_missing_scene PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.render_model_needs_pose COMMAND ${cellmap_exe} render
+  ${PROJECT_BINARY_DIR}/no_such_map.bt --model ${PROJECT_SOURCE_DIR}/datasets/box_on_pallet/part/part.stl
+  -o ${PROJECT_BINARY_DIR}/picture.png)
+set_tests_properties(cli.render_model_needs_pose PROPERTIES WILL_FAIL TRUE)
