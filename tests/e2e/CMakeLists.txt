@@ -27,4 +27,5 @@ set_tests_properties(cli.localize_global_missing_scene PROPERTIES WILL_FAIL TRUE
 add_test(NAME cli.render_model_needs_pose COMMAND ${cellmap_exe} render
   ${PROJECT_BINARY_DIR}/no_such_map.bt --model ${PROJECT_SOURCE_DIR}/datasets/box_on_pallet/part/part.stl
   -o ${PROJECT_BINARY_DIR}/picture.png)
-set_tests_properties(cli.render_model_needs_pose PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(cli.render_model_needs_pose PROPERTIES PASS_REGULAR_EXPRESSION
+  "--model and --pose go together")

@@ -199,6 +199,10 @@ struct RenderArgs {
 };
 
 int renderCommand(RenderArgs a) {
+  if (a.model.empty() != a.pose.empty())
+    throw cellmap::ConfigError(
+        "--model and --pose go together: the mesh and where it sits",
+        cellmap::Location{a.model.empty() ? "--pose" : "--model", std::nullopt, {}});
   const auto tree = cellmap::readOctree(a.map);
   std::optional<cellmap::ProcessPath> path;
   if (!a.path.empty()) path = cellmap::readProcessPath(a.path);
@@ -208,10 +212,6 @@ int renderCommand(RenderArgs a) {
                                  cellmap::Location{"--look-at", std::nullopt, {}});
     a.options.look_at = Eigen::Vector3d(a.look_at[0], a.look_at[1], a.look_at[2]);
   }
-  if (a.model.empty() != a.pose.empty())
-    throw cellmap::ConfigError(
-        "--model and --pose go together: the mesh and where it sits",
-        cellmap::Location{a.model.empty() ? "--pose" : "--model", std::nullopt, {}});
   if (!a.model.empty()) {
     // The part's faces that face the camera, one sample per ~12 mm, placed by the pose.
     const double scale = a.units == "mm" ? 1e-3 : 1.0;
