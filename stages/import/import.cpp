@@ -75,6 +75,7 @@ ImportSummary importRecording(ImportRequest r) {
   if (r.format == Format::RobotProfiles) expandProfileFolder(r);
   std::vector<fs::path> all = r.inputs;
   for (const auto& f : r.intensity_images) all.push_back(f);
+  for (const auto& f : r.encoder_files) all.push_back(f);
   if (r.profile_poses) all.push_back(*r.profile_poses);
   if (r.motion.pose_log) all.push_back(*r.motion.pose_log);
   if (r.motion.hand_eye) all.push_back(*r.motion.hand_eye);
@@ -101,11 +102,15 @@ ImportSummary importRecording(ImportRequest r) {
       if (!r.intensity_images.empty() && r.intensity_images.size() != r.inputs.size())
         throw optionError("--intensity", "give one intensity image per range image (" +
                                              std::to_string(r.inputs.size()) + ")");
+      if (!r.encoder_files.empty() && r.encoder_files.size() != r.inputs.size())
+        throw optionError("--encoder", "give one encoder file per range image (" +
+                                           std::to_string(r.inputs.size()) + ")");
       rec.vendor = "range image";
       rec.z_direction = ZDirection::Height;
       for (std::size_t i = 0; i < r.inputs.size(); ++i) {
         RangeImageOptions o = r.image;
         if (!r.intensity_images.empty()) o.intensity = r.intensity_images[i];
+        if (!r.encoder_files.empty()) o.encoder = r.encoder_files[i];
         addPass(readRangeImage(r.inputs[i], o), r.inputs[i]);
       }
       rec.notes.push_back("16-bit range image: x = " + std::to_string(r.image.x_offset_mm) +

@@ -35,6 +35,7 @@ struct ImportRequest {
   XzCsvOptions xz;
   RangeImageOptions image;  ///< `intensity` is taken from intensity_images per input
   std::vector<std::filesystem::path> intensity_images;  ///< range-image: one per input, or none
+  std::vector<std::filesystem::path> encoder_files;     ///< range-image: one per input, or none
   GocatorOptions gocator;
   /// robot-profiles: the pose list (one pose per profile); default: RobPoses.rob or robpose.txt
   /// beside the profiles.

@@ -1,6 +1,12 @@
 // 16-bit range images (Keyence LJ-X height PNG/TIFF, SICK exports): rows = profiles.
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "pipeline/core/error.hpp"
 #include "stages/import/readers.hpp"
 
@@ -19,6 +25,39 @@ cv::Mat readImage(const std::filesystem::path& file) {
   }
   if (image.empty()) throw InputError("not a readable image (expected a 16-bit PNG or TIFF)", at);
   return image;
+}
+
+/// One encoder count per row, from a text file (see RangeImageOptions::encoder).
+std::vector<std::int64_t> readEncoderCounts(const std::filesystem::path& file, int rows) {
+  if (!std::filesystem::is_regular_file(file))
+    throw InputError("file does not exist", Location{file.string(), {}, {}});
+  std::ifstream in(file);
+  std::vector<std::int64_t> counts;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.erase(hash);
+    std::istringstream fields(line);
+    std::string word, extra;
+    if (!(fields >> word)) continue;
+    if (counts.empty() && word == "encoder") continue;
+    std::size_t used = 0;
+    std::int64_t value = 0;
+    try {
+      value = std::stoll(word, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != word.size() || (fields >> extra))
+      throw InputError("expected one integer encoder count, got '" + line + "'",
+                       Location{file.string(), number, {}});
+    counts.push_back(value);
+  }
+  if (static_cast<int>(counts.size()) != rows)
+    throw InputError("holds " + std::to_string(counts.size()) + " encoder counts for an image of " +
+                         std::to_string(rows) + " rows",
+                     Location{file.string(), {}, {}});
+  return counts;
 }
 
 }  // namespace
@@ -62,8 +101,10 @@ VendorPass readRangeImage(const std::filesystem::path& file, const RangeImageOpt
                                      (row[c] - options.value_offset) * options.z_scale_mm);
     }
   }
+  if (options.encoder) pass.encoder = readEncoderCounts(*options.encoder, image.rows);
   pass.sources.push_back(file);
   if (options.intensity) pass.sources.push_back(*options.intensity);
+  if (options.encoder) pass.sources.push_back(*options.encoder);
   return pass;
 }
 

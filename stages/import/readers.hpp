@@ -31,6 +31,9 @@ struct RangeImageOptions {
   double value_offset = 0.0;  ///< e.g. 32768 for Keyence LJ-X's unsigned encoding
   long invalid = 0;           ///< the pixel value of a missing return (0 for Keyence LJ-X, SICK)
   std::optional<std::filesystem::path> intensity;  ///< an 8/16-bit image of the same size
+  /// A text file of the rows' encoder counts, one integer per line in row order (blank lines and
+  /// `#` comments skipped; a first line `encoder` is a header): for `--mm-per-tick`.
+  std::optional<std::filesystem::path> encoder;
 };
 [[nodiscard]] VendorPass readRangeImage(const std::filesystem::path& file,
                                         const RangeImageOptions& options);

@@ -15,7 +15,7 @@ using namespace cellmap::import;
 struct ImportCommand::Args {
   std::string format, output, name, units = "mm", preset, values = "mm", section, z_direction,
                                     pose_format = "tum", pose_frame = "flange", poses, hand_eye;
-  std::vector<std::string> inputs, intensity;
+  std::vector<std::string> inputs, intensity, encoder;
   bool force = false, quiet = false;
   RangeImageOptions image;
   int source = 0;
@@ -77,6 +77,9 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
                    "range-image: the count of z = z-offset (32768 for Keyence LJ-X)");
   sub_->add_option("--invalid", a.image.invalid, "range-image: the pixel value of no return");
   sub_->add_option("--intensity", a.intensity, "range-image: an intensity image per input");
+  sub_->add_option("--encoder", a.encoder,
+                   "range-image: per input a text file of the rows' encoder counts, one per line "
+                   "(with --mm-per-tick)");
   sub_->add_option("--values", a.values, "gocator-csv: values in mm or in counts")
       ->check(CLI::IsMember({"mm", "counts"}))
       ->capture_default_str();
@@ -138,6 +141,7 @@ int ImportCommand::run() const {
     if (!given("--value-offset")) r.image.value_offset = a.preset == "keyence-ljx" ? 32768.0 : 0.0;
   }
   for (const auto& i : a.intensity) r.intensity_images.emplace_back(i);
+  for (const auto& e : a.encoder) r.encoder_files.emplace_back(e);
   r.gocator.counts = a.values == "counts";
   r.gocator.section = a.section;
   r.gocator.source = a.source;

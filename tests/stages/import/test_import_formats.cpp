@@ -131,6 +131,41 @@ TEST(ImportRangeImage, KeyencePngOnARowPitch) {
   EXPECT_GT(T.translation().z(), 15e-3);
 }
 
+TEST(ImportRangeImage, EncoderCountsPerRowTimesMmPerTick) {
+  TempDir dir;
+  const auto png = dir / "height.png";
+  ASSERT_TRUE(cv::imwrite(png.string(), rangeImage(32768, 0.01)));
+  const auto ticks =
+      writeFile(dir / "ticks.txt", "encoder\n1000\n1004  # a comment\n\n1010\n1012\n");
+  ImportRequest r = requestFor(Format::RangeImage, {png}, dir / "out");
+  r.image.x_pitch_mm = 0.2;
+  r.image.z_scale_mm = 0.01;
+  r.image.value_offset = 32768;
+  r.encoder_files = {ticks};
+  r.motion.mm_per_tick = 0.25;
+  const LoadResult result = importAndLoad(r);
+  const double along[] = {0.0, 1.0, 2.5, 3.0};  // (ticks - 1000) x 0.25 mm
+  for (int row = 0; row < 4; ++row)
+    EXPECT_TRUE(hasPoint(result, row, Eigen::Vector3d(0.0, along[row], heightAt(row, 0)) * 1e-3))
+        << row;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out" / "raw" / "ticks.txt"));
+
+  // A count per row, each an integer, or the file and line are named and nothing is written.
+  const auto short_ticks = writeFile(dir / "short.txt", "1\n2\n3\n");
+  r.encoder_files = {short_ticks};
+  r.output = dir / "out2";
+  EXPECT_THROW((void)importRecording(r), InputError);
+  const auto bad_ticks = writeFile(dir / "bad.txt", "1\n2\nthree\n4\n");
+  r.encoder_files = {bad_ticks};
+  try {
+    (void)importRecording(r);
+    ADD_FAILURE() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.txt:3"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "out2"));
+}
+
 TEST(ImportRangeImage, SickTiffWithKukaFlangePosesAndHandEye) {
   TempDir dir;
   const auto tiff = dir / "height.tiff";
