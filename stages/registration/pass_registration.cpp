@@ -10,6 +10,7 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/ndt.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -197,6 +198,10 @@ RegistrationResult registerPasses(const SensorCloud& cloud, const RegistrationOp
     c.fitness = quality.fitness;
     c.inlier_rmse_m = quality.inlier_rmse_m;
     c.overlap = quality.overlap;
+    const TranslationConstraint constraint = translationConstraint(
+        source, target.points, target.normals, c.T_correction, options.inlier_distance_m);
+    c.weakest_constraint = constraint.weakest;
+    c.weakest_direction = constraint.direction;
     for (const Eigen::Vector3d& q : recorded[p])
       c.max_shift_m = std::max(c.max_shift_m, (c.T_correction * q - q).norm());
     c.accepted = c.converged && c.fitness >= options.min_fitness &&
@@ -212,6 +217,30 @@ RegistrationResult registerPasses(const SensorCloud& cloud, const RegistrationOp
     result.passes.push_back(c);
   }
   return result;
+}
+
+TranslationConstraint translationConstraint(const std::vector<Eigen::Vector3d>& source,
+                                            const std::vector<Eigen::Vector3d>& target_points,
+                                            const std::vector<Eigen::Vector3d>& target_normals,
+                                            const Pose& T_source, double inlier_m) {
+  TranslationConstraint out;
+  if (target_points.empty() || target_points.size() != target_normals.size()) return out;
+  const alignment::KdTree tree(target_points);
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  std::size_t matches = 0;
+  for (const Eigen::Vector3d& p : source) {
+    const int j = tree.nearest(T_source * p, inlier_m * inlier_m, nullptr);
+    if (j < 0) continue;
+    const Eigen::Vector3d& n = target_normals[static_cast<std::size_t>(j)];
+    if (n.isZero()) continue;
+    sum += n * n.transpose();
+    ++matches;
+  }
+  if (matches == 0) return out;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(sum / static_cast<double>(matches));
+  out.weakest = std::max(0.0, solver.eigenvalues()(0));
+  out.direction = solver.eigenvectors().col(0).normalized();
+  return out;
 }
 
 }  // namespace cellmap

@@ -81,6 +81,13 @@ struct PassCorrection {
   double overlap = 0.0;
   /// The largest distance a point of the pass moves under T_correction (m).
   double max_shift_m = 0.0;
+  /// How firmly the matches pin the pass's translation along its weakest direction: the smallest
+  /// eigenvalue of the mean n n^T of the reference normals at the inliers, in [0, 1/3]. Near 0:
+  /// every surface the pass sees faces about one way (a floor from above), so a slide along
+  /// `weakest_direction` costs nothing and the correction there is not to be trusted; the
+  /// fitness and RMSE cannot show that.
+  double weakest_constraint = 0.0;
+  Eigen::Vector3d weakest_direction = Eigen::Vector3d::Zero();  ///< unit, world frame
   /// Passed the quality gate; the correction was applied only then.
   bool accepted = false;
   double seconds = 0.0;  ///< wall time of this pass's alignment
@@ -100,5 +107,17 @@ struct RegistrationResult {
 /// Moves the points of pass `pass` and the sensor poses of its profiles by T_correction
 /// (T_world_sensor <- T_correction * T_world_sensor).
 void applyPassCorrection(SensorCloud& cloud, std::uint32_t pass, const Pose& T_correction);
+
+/// The smallest eigenvalue (and its unit eigenvector) of the mean n n^T over the target normals n
+/// nearest to the source points moved by T_source, those within inlier_m: how well
+/// point-to-plane matching pins the translation along its weakest direction (0: not at all,
+/// 1/3: equally in every direction). Zero when nothing matches.
+struct TranslationConstraint {
+  double weakest = 0.0;
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+};
+[[nodiscard]] TranslationConstraint translationConstraint(
+    const std::vector<Eigen::Vector3d>& source, const std::vector<Eigen::Vector3d>& target_points,
+    const std::vector<Eigen::Vector3d>& target_normals, const Pose& T_source, double inlier_m);
 
 }  // namespace cellmap

@@ -22,6 +22,9 @@ nlohmann::json toJson(const PassCorrection& c) {
           {"fitness", c.fitness},
           {"inlier_rmse_mm", c.inlier_rmse_m * 1e3},
           {"overlap", c.overlap},
+          {"weakest_constraint", c.weakest_constraint},
+          {"weakest_direction",
+           {c.weakest_direction.x(), c.weakest_direction.y(), c.weakest_direction.z()}},
           {"accepted", c.accepted},
           {"seconds", c.seconds}};
 }
@@ -29,6 +32,10 @@ nlohmann::json toJson(const PassCorrection& c) {
 namespace {
 
 std::vector<Port> cloudPort() { return {port<SensorCloud>("cloud")}; }
+
+/// Below this weakest_constraint an accepted correction draws a warning: a few percent of the
+/// surface normals along a direction are too few to pin the pass there.
+constexpr double kWeakConstraint = 0.02;
 
 /// The keys every aligning registration stage has.
 struct RegistrationKeys {
@@ -120,6 +127,15 @@ class RegistrationStage final : public Stage {
         ctx.warn("pass '" + c.name + "' has no points to align; it stays as recorded");
       else if (!c.accepted)
         failures.push_back(gateFailure(c, config_.options));
+      else if (!c.is_reference && c.weakest_constraint < kWeakConstraint) {
+        std::ostringstream why;
+        why << "pass '" << c.name << "': its surfaces barely pin it along ("
+            << c.weakest_direction.x() << ", " << c.weakest_direction.y() << ", "
+            << c.weakest_direction.z() << ") (weakest_constraint " << c.weakest_constraint
+            << "): few of the surfaces it shares with its reference face that way, so its "
+               "correction along it is not to be trusted";
+        ctx.warn(why.str());
+      }
     }
     ctx.stats()["passes"] = std::move(passes);
     ctx.stats()["passes_corrected"] = result.passes.size() - failures.size();

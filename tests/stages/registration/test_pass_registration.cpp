@@ -2,6 +2,7 @@
 // 1 mm and 0.1 deg of error on every pass, registered by every method in both reference modes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "pipeline/core/error.hpp"
@@ -149,6 +150,44 @@ TEST(PassRegistration, BadOptionsNameTheirKey) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.where().key, "final_correspondence");
   }
+}
+
+/// Points on the faces z = 0 (and, with `walls`, x = 0 and y = 0) of a 0.2 m cube corner, with
+/// the faces' unit normals.
+void cornerFaces(bool walls, std::vector<Eigen::Vector3d>& points,
+                 std::vector<Eigen::Vector3d>& normals) {
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const double u = 0.005 * (i + 1), v = 0.005 * (j + 1);
+      points.emplace_back(u, v, 0.0);
+      normals.push_back(Eigen::Vector3d::UnitZ());
+      if (!walls) continue;
+      points.emplace_back(0.0, u, v);
+      normals.push_back(Eigen::Vector3d::UnitX());
+      points.emplace_back(u, 0.0, v);
+      normals.push_back(Eigen::Vector3d::UnitY());
+    }
+}
+
+TEST(TranslationConstraint, AFloorAlonePinsNoHorizontalDirectionACornerPinsAll) {
+  std::vector<Eigen::Vector3d> points, normals;
+  cornerFaces(false, points, normals);
+  const TranslationConstraint floor =
+      translationConstraint(points, points, normals, Pose::Identity(), 0.003);
+  EXPECT_LT(floor.weakest, 1e-9);
+  EXPECT_LT(std::abs(floor.direction.z()), 1e-6) << "the free direction lies in the floor";
+
+  points.clear();
+  normals.clear();
+  cornerFaces(true, points, normals);
+  const TranslationConstraint corner =
+      translationConstraint(points, points, normals, Pose::Identity(), 0.003);
+  EXPECT_NEAR(corner.weakest, 1.0 / 3.0, 1e-9);
+
+  // Nothing within reach: no constraint at all.
+  Pose far = Pose::Identity();
+  far.translation() = Eigen::Vector3d(1.0, 0.0, 0.0);
+  EXPECT_EQ(translationConstraint(points, points, normals, far, 0.003).weakest, 0.0);
 }
 
 }  // namespace
