@@ -268,10 +268,10 @@ std::vector<Eigen::Vector3d> voxelAverage(const std::vector<Eigen::Vector3d>& po
   return voxelAverage(points, voxel_m, {}, unused);
 }
 
-std::vector<Eigen::Vector3d> estimateNormals(const std::vector<Eigen::Vector3d>& points, int k,
-                                             int threads) {
-  std::vector<Eigen::Vector3d> normals(points.size(), Eigen::Vector3d::Zero());
-  if (points.size() < 3) return normals;
+std::vector<Eigen::Matrix3d> principalAxes(const std::vector<Eigen::Vector3d>& points, int k,
+                                           int threads) {
+  std::vector<Eigen::Matrix3d> axes(points.size(), Eigen::Matrix3d::Zero());
+  if (points.size() < 3) return axes;
   const KdTree tree(points);
   parallelFor(points.size(), threads, [&](std::size_t begin, std::size_t end, int) {
     std::vector<int> neighbours;
@@ -284,10 +284,18 @@ std::vector<Eigen::Vector3d> estimateNormals(const std::vector<Eigen::Vector3d>&
       Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
       for (const int j : neighbours)
         covariance += (points[j] - mean) * (points[j] - mean).transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-      normals[i] = solver.eigenvectors().col(0);
+      axes[i] = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvectors();
     }
   });
+  return axes;
+}
+
+std::vector<Eigen::Vector3d> estimateNormals(const std::vector<Eigen::Vector3d>& points, int k,
+                                             int threads) {
+  std::vector<Eigen::Vector3d> normals;
+  normals.reserve(points.size());
+  for (const Eigen::Matrix3d& axes : principalAxes(points, k, threads))
+    normals.push_back(axes.col(0));
   return normals;
 }
 

@@ -74,6 +74,11 @@ void parallelFor(std::size_t n, int threads,
     const std::vector<Eigen::Vector3d>& points, double voxel_m,
     const std::vector<Eigen::Vector3d>& attribute, std::vector<Eigen::Vector3d>& attribute_out);
 
+/// The principal axes of each point's k nearest neighbours, as the columns of a rotation, the
+/// least spread first; zero where the neighbourhood is too small to tell.
+[[nodiscard]] std::vector<Eigen::Matrix3d> principalAxes(const std::vector<Eigen::Vector3d>& points,
+                                                         int k, int threads);
+
 /// Unit normals from the principal components of each point's k nearest neighbours (sign
 /// unknown: no viewpoint); zero where the neighbourhood is too small to tell.
 [[nodiscard]] std::vector<Eigen::Vector3d> estimateNormals(

@@ -1,7 +1,6 @@
 #include "stages/localization/gicp.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
@@ -24,26 +23,10 @@ ConfigError optionError(const std::string& key, const std::string& rule, T value
 /// principal axes (smallest first); zero where the neighbourhood is too small to tell.
 std::vector<Eigen::Matrix3d> surfaceCovariances(const std::vector<Eigen::Vector3d>& points, int k,
                                                 double epsilon, int threads) {
-  std::vector<Eigen::Matrix3d> covariances(points.size(), Eigen::Matrix3d::Zero());
-  if (points.size() < 3) return covariances;
-  const alignment::KdTree tree(points);
+  std::vector<Eigen::Matrix3d> covariances = alignment::principalAxes(points, k, threads);
   const Eigen::Vector3d shape(epsilon, 1.0, 1.0);
-  alignment::parallelFor(points.size(), threads, [&](std::size_t begin, std::size_t end, int) {
-    std::vector<int> neighbours;
-    for (std::size_t i = begin; i < end; ++i) {
-      tree.nearestK(points[i], k, neighbours);
-      if (neighbours.size() < 3) continue;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (const int j : neighbours) mean += points[j];
-      mean /= static_cast<double>(neighbours.size());
-      Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-      for (const int j : neighbours)
-        covariance += (points[j] - mean) * (points[j] - mean).transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
-      const Eigen::Matrix3d& R = solver.eigenvectors();
-      covariances[i] = R * shape.asDiagonal() * R.transpose();
-    }
-  });
+  for (Eigen::Matrix3d& R : covariances)
+    if (!R.isZero()) R = R * shape.asDiagonal() * R.transpose();
   return covariances;
 }
 

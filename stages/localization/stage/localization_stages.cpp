@@ -121,10 +121,10 @@ class LocalizeIcpStage final : public Stage {
 
     LocalizationScan scan;
     scan.points.reserve(cloud.size());
-    scan.origins.reserve(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      scan.points.push_back(cloud.points[i].cast<double>());
-      scan.origins.push_back(cloud.origin(i));
+    for (const auto& p : cloud.points) scan.points.push_back(p.cast<double>());
+    if (config_.initial == "global") {  // only the global search turns normals towards them
+      scan.origins.reserve(cloud.size());
+      for (std::size_t i = 0; i < cloud.size(); ++i) scan.origins.push_back(cloud.origin(i));
     }
     scan.view_directions = viewDirections(cloud);
     auto& stats = ctx.stats();
