@@ -19,6 +19,9 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree search featur
 find_package(assimp REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(fcl 0.7 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(ompl REQUIRED)
 find_package(Threads REQUIRED)
 
 # The data beside the checkout (../shared/data): tests that need it skip where it is absent.

@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libpcl-dev liboctomap-dev
   libassimp-dev libembree-dev libopencv-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libfcl-dev liburdfdom-dev libompl-dev
   libgtest-dev libgmock-dev clang-format
 )
 
