@@ -16,12 +16,15 @@
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <string>
 #include <unordered_map>
 
@@ -103,29 +106,50 @@ Cloud::Ptr downsampleModel(const SampledModel& model, const GlobalOptions& optio
   return cloud;
 }
 
+/// Points with unit normals: the scene's turned towards the sensor, the model's outwards; for the
+/// scene also the unit direction towards the sensor from each point.
+struct Oriented {
+  std::vector<Eigen::Vector3d> points, normals, to_sensor;
+};
+
+Oriented oriented(const Cloud& cloud) {
+  Oriented out;
+  for (const pcl::PointNormal& p : cloud) {
+    out.points.emplace_back(p.x, p.y, p.z);
+    out.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
+  }
+  return out;
+}
+
 /// Voxel centroids of the scene with PCA normals turned towards the sensor: towards each point's
 /// own sensor origin where those are given (averaged over the voxel), else towards the viewpoint.
+/// The directions towards the sensor go into `to_sensor`, one per point of the cloud.
 Cloud::Ptr prepareSceneCloud(const std::vector<Eigen::Vector3d>& scene,
                              const std::vector<Eigen::Vector3d>& origins,
-                             const GlobalOptions& options) {
-  std::vector<Eigen::Vector3d> to_sensor;
+                             const GlobalOptions& options,
+                             std::vector<Eigen::Vector3d>& to_sensor) {
+  std::vector<Eigen::Vector3d> towards;
   if (!origins.empty()) {
-    to_sensor.reserve(scene.size());
+    towards.reserve(scene.size());
     for (std::size_t i = 0; i < scene.size(); ++i)
-      to_sensor.push_back((origins[i] - scene[i]).normalized());
+      towards.push_back((origins[i] - scene[i]).normalized());
   }
   std::vector<Eigen::Vector3d> view;
   const std::vector<Eigen::Vector3d> points =
-      alignment::voxelAverage(scene, options.voxel_m, to_sensor, view);
+      alignment::voxelAverage(scene, options.voxel_m, towards, view);
   const pcl::PointCloud<pcl::Normal> normals =
       pcaNormals(points, options.normal_radius_m, options.scene_viewpoint);
   auto cloud = pcl::make_shared<Cloud>();
+  to_sensor.clear();
   for (std::size_t i = 0; i < points.size(); ++i) {
     const pcl::Normal& n = normals[i];
     if (!finite(n)) continue;  // too few neighbours for a normal
     Eigen::Vector3d normal(n.normal_x, n.normal_y, n.normal_z);
+    const Eigen::Vector3d sensor_direction =
+        view.empty() ? Eigen::Vector3d(options.scene_viewpoint - points[i]) : view[i];
     if (!view.empty() && normal.dot(view[i]) < 0.0) normal = -normal;
     cloud->push_back(toPcl(points[i], normal));
+    to_sensor.push_back(sensor_direction.normalized());
   }
   return cloud;
 }
@@ -171,20 +195,6 @@ Features::Ptr fpfh(const Cloud::Ptr& points, const Cloud::Ptr& surface, double r
   auto features = pcl::make_shared<Features>();
   estimation.compute(*features);
   return features;
-}
-
-/// Points with unit normals: the scene's turned towards the sensor, the model's outwards.
-struct Oriented {
-  std::vector<Eigen::Vector3d> points, normals;
-};
-
-Oriented oriented(const Cloud& cloud) {
-  Oriented out;
-  for (const pcl::PointNormal& p : cloud) {
-    out.points.emplace_back(p.x, p.y, p.z);
-    out.normals.emplace_back(p.normal_x, p.normal_y, p.normal_z);
-  }
-  return out;
 }
 
 /// The nearest model point (part frame) to q within max_squared whose normal is within 60 degrees
@@ -255,6 +265,230 @@ double fitness(const Oriented& scene, const alignment::KdTree& model_tree, const
              : static_cast<double>(inliers) / static_cast<double>(scene.points.size());
 }
 
+/// A model point facing the sensor at least this much (cos 75 degrees) is one it should see.
+constexpr double kFacing = 0.26;
+
+/// Fraction of the model's points that face the sensor (unit direction `to_sensor`, world) at
+/// T_world_part and have a scene point within max_m.
+double coverage(const Oriented& model, const alignment::KdTree& scene_tree,
+                const Pose& T_world_part, const Eigen::Vector3d& to_sensor, double max_m) {
+  std::size_t facing = 0, seen = 0;
+  double squared = 0.0;
+  for (std::size_t i = 0; i < model.points.size(); ++i) {
+    if ((T_world_part.linear() * model.normals[i]).dot(to_sensor) < kFacing) continue;
+    ++facing;
+    if (scene_tree.nearest(T_world_part * model.points[i], max_m * max_m, &squared) >= 0) ++seen;
+  }
+  return facing == 0 ? 0.0 : static_cast<double>(seen) / static_cast<double>(facing);
+}
+
+/// The unit mean of the directions.
+Eigen::Vector3d meanDirection(const std::vector<Eigen::Vector3d>& directions) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const Eigen::Vector3d& d : directions) sum += d;
+  return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d::UnitZ();
+}
+
+/// Connected pieces of the points: two points nearer than `tolerance` are connected. Pieces in
+/// order of their first point, each in point order (deterministic).
+std::vector<std::vector<std::size_t>> segmentsOf(const std::vector<Eigen::Vector3d>& points,
+                                                 double tolerance) {
+  const auto cell = [tolerance](const Eigen::Vector3d& p) {
+    return Eigen::Vector3i((p / tolerance).array().floor().cast<int>());
+  };
+  const auto key = [](const Eigen::Vector3i& c) {
+    constexpr std::int64_t kBits = 21, kMask = (std::int64_t{1} << kBits) - 1;
+    return ((std::int64_t{c.x()} & kMask) << (2 * kBits)) |
+           ((std::int64_t{c.y()} & kMask) << kBits) | (std::int64_t{c.z()} & kMask);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < points.size(); ++i) cells[key(cell(points[i]))].push_back(i);
+  const double squared = tolerance * tolerance;
+  std::vector<int> label(points.size(), -1);
+  std::vector<std::vector<std::size_t>> out;
+  for (std::size_t seed = 0; seed < points.size(); ++seed) {
+    if (label[seed] >= 0) continue;
+    const int id = static_cast<int>(out.size());
+    std::vector<std::size_t> piece{seed}, stack{seed};
+    label[seed] = id;
+    while (!stack.empty()) {
+      const std::size_t i = stack.back();
+      stack.pop_back();
+      const Eigen::Vector3i c = cell(points[i]);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto found = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+            if (found == cells.end()) continue;
+            for (const std::size_t j : found->second)
+              if (label[j] < 0 && (points[j] - points[i]).squaredNorm() < squared) {
+                label[j] = id;
+                piece.push_back(j);
+                stack.push_back(j);
+              }
+          }
+    }
+    std::sort(piece.begin(), piece.end());
+    out.push_back(std::move(piece));
+  }
+  return out;
+}
+
+/// Principal axes of points (columns, the largest spread first, right-handed), their centroid
+/// and their extent along each axis.
+struct Frame {
+  Eigen::Matrix3d axes = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+};
+
+Frame principalFrame(const std::vector<Eigen::Vector3d>& points) {
+  Frame f;
+  for (const Eigen::Vector3d& p : points) f.centroid += p;
+  f.centroid /= static_cast<double>(points.size());
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const Eigen::Vector3d& p : points)
+    covariance += (p - f.centroid) * (p - f.centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  for (int k = 0; k < 3; ++k) f.axes.col(k) = solver.eigenvectors().col(2 - k);
+  f.axes.col(2) = f.axes.col(0).cross(f.axes.col(1));
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Eigen::Vector3d& p : points) {
+    const Eigen::Vector3d q = f.axes.transpose() * (p - f.centroid);
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  f.extent = hi - lo;
+  return f;
+}
+
+/// The 24 rotations that put the model frame's axes on the segment frame's, each axis on one of
+/// the other's, either way round.
+std::vector<Eigen::Matrix3d> axisRotations(const Eigen::Matrix3d& model_axes,
+                                           const Eigen::Matrix3d& segment_axes) {
+  std::vector<Eigen::Matrix3d> out;
+  std::array<int, 3> order{0, 1, 2};
+  do {
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+      for (int k = 0; k < 3; ++k) P(order[k], k) = (signs >> k & 1) ? -1.0 : 1.0;
+      const Eigen::Matrix3d R = segment_axes * P * model_axes.transpose();
+      if (R.determinant() > 0.0) out.push_back(R);
+    }
+  } while (std::next_permutation(order.begin(), order.end()));
+  return out;
+}
+
+/// Method Segments: for each scene piece of the part's size, the model's principal axes put on
+/// the piece's in each of the 24 ways, the model's sensor-facing points centred on the piece, and
+/// refined by ICP on the piece from a fifth of its size down to the inlier distance.
+std::vector<Hypothesis> segmentHypotheses(const Oriented& scene, const Oriented& model,
+                                          const alignment::KdTree& model_tree,
+                                          const GlobalOptions& options, int& segments_tried) {
+  const alignment::KdTree scene_tree(scene.points);
+  const Frame model_frame = principalFrame(model.points);
+  const double largest = 1.5 * model_frame.extent.maxCoeff();
+  std::vector<Hypothesis> out;
+  segments_tried = 0;
+  for (const std::vector<std::size_t>& piece :
+       segmentsOf(scene.points, options.segment_tolerance_m)) {
+    if (piece.size() < static_cast<std::size_t>(options.min_segment_points)) continue;
+    Oriented segment;
+    for (const std::size_t i : piece) {
+      segment.points.push_back(scene.points[i]);
+      segment.normals.push_back(scene.normals[i]);
+      segment.to_sensor.push_back(scene.to_sensor[i]);
+    }
+    const Frame frame = principalFrame(segment.points);
+    if (frame.extent.maxCoeff() > largest) continue;
+    ++segments_tried;
+    const Eigen::Vector3d to_sensor = meanDirection(segment.to_sensor);
+    for (const Eigen::Matrix3d& R : axisRotations(model_frame.axes, frame.axes)) {
+      Eigen::Vector3d facing_sum = Eigen::Vector3d::Zero();
+      int facing = 0;
+      for (std::size_t i = 0; i < model.points.size(); ++i)
+        if ((R * model.normals[i]).dot(to_sensor) >= kFacing) {
+          facing_sum += model.points[i];
+          ++facing;
+        }
+      if (facing == 0) continue;
+      Hypothesis h;
+      h.T_world_part.linear() = R;
+      h.T_world_part.translation() = frame.centroid - R * (facing_sum / facing);
+      for (double d = 0.2 * frame.extent.maxCoeff(); d > 2.0 * options.inlier_distance_m; d *= 0.5)
+        h.T_world_part =
+            refine(segment, model_tree, model, h.T_world_part, d, options.refine_iterations);
+      for (const double distance : {2.0, 1.0, 0.5})
+        h.T_world_part = refine(segment, model_tree, model, h.T_world_part,
+                                distance * options.inlier_distance_m, options.refine_iterations);
+      h.fitness = fitness(segment, model_tree, model, h.T_world_part, options.inlier_distance_m);
+      h.coverage =
+          coverage(model, scene_tree, h.T_world_part, to_sensor, options.inlier_distance_m);
+      h.score = h.fitness * h.coverage;
+      out.push_back(h);
+    }
+  }
+  return out;
+}
+
+/// Method Features: FPFH at the model's most curved points matched to the scene's by PCL's
+/// SampleConsensusPrerejective, one pose per run that converged, each refined by ICP.
+std::vector<Hypothesis> featureHypotheses(const Cloud::Ptr& scene_cloud,
+                                          const Cloud::Ptr& model_cloud, const Oriented& scene,
+                                          const Oriented& model,
+                                          const alignment::KdTree& model_tree,
+                                          const GlobalOptions& options) {
+  const Features::Ptr scene_features = fpfh(scene_cloud, scene_cloud, options.feature_radius_m);
+  const Cloud::Ptr model_keys =
+      keypoints(model_cloud, options.keypoint_voxel_m, options.keypoint_fraction);
+  const Features::Ptr model_features = fpfh(model_keys, model_cloud, options.feature_radius_m);
+
+  pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33>
+      prerejective;
+  prerejective.setInputSource(model_keys);
+  prerejective.setSourceFeatures(model_features);
+  prerejective.setInputTarget(scene_cloud);
+  prerejective.setTargetFeatures(scene_features);
+  prerejective.setMaximumIterations(options.max_iterations);
+  prerejective.setNumberOfSamples(3);
+  prerejective.setCorrespondenceRandomness(options.correspondence_randomness);
+  prerejective.setSimilarityThreshold(static_cast<float>(options.similarity_threshold));
+  prerejective.setMaxCorrespondenceDistance(options.inlier_distance_m);
+  prerejective.setInlierFraction(static_cast<float>(options.inlier_fraction));
+
+  const alignment::KdTree scene_tree(scene.points);
+  const Eigen::Vector3d to_sensor = meanDirection(scene.to_sensor);
+  std::vector<Hypothesis> out;
+  Cloud aligned;
+  for (int run = 0; run < options.runs; ++run) {
+    std::srand(options.seed + static_cast<unsigned>(run));
+    prerejective.align(aligned);
+    if (!prerejective.hasConverged()) continue;
+    Hypothesis h;
+    h.T_world_part.matrix() = prerejective.getFinalTransformation().cast<double>();
+    // Re-orthonormalize the rotation after the float round trip.
+    h.T_world_part.linear() = Eigen::Quaterniond(h.T_world_part.linear()).normalized().matrix();
+    for (const double distance : {2.0, 1.0, 0.5})
+      h.T_world_part = refine(scene, model_tree, model, h.T_world_part,
+                              distance * options.inlier_distance_m, options.refine_iterations);
+    h.fitness = fitness(scene, model_tree, model, h.T_world_part, options.inlier_distance_m);
+    h.coverage = coverage(model, scene_tree, h.T_world_part, to_sensor, options.inlier_distance_m);
+    h.score = h.fitness;
+    out.push_back(h);
+  }
+  return out;
+}
+
+/// How far (m) the model placed by T_world_part reaches behind the plane (a, b, c, d), whose
+/// normal points towards the sensor; 0 if it stays in front.
+double depthBehind(const Oriented& model, const Pose& T_world_part, const Eigen::Vector4d& plane) {
+  double deepest = 0.0;
+  for (const Eigen::Vector3d& p : model.points)
+    deepest = std::max(deepest, -(plane.head<3>().dot(T_world_part * p) + plane[3]));
+  return deepest;
+}
+
 bool distinct(const Pose& a, const Pose& b, const GlobalOptions& options) {
   return translationDistance(a, b) > options.distinct_translation_m ||
          rotationAngle(a, b) > options.distinct_rotation_rad;
@@ -269,6 +503,9 @@ double poseDistance(const Pose& a, const Pose& b, const GlobalOptions& options) 
 }  // namespace
 
 void GlobalOptions::validate() const {
+  requirePositive("segment_tolerance", segment_tolerance_m);
+  if (min_segment_points < 3)
+    throw optionError("min_segment_points", "must be >= 3", min_segment_points);
   requirePositive("voxel", voxel_m);
   requirePositive("normal_radius", normal_radius_m);
   requirePositive("feature_radius", feature_radius_m);
@@ -310,6 +547,9 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
     if (!model.points[i].allFinite() || !model.normals[i].allFinite())
       throw InputError("model sample " + std::to_string(i) + " is not finite");
   if (nominal && !nominal->matrix().allFinite()) throw InputError("the nominal pose is not finite");
+  if (options.support_plane && !(options.support_plane->allFinite() &&
+                                 std::abs(options.support_plane->head<3>().norm() - 1.0) < 1e-6))
+    throw InputError("the support plane is not finite or its normal not a unit vector");
   if (!scene_origins.empty() && scene_origins.size() != scene.size())
     throw InputError(std::to_string(scene_origins.size()) + " sensor origins for " +
                      std::to_string(scene.size()) + " scene points");
@@ -318,66 +558,47 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
       throw InputError("sensor origin " + std::to_string(i) + " is not finite");
 
   GlobalResult result;
-  const Cloud::Ptr scene_cloud = prepareSceneCloud(scene, scene_origins, options);
+  std::vector<Eigen::Vector3d> to_sensor;
+  const Cloud::Ptr scene_cloud = prepareSceneCloud(scene, scene_origins, options, to_sensor);
   const Cloud::Ptr model_cloud = downsampleModel(model, options);
+  // Hypotheses are refined and scored on the downsampled clouds, the model in the part frame.
+  const Oriented model_points = oriented(*model_cloud);
+  std::vector<Hypothesis> found;
   if (scene_cloud->size() >= 3 && model_cloud->size() >= 3) {
-    const Features::Ptr scene_features = fpfh(scene_cloud, scene_cloud, options.feature_radius_m);
-    const Cloud::Ptr model_keys =
-        keypoints(model_cloud, options.keypoint_voxel_m, options.keypoint_fraction);
-    const Features::Ptr model_features = fpfh(model_keys, model_cloud, options.feature_radius_m);
-
-    pcl::SampleConsensusPrerejective<pcl::PointNormal, pcl::PointNormal, pcl::FPFHSignature33>
-        prerejective;
-    prerejective.setInputSource(model_keys);
-    prerejective.setSourceFeatures(model_features);
-    prerejective.setInputTarget(scene_cloud);
-    prerejective.setTargetFeatures(scene_features);
-    prerejective.setMaximumIterations(options.max_iterations);
-    prerejective.setNumberOfSamples(3);
-    prerejective.setCorrespondenceRandomness(options.correspondence_randomness);
-    prerejective.setSimilarityThreshold(static_cast<float>(options.similarity_threshold));
-    prerejective.setMaxCorrespondenceDistance(options.inlier_distance_m);
-    prerejective.setInlierFraction(static_cast<float>(options.inlier_fraction));
-
-    // Hypotheses are refined and scored on the downsampled clouds, the model in the part frame.
-    const Oriented model_points = oriented(*model_cloud);
     const alignment::KdTree model_tree(model_points.points);
-    const Oriented scene_points = oriented(*scene_cloud);
-
-    Cloud aligned;
-    for (int run = 0; run < options.runs; ++run) {
-      std::srand(options.seed + static_cast<unsigned>(run));
-      prerejective.align(aligned);
-      if (!prerejective.hasConverged()) continue;
-      Hypothesis h;
-      h.T_world_part.matrix() = prerejective.getFinalTransformation().cast<double>();
-      // Re-orthonormalize the rotation after the float round trip.
-      h.T_world_part.linear() = Eigen::Quaterniond(h.T_world_part.linear()).normalized().matrix();
-      for (const double distance : {2.0, 1.0, 0.5})
-        h.T_world_part = refine(scene_points, model_tree, model_points, h.T_world_part,
-                                distance * options.inlier_distance_m, options.refine_iterations);
-      h.fitness = fitness(scene_points, model_tree, model_points, h.T_world_part,
-                          options.inlier_distance_m);
-      // Keep the better of two hypotheses that are not distinct.
-      bool merged = false;
-      for (Hypothesis& other : result.hypotheses)
-        if (!distinct(other.T_world_part, h.T_world_part, options)) {
-          if (h.fitness > other.fitness) other = h;
-          merged = true;
-          break;
-        }
-      if (!merged) result.hypotheses.push_back(h);
-    }
+    Oriented scene_points = oriented(*scene_cloud);
+    scene_points.to_sensor = to_sensor;
+    if (options.method == GlobalMethod::Segments)
+      found = segmentHypotheses(scene_points, model_points, model_tree, options, result.segments);
+    else
+      found = featureHypotheses(scene_cloud, model_cloud, scene_points, model_points, model_tree,
+                                options);
+  }
+  std::optional<Eigen::Vector4d> plane = options.support_plane;
+  if (plane && plane->head<3>().dot(meanDirection(to_sensor)) < 0.0) *plane = -*plane;
+  for (const Hypothesis& h : found) {
+    if (options.method == GlobalMethod::Segments && h.fitness < options.inlier_fraction) continue;
+    if (plane && depthBehind(model_points, h.T_world_part, *plane) > options.inlier_distance_m)
+      continue;
+    // Keep the better of two hypotheses that are not distinct.
+    bool merged = false;
+    for (Hypothesis& other : result.hypotheses)
+      if (!distinct(other.T_world_part, h.T_world_part, options)) {
+        if (h.score > other.score) other = h;
+        merged = true;
+        break;
+      }
+    if (!merged) result.hypotheses.push_back(h);
   }
 
   std::sort(result.hypotheses.begin(), result.hypotheses.end(),
-            [](const Hypothesis& a, const Hypothesis& b) { return a.fitness > b.fitness; });
+            [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
   if (!result.hypotheses.empty()) {
     result.found = true;
-    const double bar = (1.0 - options.ambiguity_tolerance) * result.hypotheses.front().fitness;
+    const double bar = (1.0 - options.ambiguity_tolerance) * result.hypotheses.front().score;
     const Hypothesis* chosen = &result.hypotheses.front();
     for (const Hypothesis& h : result.hypotheses) {
-      if (h.fitness < bar) break;
+      if (h.score < bar) break;
       if (&h != &result.hypotheses.front()) result.ambiguous = true;
       if (nominal && poseDistance(h.T_world_part, *nominal, options) <
                          poseDistance(chosen->T_world_part, *nominal, options))
@@ -385,6 +606,7 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
     }
     result.T_world_part = chosen->T_world_part;
     result.fitness = chosen->fitness;
+    result.coverage = chosen->coverage;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -1,6 +1,11 @@
 #pragma once
-/// Global (coarse) localization without a prior: FPFH features on voxel-downsampled clouds and
-/// PCL's SampleConsensusPrerejective, run with several seeds. Poses that fit about equally well
+/// Global (coarse) localization without a prior, by one of two hypothesis generators: FPFH features
+/// on voxel-downsampled clouds and PCL's SampleConsensusPrerejective, run with several seeds; or
+/// segments: the scene split into connected pieces, and for each piece of the part's size the 24
+/// poses that put the model's principal axes on the piece's, each refined by ICP. Features need
+/// a scan dense enough to tell edges from faces; segments work on sparse scans (a time-of-flight
+/// camera's few hundred points on the part) of parts that stand apart once the support plane is
+/// removed. Poses that fit about equally well
 /// but lie far apart (a symmetric part) are reported as ambiguous; the nominal pose, when given,
 /// then picks among them. The fine ICP (align() in icp.hpp) is run by the caller from the result.
 #include <Eigen/Core>
@@ -12,7 +17,17 @@
 
 namespace cellmap {
 
+enum class GlobalMethod { Features, Segments };
+
 struct GlobalOptions {
+  /// Where the hypotheses come from ("method").
+  GlobalMethod method = GlobalMethod::Features;
+  /// Segments: scene points (after the voxel average) nearer than this (m) are connected
+  /// ("segment_tolerance").
+  double segment_tolerance_m = 0.01;
+  /// Segments: pieces with fewer points (after the voxel average) are not tried
+  /// ("min_segment_points").
+  int min_segment_points = 20;
   /// Voxel size (m) both clouds are downsampled to before features are computed ("voxel").
   double voxel_m = 0.004;
   /// Neighbourhood radius (m) of the scene normal estimate ("normal_radius").
@@ -29,6 +44,11 @@ struct GlobalOptions {
   /// Where the sensor was (world, m): scene normals are turned towards it so that they point out
   /// of the surface, like the model's.
   Eigen::Vector3d scene_viewpoint = Eigen::Vector3d::Zero();
+  /// The plane the part rests on, (a, b, c, d) with a x + b y + c z + d = 0 and (a, b, c) a unit
+  /// vector (PreparedScene::plane), if known: a pose that puts a model point farther than
+  /// inlier_distance_m behind it (on the side away from the sensor) is dropped, as the part
+  /// cannot go through its support.
+  std::optional<Eigen::Vector4d> support_plane;
   /// RANSAC iterations of one run ("max_iterations").
   int max_iterations = 10000;
   /// Each model point is matched to one of its this many nearest scene features, at random
@@ -53,7 +73,7 @@ struct GlobalOptions {
   double distinct_translation_m = 0.01;
   /// ... or rotation (rad) ("distinct_translation", "distinct_rotation").
   double distinct_rotation_rad = 0.1745;
-  /// A distinct hypothesis whose fitness is at least (1 - this) times the best makes the result
+  /// A distinct hypothesis whose score is at least (1 - this) times the best makes the result
   /// ambiguous ("ambiguity_tolerance").
   double ambiguity_tolerance = 0.1;
 
@@ -64,20 +84,30 @@ struct GlobalOptions {
 /// One candidate pose and how well it fits.
 struct Hypothesis {
   Pose T_world_part = Pose::Identity();
-  /// Fraction of the downsampled scene points within inlier_distance_m of a model point whose
-  /// normal agrees, at the refined pose.
+  /// Fraction of the downsampled scene points (with method Segments: of the segment's points)
+  /// within inlier_distance_m of a model point whose normal agrees, at the refined pose.
   double fitness = 0.0;
+  /// Fraction of the model's downsampled points that face the sensor at this pose and have a
+  /// scene point within inlier_distance_m: how much of what should be seen was seen.
+  double coverage = 0.0;
+  /// What hypotheses are ranked by: fitness for method Features; fitness x coverage for
+  /// Segments, where a small piece inside the model, or the model over a small piece, would
+  /// otherwise fit perfectly.
+  double score = 0.0;
 };
 
 struct GlobalResult {
   /// The chosen pose: the best fit, or among the near-best the one nearest the nominal pose.
   Pose T_world_part = Pose::Identity();
   double fitness = 0.0;
+  double coverage = 0.0;
+  /// Scene segments tried (method Segments).
+  int segments = 0;
   /// At least one run found a pose.
   bool found = false;
   /// Distinct hypotheses fit about equally well (see GlobalOptions::ambiguity_tolerance).
   bool ambiguous = false;
-  /// The distinct hypotheses found, best fitness first.
+  /// The distinct hypotheses found, best score first.
   std::vector<Hypothesis> hypotheses;
   /// Wall time of alignGlobal() (s).
   double seconds = 0.0;

@@ -40,8 +40,13 @@ nlohmann::json toJson(const PartPose& pose) {
   if (pose.global) {
     nlohmann::json hypotheses = nlohmann::json::array();
     for (const Hypothesis& h : pose.global->hypotheses)
-      hypotheses.push_back({{"T_world_part", poseJson(h.T_world_part)}, {"fitness", h.fitness}});
+      hypotheses.push_back({{"T_world_part", poseJson(h.T_world_part)},
+                            {"fitness", h.fitness},
+                            {"coverage", h.coverage},
+                            {"score", h.score}});
     j["global"] = {{"fitness", pose.global->fitness},
+                   {"coverage", pose.global->coverage},
+                   {"segments", pose.global->segments},
                    {"seconds", pose.global->seconds},
                    {"hypotheses", hypotheses}};
   }
@@ -226,12 +231,23 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
     sampling.spacing_m = std::min(sampling.spacing_m, config.global.voxel_m / 4.0);
     GlobalOptions global = config.global;
     global.scene_viewpoint = scan.viewpoint;
+    global.method =
+        config.global_method == "segments" ? GlobalMethod::Segments : GlobalMethod::Features;
+    global.support_plane = prepared.plane;
     pose.global = alignGlobal(prepared.points, sampleSurface(model, sampling), global, nominal,
                               prepared.origins);
     if (stats) {
       (*stats)["global_scene_points"] = prepared.points.size();
       (*stats)["global_support_plane_points_removed"] = prepared.plane_points_removed;
     }
+    if (!pose.global->found && global.method == GlobalMethod::Segments)
+      throw InputError("the global search found no pose of the part in the scan (" +
+                       std::to_string(pose.global->segments) +
+                       " segments of the part's size tried, none fitted to "
+                       "global_inlier_fraction " +
+                       std::to_string(config.global.inlier_fraction) +
+                       "): did the scan see the part, and are global_segment_tolerance and "
+                       "global_voxel right for the scan's point spacing?");
     if (!pose.global->found)
       throw InputError(
           "the global search found no pose of the part in the scan (no " +

@@ -21,6 +21,7 @@ struct LocalizeIcpConfig {
   std::filesystem::path nominal;
   std::string initial = "nominal";
   GlobalOptions global = defaultGlobal();
+  std::string global_method = "features";
   std::vector<double> global_search_box;
   SamplingOptions sampling;
   bool visible_only = true;
@@ -49,6 +50,18 @@ struct LocalizeIcpConfig {
              "where ICP starts: the nominal pose, or a global search of the whole scan by FPFH "
              "features and sample consensus (no prior; the nominal pose, if any, only picks among "
              "equally good fits of a symmetric part)");
+    v.choice("global_method", global_method, {"features", "segments"},
+             "initial: global - where the candidate poses come from: FPFH features and sample "
+             "consensus (dense scans), or segments: each connected piece of the scan of the part's "
+             "size, the model's principal axes put on the piece's (sparse scans, parts standing "
+             "apart once the support plane is removed)");
+    v.length("global_segment_tolerance", global.segment_tolerance_m,
+             "global_method: segments - scan points nearer than this are one piece",
+             Range::positive());
+    v.integer("global_min_segment_points", global.min_segment_points,
+              "global_method: segments - pieces with fewer points (after the voxel average) are "
+              "not tried",
+              Range::atLeast(3));
     v.lengthList("global_search_box", global_search_box,
                  "initial: global - search only the scan inside this world box, [x_min, y_min, "
                  "z_min, x_max, y_max, z_max] (e.g. the space above the pallet); empty: all of it");

@@ -50,13 +50,21 @@ struct Scan {
   Eigen::Vector3d sensor;
 };
 
-Scan scanOf(const TriangleModel& mesh, const Pose& T_world_part, unsigned seed) {
+/// How the scan is made: the part's point spacing and noise (m), and another part on the table.
+struct ScanOptions {
+  double spacing = 0.0015;
+  double noise = 0.0001;
+  const TriangleModel* distractor = nullptr;
+};
+
+Scan scanOf(const TriangleModel& mesh, const Pose& T_world_part, unsigned seed,
+            const ScanOptions& how = {}) {
   Scan scan;
   const Eigen::Vector3d ray = Eigen::Vector3d(0.3, 0.4, -1.0).normalized();
   scan.sensor = T_world_part.translation() - 0.8 * ray;
   std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, 0.0001);
-  const SamplingOptions seen{0.0015, seed,
+  std::normal_distribution<double> noise(0.0, how.noise);
+  const SamplingOptions seen{how.spacing, seed,
                              std::vector<Eigen::Vector3d>{T_world_part.linear().transpose() * ray}};
   for (const Eigen::Vector3d& p : sampleSurface(mesh, seen).points)
     scan.points.push_back(T_world_part * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
@@ -72,6 +80,15 @@ Scan scanOf(const TriangleModel& mesh, const Pose& T_world_part, unsigned seed) 
   for (int i = 0; i < 200; ++i) {
     const Eigen::Vector3d p(across(rng), across(rng), up(rng));
     if ((p.head<2>() - part_xy).norm() > 0.15) scan.points.push_back(p);
+  }
+  if (how.distractor) {  // on the table, opposite the sphere
+    Pose T_other = Pose::Identity();
+    T_other.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()).matrix();
+    T_other.translation() = Eigen::Vector3d(-sphere.x(), sphere.y(), 0.0);
+    const SamplingOptions other{how.spacing, seed + 1,
+                                std::vector<Eigen::Vector3d>{T_other.linear().transpose() * ray}};
+    for (const Eigen::Vector3d& p : sampleSurface(*how.distractor, other).points)
+      scan.points.push_back(T_other * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
   }
   return scan;
 }
@@ -90,17 +107,28 @@ std::vector<Eigen::Vector3d> prepared(const Scan& scan) {
   return prepareScene(scan.points, options).points;
 }
 
+/// Ten placements of the part on the table: any turn about z, within 0.1 m of the centre.
+std::vector<Pose> tenPlacements() {
+  std::mt19937 rng(test::kSeed);
+  std::uniform_real_distribution<double> yaw(-M_PI, M_PI), across(-0.1, 0.1);
+  std::vector<Pose> out;
+  for (int placement = 0; placement < 10; ++placement) {
+    Pose T = Pose::Identity();
+    T.linear() = Eigen::AngleAxisd(yaw(rng), Eigen::Vector3d::UnitZ()).matrix();
+    T.translation() = Eigen::Vector3d(across(rng), across(rng), 0.0);
+    out.push_back(T);
+  }
+  return out;
+}
+
 TEST(Global, FindsThePartWithoutPriorOnNineOfTenPlacements) {
   const test::TempDir dir;
   const TriangleModel mesh = meshOf(dir, test::lShapeTriangles());
   const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
-  std::mt19937 rng(test::kSeed);
-  std::uniform_real_distribution<double> yaw(-M_PI, M_PI), across(-0.1, 0.1);
+  const std::vector<Pose> placements = tenPlacements();
   int hits = 0;
   for (int placement = 0; placement < 10; ++placement) {
-    Pose T_truth = Pose::Identity();
-    T_truth.linear() = Eigen::AngleAxisd(yaw(rng), Eigen::Vector3d::UnitZ()).matrix();
-    T_truth.translation() = Eigen::Vector3d(across(rng), across(rng), 0.0);
+    const Pose& T_truth = placements[static_cast<std::size_t>(placement)];
     const Scan scan = scanOf(mesh, T_truth, test::kSeed + static_cast<unsigned>(placement));
     const auto start = std::chrono::steady_clock::now();
     const std::vector<Eigen::Vector3d> scene = prepared(scan);
@@ -127,6 +155,58 @@ TEST(Global, FindsThePartWithoutPriorOnNineOfTenPlacements) {
               << " s" << (hit ? "" : "  MISS") << '\n';
   }
   std::cout << hits << " of 10 placements within 0.5 mm and 0.1 deg\n";
+  EXPECT_GE(hits, 9);
+}
+
+// A sparse, noisy scan (5 mm apart, 1 mm noise: a time-of-flight camera's view) with another
+// part beside it: too few points on each edge for FPFH, but the L-shape stands apart once the
+// table is gone, and the segments method puts the model's axes on it. With 1 mm noise on a few
+// hundred points ICP itself scatters by up to a degree, hence the wider bound.
+TEST(Global, SegmentsFindThePartInASparseScanOnNineOfTenPlacements) {
+  const test::TempDir dir;
+  const TriangleModel mesh = meshOf(dir, test::lShapeTriangles());
+  const TriangleModel other = loadModel([&] {
+    const auto path = dir / "other.stl";
+    test::writeAsciiStl(path, boxTriangles());
+    return path;
+  }());
+  const SampledModel model = sampleSurface(mesh, {0.001, test::kSeed, std::nullopt});
+  const std::vector<Pose> placements = tenPlacements();
+  int hits = 0;
+  for (int placement = 0; placement < 10; ++placement) {
+    const Pose& T_truth = placements[static_cast<std::size_t>(placement)];
+    const Scan scan = scanOf(mesh, T_truth, test::kSeed + static_cast<unsigned>(placement),
+                             ScanOptions{0.005, 0.001, &other});
+    ScenePrepOptions prep;
+    prep.up_axis = Eigen::Vector3d::UnitZ();
+    prep.plane_distance_m = 0.004;
+    const PreparedScene scene = prepareScene(scan.points, prep);
+    GlobalOptions options;
+    options.method = GlobalMethod::Segments;
+    options.voxel_m = 0.004;
+    options.normal_radius_m = 0.012;
+    options.inlier_distance_m = 0.004;
+    options.segment_tolerance_m = 0.012;
+    options.scene_viewpoint = scan.sensor;
+    options.support_plane = scene.plane;
+    const GlobalResult coarse = alignGlobal(scene.points, model, options);
+    IcpOptions fine_options;
+    fine_options.max_correspondence_m = 0.004;
+    const Localization fine = coarse.found
+                                  ? align(scene.points, model, coarse.T_world_part, fine_options)
+                                  : Localization{};
+    const bool hit = coarse.found && test::poseNear(fine.T_world_part, T_truth, 0.001, 1.5 * kDeg);
+    hits += hit ? 1 : 0;
+    std::cout << "placement " << placement << ": " << scene.points.size() << " points, "
+              << coarse.segments << " segments, coarse "
+              << translationDistance(coarse.T_world_part, T_truth) * 1e3 << " mm "
+              << rotationAngle(coarse.T_world_part, T_truth) / kDeg << " deg (fitness "
+              << coarse.fitness << ", coverage " << coarse.coverage << ", " << coarse.seconds
+              << " s), fine " << translationDistance(fine.T_world_part, T_truth) * 1e3 << " mm "
+              << rotationAngle(fine.T_world_part, T_truth) / kDeg << " deg" << (hit ? "" : "  MISS")
+              << '\n';
+  }
+  std::cout << hits << " of 10 placements within 1 mm and 1.5 deg\n";
   EXPECT_GE(hits, 9);
 }
 
@@ -182,6 +262,17 @@ TEST(Global, InvalidInputsAndOptions) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.where().key, "global.voxel") << e.what();
   }
+  options = GlobalOptions{};
+  options.segment_tolerance_m = -0.01;
+  try {
+    (void)alignGlobal(model.points, model, options);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "global.segment_tolerance") << e.what();
+  }
+  options = GlobalOptions{};
+  options.support_plane = Eigen::Vector4d(0.0, 0.0, 2.0, 0.0);  // not a unit normal
+  EXPECT_THROW((void)alignGlobal(model.points, model, options), InputError);
   EXPECT_THROW((void)alignGlobal({}, model, GlobalOptions{}), InputError);
   EXPECT_THROW((void)alignGlobal(model.points, SampledModel{}, GlobalOptions{}), InputError);
 }
