@@ -16,6 +16,7 @@
 
 #include "stages/localization/icp.hpp"
 #include "stages/localization/model.hpp"
+#include "tests/support/stanford_bunny.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap::test {
@@ -66,28 +67,6 @@ inline void writeAsciiStl(const std::filesystem::path& path,
   out << "endsolid part\n";
 }
 
-/// The x y z of every vertex of an ASCII PLY whose vertex element comes first, non-finite points
-/// dropped (the Stanford scans are organized range grids).
-inline std::vector<Eigen::Vector3d> readAsciiPlyVertices(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::size_t count = 0;
-  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
-    std::istringstream words(line);
-    std::string a, b;
-    words >> a >> b;
-    if (a == "element" && b == "vertex") words >> count;
-  }
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(count);
-  for (std::size_t i = 0; i < count && std::getline(in, line); ++i) {
-    std::istringstream words(line);
-    Eigen::Vector3d p;
-    if (words >> p.x() >> p.y() >> p.z() && p.allFinite()) points.push_back(p);
-  }
-  return points;
-}
-
 /// The fixed start the issue asks for: 20 mm and 10 degrees off the truth.
 inline Pose perturbed(const Pose& T_truth) {
   Pose delta = Pose::Identity();
@@ -104,26 +83,11 @@ inline void report(const std::string& name, const Localization& r, const Pose& T
             << " mm, overlap " << r.overlap << ", " << r.seconds << " s\n";
 }
 
-/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t (PROVENANCE).
+/// The true pose of a Stanford scan (see stanford::bunnyTruth); a test failure if it is not listed.
 inline Pose bunnyTruth(const std::filesystem::path& conf, const std::string& scan) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string kind, file;
-    Eigen::Vector3d t;
-    Eigen::Vector4d q;
-    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
-        kind == "bmesh" && file == scan) {
-      Pose T_mesh_scan = Pose::Identity();
-      T_mesh_scan.linear() = makePose(t, q).linear().transpose();
-      T_mesh_scan.translation() = t;
-      // The scan is the world here and the mesh is the part.
-      return T_mesh_scan.inverse();
-    }
-  }
-  ADD_FAILURE() << scan << " is not in " << conf;
-  return Pose::Identity();
+  const std::optional<Pose> truth = stanford::bunnyTruth(conf, scan);
+  if (!truth) ADD_FAILURE() << scan << " is not in " << conf;
+  return truth.value_or(Pose::Identity());
 }
 
 /// A one-sided, noisy scan of the L-shaped part at a known pose, and the part's full model.

@@ -72,7 +72,7 @@ TEST(Gicp, BunnyScanFrom20mmAnd10DegreesOff) {
   const SampledModel model = sampleSurface(loadModel(bunny / "reconstruction" / "bun_zipper.ply"),
                                            {0.001, test::kSeed, std::nullopt});
   const std::vector<Eigen::Vector3d> scene =
-      test::readAsciiPlyVertices(bunny / "data" / "bun045.ply");
+      stanford::readAsciiPlyVertices(bunny / "data" / "bun045.ply");
   ASSERT_GT(scene.size(), 30000U);
   const Pose T_world_part = bunnyTruth(bunny / "data" / "bun.conf", "bun045.ply");
 

@@ -90,7 +90,7 @@ TEST_P(BunnyScan, LocalizesTheMeshFrom20mmAnd10DegreesOff) {
   static const SampledModel model = sampleSurface(
       loadModel(bunny / "reconstruction" / "bun_zipper.ply"), {0.001, test::kSeed, std::nullopt});
   const std::vector<Eigen::Vector3d> scene =
-      test::readAsciiPlyVertices(bunny / "data" / (GetParam() + ".ply"));
+      stanford::readAsciiPlyVertices(bunny / "data" / (GetParam() + ".ply"));
   ASSERT_GT(scene.size(), 30000U);
   const Pose T_world_part = bunnyTruth(bunny / "data" / "bun.conf", GetParam() + ".ply");
 

@@ -35,6 +35,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -45,6 +46,7 @@
 #include "stages/localization/icp.hpp"
 #include "stages/localization/model.hpp"
 #include "stages/localization/stage/localization_stages.hpp"
+#include "tests/support/stanford_bunny.hpp"
 
 namespace {
 
@@ -89,46 +91,6 @@ cellmap::TriangleModel generatedMesh() {
       mesh.triangles.emplace_back(b, c, d);
     }
   return mesh;
-}
-
-Points readAsciiPlyVertices(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::size_t count = 0;
-  while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
-    std::istringstream words(line);
-    std::string a, b;
-    words >> a >> b;
-    if (a == "element" && b == "vertex") words >> count;
-  }
-  Points points;
-  for (std::size_t i = 0; i < count && std::getline(in, line); ++i) {
-    std::istringstream words(line);
-    Eigen::Vector3d p;
-    if (words >> p.x() >> p.y() >> p.z() && p.allFinite()) points.push_back(p);
-  }
-  return points;
-}
-
-/// bun.conf: "bmesh <file> tx ty tz qx qy qz qw" with p_mesh = R(q)^T p_scan + t.
-bool bunnyTruth(const std::filesystem::path& conf, const std::string& scan, Pose& T_world_part) {
-  std::ifstream in(conf);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::istringstream words(line);
-    std::string kind, file;
-    Eigen::Vector3d t;
-    Eigen::Vector4d q;
-    if (words >> kind >> file >> t.x() >> t.y() >> t.z() >> q[0] >> q[1] >> q[2] >> q[3] &&
-        kind == "bmesh" && file == scan) {
-      Pose T_mesh_scan = Pose::Identity();
-      T_mesh_scan.linear() = cellmap::makePose(t, q).linear().transpose();
-      T_mesh_scan.translation() = t;
-      T_world_part = T_mesh_scan.inverse();
-      return true;
-    }
-  }
-  return false;
 }
 
 struct Scene {
@@ -271,10 +233,11 @@ int main(int argc, char** argv) {
 
   if (have_bunny)
     for (const std::string scan : {"bun000", "bun045", "bun090", "bun315"}) {
-      Scene scene{scan, readAsciiPlyVertices(bunny / "data" / (scan + ".ply")), Pose::Identity()};
-      if (scene.points.empty() ||
-          !bunnyTruth(bunny / "data" / "bun.conf", scan + ".ply", scene.T_world_part))
-        continue;
+      const std::optional<Pose> truth =
+          cellmap::stanford::bunnyTruth(bunny / "data" / "bun.conf", scan + ".ply");
+      Scene scene{scan, cellmap::stanford::readAsciiPlyVertices(bunny / "data" / (scan + ".ply")),
+                  truth.value_or(Pose::Identity())};
+      if (scene.points.empty() || !truth) continue;
       benchmark(scene, mesh, model, runs);
     }
   return 0;
