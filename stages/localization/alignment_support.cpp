@@ -366,4 +366,21 @@ void qualityMetrics(const std::vector<Eigen::Vector3d>& scene, const SampledMode
   result.overlap = static_cast<double>(covered_count) / static_cast<double>(model.points.size());
 }
 
+void validateSchedule(const std::vector<IcpLevel>& schedule, const std::string& prefix) {
+  const auto error = [&](const std::string& key, const std::string& rule, double value) {
+    return ConfigError(rule + ", got " + std::to_string(value),
+                       Location{"", std::nullopt, prefix + "." + key});
+  };
+  if (schedule.empty())
+    throw ConfigError("must hold at least one level", {"", std::nullopt, prefix + ".schedule"});
+  for (std::size_t i = 0; i < schedule.size(); ++i) {
+    const std::string level = "schedule[" + std::to_string(i) + "].";
+    if (!(std::isfinite(schedule[i].voxel_m) && schedule[i].voxel_m >= 0.0))
+      throw error(level + "voxel_m", "must be >= 0", schedule[i].voxel_m);
+    if (!(std::isfinite(schedule[i].max_correspondence_m) &&
+          schedule[i].max_correspondence_m > 0.0))
+      throw error(level + "max_correspondence_m", "must be > 0", schedule[i].max_correspondence_m);
+  }
+}
+
 }  // namespace cellmap::alignment

@@ -2,9 +2,12 @@
 /// Internals shared by the ICP variants (not part of the stage's interface): a compact 3-D kd-tree
 /// searched single-threaded in tight loops, a once-per-call parallel loop, voxel averaging, the
 /// SE(3) exponential and the quality metrics at the final pose.
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <functional>
+#include <string>
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
@@ -95,5 +98,78 @@ void checkInputs(const std::vector<Eigen::Vector3d>& scene, const SampledModel& 
 void qualityMetrics(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
                     const KdTree& model_tree, const Pose& T_part_world, double max_correspondence_m,
                     int threads, Localization& result);
+
+/// Throws ConfigError ("<prefix>.schedule[i].voxel_m", ...) unless the schedule has at least one
+/// level, each with a voxel >= 0 and a matching distance > 0.
+void validateSchedule(const std::vector<IcpLevel>& schedule, const std::string& prefix);
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+/// When a coarse-to-fine Gauss-Newton run stops on a level.
+struct Convergence {
+  int max_iterations = 50;
+  double translation_m = 1e-6;  ///< a step smaller than this ...
+  double rotation_rad = 1e-6;   ///< ... and this has converged
+};
+
+/// The coarse-to-fine Gauss-Newton driver of point-to-plane ICP and GICP, moving the scene into
+/// the part frame (T_part_world <- exp(delta) T_part_world). Per level the scene is averaged to
+/// the level's voxel and `prepare(points)` is called once (normals, covariances); per iteration
+/// `term(i, T_part_world, max_squared, H, g)` adds scene point i's weighted terms to the upper
+/// triangle (at least) of H and to g and says whether it was matched, over `threads` workers.
+/// A step needs 6 matches; a little Levenberg-Marquardt damping keeps directions the surface
+/// leaves free bounded. Adds to result.iterations and sets result.converged; returns the pose.
+template <typename Prepare, typename Term>
+Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<IcpLevel>& schedule,
+                  const Convergence& stop, int threads, Pose T_part_world, Prepare&& prepare,
+                  Term&& term, Localization& result) {
+  std::vector<Matrix6> H_parts(static_cast<std::size_t>(threads));
+  std::vector<Vector6> g_parts(static_cast<std::size_t>(threads));
+  std::vector<int> match_parts(static_cast<std::size_t>(threads));
+  for (const IcpLevel& level : schedule) {
+    const std::vector<Eigen::Vector3d> points = voxelAverage(scene, level.voxel_m);
+    prepare(points);
+    const double max_squared = level.max_correspondence_m * level.max_correspondence_m;
+    result.converged = false;
+    for (int iteration = 0; iteration < stop.max_iterations; ++iteration) {
+      ++result.iterations;
+      // parallelFor may run fewer workers than threads (few points): unused parts stay zero.
+      std::fill(H_parts.begin(), H_parts.end(), Matrix6::Zero());
+      std::fill(g_parts.begin(), g_parts.end(), Vector6::Zero());
+      std::fill(match_parts.begin(), match_parts.end(), 0);
+      parallelFor(points.size(), threads, [&](std::size_t begin, std::size_t end, int worker) {
+        Matrix6 H = Matrix6::Zero();
+        Vector6 g = Vector6::Zero();
+        int matches = 0;
+        for (std::size_t i = begin; i < end; ++i)
+          if (term(i, points[i], T_part_world, max_squared, H, g)) ++matches;
+        H_parts[static_cast<std::size_t>(worker)] = H;
+        g_parts[static_cast<std::size_t>(worker)] = g;
+        match_parts[static_cast<std::size_t>(worker)] = matches;
+      });
+      Matrix6 H = Matrix6::Zero();
+      Vector6 g = Vector6::Zero();
+      int matches = 0;
+      for (std::size_t w = 0; w < H_parts.size(); ++w) {
+        H += H_parts[w];
+        g += g_parts[w];
+        matches += match_parts[w];
+      }
+      H.triangularView<Eigen::StrictlyLower>() = H.transpose();
+      if (matches < 6) break;  // too few to fix six degrees of freedom: not converged
+      H.diagonal().array() += 1e-9 * H.trace();
+      const Vector6 delta = H.ldlt().solve(-g);
+      if (!delta.allFinite()) break;
+      T_part_world = exponential(delta) * T_part_world;
+      if (delta.head<3>().norm() < stop.rotation_rad &&
+          delta.tail<3>().norm() < stop.translation_m) {
+        result.converged = true;
+        break;
+      }
+    }
+  }
+  return T_part_world;
+}
 
 }  // namespace cellmap::alignment
