@@ -7,6 +7,7 @@ cellmap_library(import
     gocator_csv.cpp
     import.cpp
     json_file.cpp
+    laser_images.cpp
     laser_line.cpp
     poses_io.cpp
     range_image.cpp

@@ -314,7 +314,12 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
                                         fixed(max_z, 3) + " mm, the standoff is " +
                                         fixed(standoff, 3) + " mm");
   summary.standoff_mm = standoff;
-  const Pose T_vendor_sensor = vendorFromSensor(direction, standoff);
+  const bool own_frame = recording.T_vendor_sensor.has_value();
+  if (own_frame && (frame.z_direction || frame.standoff_mm))
+    throw optionError(frame.z_direction ? "--z-direction" : "--standoff",
+                      "does not apply: this format's sensor frame follows from its calibration");
+  const Pose T_vendor_sensor =
+      own_frame ? *recording.T_vendor_sensor : vendorFromSensor(direction, standoff);
   Pose T_sensor_vendor_mm = T_vendor_sensor.inverse();
   T_sensor_vendor_mm.translation() *= 1e3;  // for points in mm
 
@@ -339,7 +344,10 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
       for (std::size_t r = 0; r < pass.rows; ++r)
         plan.poses.push_back({plan.time_s[r], pass.T_world_flange[r]});
       summary.motion =
-          "one robot flange pose per profile (" + pass.sources.back().filename().string() + ")";
+          "one robot flange pose per profile (" +
+          (pass.sources.size() > pass.rows + 1 ? std::string("one file each")
+                                               : pass.sources.back().filename().string()) +
+          ")";
     } else if (motion.pose_log) {
       const double t0 = log.front().t, t1 = log.back().t;
       for (std::size_t r = 0; r < pass.rows; ++r) {
@@ -415,16 +423,21 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
        << options.command_line << "\n```\n\n";
     md << "## What was read\n\n";
     for (const auto& n : recording.notes) md << "- " << n << "\n";
-    md << "- Sensor frame: the vendor's z is "
-       << (direction == ZDirection::Height ? "a height (towards the sensor)"
-                                           : "a range (away from the sensor)")
-       << "; points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z away "
-          "from the sensor, mm): "
-       << (direction == ZDirection::Height
-               ? "(x, −y, " + fixed(standoff, 3) + " − z), the sensor " + fixed(standoff, 3) +
-                     " mm above the vendor's z = 0"
-               : "(x, y, z + " + fixed(standoff, 3) + ")")
-       << ".\n";
+    if (own_frame)
+      md << "- Sensor frame: T_vendor_sensor = " << poseYaml(T_vendor_sensor)
+         << " (m); points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z "
+            "away from the sensor, mm).\n";
+    else
+      md << "- Sensor frame: the vendor's z is "
+         << (direction == ZDirection::Height ? "a height (towards the sensor)"
+                                             : "a range (away from the sensor)")
+         << "; points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z away "
+            "from the sensor, mm): "
+         << (direction == ZDirection::Height
+                 ? "(x, −y, " + fixed(standoff, 3) + " − z), the sensor " + fixed(standoff, 3) +
+                       " mm above the vendor's z = 0"
+                 : "(x, y, z + " + fixed(standoff, 3) + ")")
+         << ".\n";
     md << "- Poses: " << summary.motion << ".\n";
     md << "\n| pass | profiles | points per profile | valid points |\n| --- | --- | --- | --- |\n";
     for (const auto& p : plans)

@@ -47,7 +47,7 @@ void expandProfileFolder(ImportRequest& r) {
 
 std::optional<Format> formatFromName(const std::string& name) {
   for (const Format f : {Format::XzCsv, Format::RangeImage, Format::SickJson, Format::GocatorCsv,
-                         Format::RobotProfiles})
+                         Format::RobotProfiles, Format::LaserImages})
     if (formatName(f) == name) return f;
   return std::nullopt;
 }
@@ -64,11 +64,15 @@ std::string formatName(Format format) {
       return "gocator-csv";
     case Format::RobotProfiles:
       return "robot-profiles";
+    case Format::LaserImages:
+      return "laser-images";
   }
   return {};
 }
 
-std::string formatNames() { return "xz-csv, range-image, sick-json, gocator-csv, robot-profiles"; }
+std::string formatNames() {
+  return "xz-csv, range-image, sick-json, gocator-csv, robot-profiles, laser-images";
+}
 
 ImportSummary importRecording(ImportRequest r) {
   if (r.inputs.empty()) throw optionError("INPUT", "give at least one input file");
@@ -79,6 +83,8 @@ ImportSummary importRecording(ImportRequest r) {
   if (r.profile_poses) all.push_back(*r.profile_poses);
   if (r.motion.pose_log) all.push_back(*r.motion.pose_log);
   if (r.motion.hand_eye) all.push_back(*r.motion.hand_eye);
+  if (r.laser.camera) all.push_back(*r.laser.camera);
+  if (r.laser.laser_plane) all.push_back(*r.laser.laser_plane);
   for (const auto& f : all) requireFile(f);
   checkOutputFolder(r.output, all, r.folder.force);
   if (r.folder.format_name.empty()) r.folder.format_name = formatName(r.format);
@@ -156,6 +162,11 @@ ImportSummary importRecording(ImportRequest r) {
           "flange pose `x y z W P R` (mm, deg, R = Rz·Ry·Rx) per profile.");
       break;
     }
+    case Format::LaserImages:
+      if (r.motion.pose_log)
+        throw optionError("--poses", "laser-images takes one pose per frame (see --poses)");
+      rec = readLaserImages(r.inputs, r.laser);
+      break;
   }
   return writeDatasetFolder(rec, r.motion, r.frame, r.output, r.folder);
 }

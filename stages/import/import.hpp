@@ -1,7 +1,7 @@
 #pragma once
 /// `cellmap import FORMAT INPUT... -o DIR`: a vendor's export -> a dataset folder
-/// (datasets/README.md). One input file is one pass; the robot-profiles format takes all its
-/// profile files (or their folder) as one pass.
+/// (datasets/README.md). One input file is one pass; the robot-profiles and laser-images formats
+/// take all their profile files or frames (robot-profiles: or their folder) as one pass.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -18,6 +18,7 @@ enum class Format {
   SickJson,       ///< "sick-json": SICK AppEngine height map JSON
   GocatorCsv,     ///< "gocator-csv": LMI Gocator CSV export
   RobotProfiles,  ///< "robot-profiles": OpenCV YAML profiles + one robot pose each
+  LaserImages,    ///< "laser-images": raw laser-line camera frames + one robot pose each
 };
 
 /// "xz-csv" -> XzCsv, ...; nullopt for an unknown name.
@@ -40,6 +41,7 @@ struct ImportRequest {
   /// robot-profiles: the pose list (one pose per profile); default: RobPoses.rob or robpose.txt
   /// beside the profiles.
   std::optional<std::filesystem::path> profile_poses;
+  LaserImagesOptions laser;  ///< laser-images: camera, laser plane, per-frame poses, stripe
 
   MotionOptions motion;
   FrameOptions frame;

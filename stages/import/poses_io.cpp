@@ -1,6 +1,8 @@
 #include "stages/import/poses_io.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/yaml_io.hpp"
@@ -126,6 +128,45 @@ std::vector<Pose> readPoseList(const fs::path& path) {
     poses.push_back(fromXyzwpr(v));
   }
   return poses;
+}
+
+Pose readTuplePose(const fs::path& path) {
+  const Location at{path.string(), {}, {}};
+  std::ifstream in(path);
+  if (!in) throw InputError("cannot read the file", at);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The numbers between the brackets and commas, in order; anything else is malformed.
+  std::vector<double> v;
+  std::string cell;
+  int depth = 0;
+  const auto flush = [&] {
+    if (cell.find_first_not_of(" \t\r\n") == std::string::npos) return;
+    const auto b = cell.find_first_not_of(" \t\r\n"), e = cell.find_last_not_of(" \t\r\n");
+    double value = 0.0;
+    if (!parseNumber(std::string_view(cell).substr(b, e - b + 1), value))
+      throw InputError("'" + cell.substr(b, e - b + 1) + "' is not a number", at);
+    v.push_back(value);
+    cell.clear();
+  };
+  for (const char c : text) {
+    if (c == '(' || c == ')' || c == ',') {
+      flush();
+      cell.clear();
+      depth += c == '(' ? 1 : c == ')' ? -1 : 0;
+    } else {
+      cell += c;
+    }
+  }
+  flush();
+  if (v.size() != 7 || depth != 0)
+    throw InputError("expected one pose ((x, y, z), (qx, qy, qz, qw)) in m, got " +
+                         std::to_string(v.size()) + " numbers",
+                     at);
+  try {
+    return makePose({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]});
+  } catch (const Error& e) {
+    throw InputError(e.message(), at);
+  }
 }
 
 Pose readHandEye(const fs::path& path) {

@@ -38,6 +38,10 @@ enum class PoseFormat {
 /// file with one such line per profile. Throws InputError naming the file and line or key.
 [[nodiscard]] std::vector<Pose> readPoseList(const std::filesystem::path& path);
 
+/// One pose as a Python tuple `((x, y, z), (qx, qy, qz, qw))` in m (ROS tf's lookupTransform, as
+/// etna's sub_viewer.py writes poseNNNN.txt). Throws InputError naming the file.
+[[nodiscard]] Pose readTuplePose(const std::filesystem::path& path);
+
 /// A hand-eye calibration T_flange_sensor: a YAML file with
 /// `T_flange_sensor: {position: [x, y, z], orientation: [qx, qy, qz, qw]}` (m, or mm with
 /// `units: mm`), or RobCalibrator's calibration JSON (calibration.sec: Solution.HTM, the 4x4

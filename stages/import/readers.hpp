@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "stages/import/laser_line.hpp"
 #include "stages/import/recording.hpp"
 
 namespace cellmap::import {
@@ -64,6 +65,49 @@ struct GocatorOptions {
 /// (p1, p2, ..., p10). Rows are padded with NaN to the longest profile.
 [[nodiscard]] VendorPass readRobotProfiles(std::vector<std::filesystem::path> files,
                                            const std::filesystem::path& poses);
+
+/// Raw laser-line camera frames (PNG, grey or colour read as grey), one profile each: per image
+/// row the stripe's centre (laser_line.hpp detectStripe), its camera ray met with the laser plane.
+/// The points are in the camera frame (mm); the recording's sensor frame is laserSensorFrame of
+/// the plane. Every frame needs a robot flange pose.
+struct LaserImagesOptions {
+  std::optional<std::filesystem::path> camera;       ///< intrinsics (readCameraYaml)
+  std::optional<std::filesystem::path> laser_plane;  ///< readLaserPlane
+  /// A folder of per-frame pose files poseNNNN.txt (readTuplePose; NNNN = the frame name's
+  /// number), or one pose list (readPoseList) with a pose per frame in name order. Default: the
+  /// poseNNNN.txt beside each frame.
+  std::optional<std::filesystem::path> poses;
+  StripeOptions stripe;
+  Board board;  ///< for calibrateLaserCamera
+};
+
+/// The frames in natural name order as one pass (width = image rows, NaN where a row has no
+/// stripe), the peak grey value as intensity. Throws InputError naming the frame when it is not a
+/// readable image, differs in size from the first, or shows no stripe; or naming a missing pose.
+[[nodiscard]] VendorRecording readLaserImages(std::vector<std::filesystem::path> frames,
+                                              const LaserImagesOptions& options);
+
+/// The robot flange pose of every frame (see LaserImagesOptions::poses), frames in the given
+/// order, and the files read.
+[[nodiscard]] std::vector<Pose> readFramePoses(const std::vector<std::filesystem::path>& frames,
+                                               const std::optional<std::filesystem::path>& poses,
+                                               std::vector<std::filesystem::path>& files_read);
+
+/// Calibration of a laser-line camera from frames that show a checkerboard with the stripe on
+/// its plate: the intrinsics (unless options.camera is given), the laser plane, and, when every
+/// frame has a robot pose, the hand-eye T_flange_camera. Writes camera.yaml (when calibrated),
+/// laser_plane.yaml and hand_eye.yaml into `folder` (each atomically) and returns the numbers.
+struct LaserCalibrationReport {
+  std::vector<std::filesystem::path> frames;  ///< in the order used
+  std::optional<CameraCalibration> camera;    ///< when calibrated here
+  std::vector<double> board_rms_px;           ///< per frame: the board's reprojection RMS
+  LaserPlaneFit laser;
+  std::optional<HandEyeFit> hand_eye;
+  std::vector<std::filesystem::path> written;
+};
+[[nodiscard]] LaserCalibrationReport calibrateLaserCamera(std::vector<std::filesystem::path> frames,
+                                                          const LaserImagesOptions& options,
+                                                          const std::filesystem::path& folder);
 
 /// Sorts paths by name with numbers compared by value (p2 before p10).
 void sortNaturally(std::vector<std::filesystem::path>& files);

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,9 @@ struct VendorRecording {
   std::vector<VendorPass> passes;
   std::vector<std::filesystem::path> extra_sources;  ///< pose logs, calibration: copied to raw/
   std::vector<std::string> notes;  ///< facts for the dataset's README (what was read, how)
+  /// Formats whose sensor frame follows from their calibration (laser-images: the laser plane in
+  /// the camera) give T_vendor_sensor here; the others get it from the z direction and standoff.
+  std::optional<Pose> T_vendor_sensor;
 };
 
 }  // namespace cellmap::import

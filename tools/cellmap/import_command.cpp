@@ -14,12 +14,15 @@ using namespace cellmap::import;
 
 struct ImportCommand::Args {
   std::string format, output, name, units = "mm", preset, values = "mm", section, z_direction,
-                                    pose_format = "tum", pose_frame = "flange", poses, hand_eye;
+                                    pose_format = "tum", pose_frame = "flange", poses, hand_eye,
+                                    camera, laser_plane, calibrate, board = "7x6";
   std::vector<std::string> inputs, intensity, encoder;
   bool force = false, quiet = false;
   RangeImageOptions image;
   int source = 0;
-  double standoff = 0, mm_per_tick = 0, row_pitch = 0, time_offset = 0, rate = 0, start_time = 0;
+  double standoff = 0, mm_per_tick = 0, row_pitch = 0, time_offset = 0, rate = 0, start_time = 0,
+         square = 10, threshold = 180;
+  bool parabola = false;
   std::vector<double> valid_z, axis, start_pose;
 };
 
@@ -44,6 +47,62 @@ std::string commandLine(const CLI::App& sub) {
   return out.str();
 }
 
+/// laser-images: the stripe and board options, and --calibrate (which writes the calibration and
+/// points the import at it). Returns false when there is nothing more to do (no --output).
+template <typename Args>  // ImportCommand::Args, private to the class
+bool laserImageOptions(const Args& a, ImportRequest& r) {
+  LaserImagesOptions& l = r.laser;
+  if (!a.camera.empty()) l.camera = fs::path(a.camera);
+  if (!a.laser_plane.empty()) l.laser_plane = fs::path(a.laser_plane);
+  l.stripe.threshold = a.threshold;
+  l.stripe.parabola = a.parabola;
+  const auto x = a.board.find('x');
+  try {
+    if (x == std::string::npos) throw std::invalid_argument("no x");
+    std::size_t used_cols = 0, used_rows = 0;
+    l.board.cols = std::stoi(a.board.substr(0, x), &used_cols);
+    l.board.rows = std::stoi(a.board.substr(x + 1), &used_rows);
+    if (used_cols != x || used_rows != a.board.size() - x - 1 || l.board.cols < 2 ||
+        l.board.rows < 2)
+      throw std::invalid_argument("bad");
+  } catch (const std::exception&) {
+    throw optionError("--board",
+                      "expected COLSxROWS inner corners (e.g. 7x6), got '" + a.board + "'");
+  }
+  if (!(a.square > 0)) throw optionError("--square", "must be > 0 (mm)");
+  l.board.square_m = a.square * 1e-3;
+  if (a.calibrate.empty()) return true;
+  const fs::path dir(a.calibrate);
+  const LaserCalibrationReport c = calibrateLaserCamera(r.inputs, l, dir);
+  if (c.camera)
+    spdlog::info(
+        "camera calibrated from {} board views: RMS reprojection {:.3f} px, fx {:.1f} fy "
+        "{:.1f} cx {:.1f} cy {:.1f}",
+        c.frames.size(), c.camera->rms_px, c.camera->camera.K(0, 0), c.camera->camera.K(1, 1),
+        c.camera->camera.K(0, 2), c.camera->camera.K(1, 2));
+  for (std::size_t i = 0; i < c.frames.size(); ++i)
+    spdlog::info(
+        "{}: board reprojection RMS {:.3f} px; profile with the laser plane {:.2f} mm "
+        "(median) off the board",
+        c.frames[i].filename().string(), c.board_rms_px[i], c.laser.median_off_m[i] * 1e3);
+  spdlog::info(
+      "laser plane n ({:.5f}, {:.5f}, {:.5f}) d {:.3f} mm: {} stripe points, RMS {:.3f} mm",
+      c.laser.plane.n.x(), c.laser.plane.n.y(), c.laser.plane.n.z(), c.laser.plane.d * 1e3,
+      c.laser.points, c.laser.rms_m * 1e3);
+  if (c.hand_eye)
+    spdlog::info(
+        "hand-eye T_flange_camera: the boards land within {:.2f} mm and {:.3f} deg of "
+        "each other in the world",
+        c.hand_eye->board_spread_m * 1e3, c.hand_eye->board_spread_deg);
+  else
+    spdlog::info("no robot pose per frame: no hand-eye calibration");
+  for (const auto& f : c.written) spdlog::info("wrote {}", f.string());
+  if (!l.camera) l.camera = dir / "camera.yaml";
+  if (!l.laser_plane) l.laser_plane = dir / "laser_plane.yaml";
+  if (!r.motion.hand_eye && c.hand_eye) r.motion.hand_eye = dir / "hand_eye.yaml";
+  return !a.output.empty();
+}
+
 }  // namespace
 
 ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
@@ -52,13 +111,14 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
                             "a vendor's export -> a dataset folder (formats: datasets/README.md)");
   sub_->add_option("FORMAT", a.format, formatNames())
       ->required()
-      ->check(
-          CLI::IsMember({"xz-csv", "range-image", "sick-json", "gocator-csv", "robot-profiles"}));
+      ->check(CLI::IsMember(
+          {"xz-csv", "range-image", "sick-json", "gocator-csv", "robot-profiles", "laser-images"}));
   sub_->add_option("INPUT", a.inputs,
                    "the exported files, one pass each (robot-profiles: the profile files of one "
-                   "pass, or their folder)")
+                   "pass, or their folder; laser-images: the camera frames of one pass)")
       ->required();
-  sub_->add_option("-o,--output", a.output, "the dataset folder to write")->required();
+  sub_->add_option("-o,--output", a.output,
+                   "the dataset folder to write (required unless laser-images --calibrate)");
   sub_->add_flag("--force", a.force, "replace a non-empty output folder");
   sub_->add_flag("-q,--quiet", a.quiet, "only warnings and errors");
   sub_->add_option("--name", a.name, "the dataset's name (default: the folder's)");
@@ -87,6 +147,21 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       ->check(CLI::IsMember({"Profile", "RawProfile"}));
   sub_->add_option("--source", a.source, "gocator-csv: the sensor Source (0 = top)")
       ->capture_default_str();
+  sub_->add_option("--camera", a.camera,
+                   "laser-images: camera intrinsics (camera.yaml: mat, coef)");
+  sub_->add_option("--laser-plane", a.laser_plane,
+                   "laser-images: the laser plane (laser_plane.yaml, or etna's profile3d.yaml)");
+  sub_->add_option("--calibrate", a.calibrate,
+                   "laser-images: calibrate from the frames' checkerboard and write camera.yaml "
+                   "(without --camera), laser_plane.yaml and hand_eye.yaml (with poses) into DIR");
+  sub_->add_option("--board", a.board, "laser-images --calibrate: inner corners COLSxROWS")
+      ->capture_default_str();
+  sub_->add_option("--square", a.square, "laser-images --calibrate: checkerboard square, mm")
+      ->capture_default_str();
+  sub_->add_option("--threshold", a.threshold, "laser-images: stripe threshold (grey, 8-bit)")
+      ->capture_default_str();
+  sub_->add_flag("--parabola", a.parabola,
+                 "laser-images: refine the stripe centre by a parabola through the peak");
   // The sensor frame.
   sub_->add_option("--z-direction", a.z_direction,
                    "the vendor's z: height (towards the sensor) or range (away)")
@@ -104,8 +179,10 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   sub_->add_option("--start-pose", a.start_pose,
                    "x y z qx qy qz qw: the vendor frame in the world at the first profile (m)")
       ->expected(7);
-  sub_->add_option("--poses", a.poses,
-                   "a robot pose log (robot-profiles: the pose of every profile)");
+  sub_->add_option(
+      "--poses", a.poses,
+      "a robot pose log (robot-profiles: the pose of every profile; laser-images: a "
+      "folder of poseNNNN.txt or a pose list, default poseNNNN.txt beside the frames)");
   sub_->add_option("--pose-format", a.pose_format, "tum, kuka, abb or xyzwpr")
       ->check(CLI::IsMember({"tum", "kuka", "abb", "xyzwpr"}))
       ->capture_default_str();
@@ -176,6 +253,8 @@ int ImportCommand::run() const {
   if (!a.poses.empty()) {
     if (r.format == Format::RobotProfiles)
       r.profile_poses = fs::path(a.poses);
+    else if (r.format == Format::LaserImages)
+      r.laser.poses = fs::path(a.poses);
     else
       m.pose_log = fs::path(a.poses);
   }
@@ -187,10 +266,16 @@ int ImportCommand::run() const {
   m.start_time_s = a.start_time;
 
   if (a.quiet) spdlog::set_level(spdlog::level::warn);
+  if (r.format == Format::LaserImages && !laserImageOptions(a, r)) return 0;
+  if (a.output.empty()) throw optionError("--output", "give the dataset folder to write");
   const ImportSummary s = importRecording(r);
   spdlog::info("imported {} pass(es), {} profiles, {} of {} points valid -> {}", s.passes,
                s.profiles, s.valid_points, s.points, s.folder.string());
-  spdlog::info("poses from {}; sensor {:.3f} mm from the vendor's z = 0", s.motion, s.standoff_mm);
+  if (r.format == Format::LaserImages)
+    spdlog::info("poses from {}; sensor frame from the laser plane", s.motion);
+  else
+    spdlog::info("poses from {}; sensor {:.3f} mm from the vendor's z = 0", s.motion,
+                 s.standoff_mm);
   return 0;
 }
 

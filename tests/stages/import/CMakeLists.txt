@@ -5,6 +5,7 @@ cellmap_test(test_import
     test_import_errors.cpp
     test_import_formats.cpp
     test_import_real.cpp
+    test_laser_images.cpp
     test_laser_line.cpp
     test_poses_io.cpp
   DEPS cellmap::import opencv_core opencv_imgcodecs opencv_imgproc)
@@ -25,4 +26,16 @@ if(EXISTS ${CELLMAP_SHARED_DATA}/sick_heightmaps)
     -o ${PROJECT_BINARY_DIR}/import_strip --force)
   set_tests_properties(cli.import_sick_strip PROPERTIES
     PASS_REGULAR_EXPRESSION "imported 1 pass\\(es\\), 550 profiles, 226177 of 356400 points valid")
+endif()
+if(EXISTS ${CELLMAP_SHARED_DATA}/etna_lasercam_calib)
+  # Calibrate the etna camera from its 8 checkerboard frames and import them with it.
+  set(etna_frames)
+  foreach(i 1 2 3 4 5 6 7 8)
+    list(APPEND etna_frames ${CELLMAP_SHARED_DATA}/etna_lasercam_calib/calib1/frame000${i}.png)
+  endforeach()
+  add_test(NAME cli.import_laser_images_etna COMMAND ${import_exe} import laser-images
+    ${etna_frames} --calibrate ${PROJECT_BINARY_DIR}/etna_calib1_calibration
+    -o ${PROJECT_BINARY_DIR}/import_etna_calib1 --force)
+  set_tests_properties(cli.import_laser_images_etna PROPERTIES
+    PASS_REGULAR_EXPRESSION "hand-eye T_flange_camera.*imported 1 pass\\(es\\), 8 profiles")
 endif()

@@ -131,9 +131,10 @@ TEST(LaserStripeReal, EtnaStripeInEveryFrameStraightOnTheCheckerboardPlane) {
     frames.push_back({rays, *board});
   }
   // For the record (not asserted): one laser plane through all frames' stripes, and how far each
-  // frame's profile triangulated with it lies from that frame's board. The shipped camera.yaml
-  // may belong to another session (PROVENANCE), and frames whose stripe runs through the image
-  // corner depend on its strong k3 there.
+  // frame's profile triangulated with it lies from that frame's board: 1.2-8.3 mm with the shipped
+  // camera.yaml, which does not belong to these frames (fx 1367 against 2290 calibrated from
+  // them, 2.46 px RMS reprojection of their corners against 0.65 px); test_laser_images.cpp
+  // calibrates from the frames themselves and bounds the result.
   const Plane laser = fitPlane(all);
   for (std::size_t i = 0; i < frames.size(); ++i) {
     std::vector<double> off;
