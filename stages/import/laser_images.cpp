@@ -65,6 +65,11 @@ std::string frameNumber(const fs::path& file) {
   return stem.substr(begin, end - begin);
 }
 
+/// Where a frame's own pose file lies: poseNNNN.txt in `poses` (a folder) or beside the frame.
+fs::path framePoseFile(const fs::path& frame, const std::optional<fs::path>& poses) {
+  return (poses ? *poses : frame.parent_path()) / ("pose" + frameNumber(frame) + ".txt");
+}
+
 void writeYaml(const fs::path& file, const std::string& text, std::vector<fs::path>& written) {
   writeTextAtomically(file, text);
   written.push_back(file);
@@ -90,8 +95,7 @@ std::vector<Pose> readFramePoses(const std::vector<fs::path>& frames,
   std::vector<Pose> out;
   for (const auto& frame : frames) {
     const std::string number = frameNumber(frame);
-    const fs::path dir = poses ? *poses : frame.parent_path();
-    const fs::path file = dir / ("pose" + number + ".txt");
+    const fs::path file = framePoseFile(frame, poses);
     if (number.empty() || !fs::is_regular_file(file))
       throw InputError("no robot pose for this frame: expected " + file.string() +
                            " (or give --poses: a folder of poseNNNN.txt files or one pose list)",
@@ -210,15 +214,15 @@ LaserCalibrationReport calibrateLaserCamera(std::vector<fs::path> frames,
   }
   report.laser = fitLaserPlane(rays, boards);
 
-  // The hand-eye when the robot poses are there (or asked for).
-  std::vector<fs::path> pose_files;
-  std::optional<std::vector<Pose>> T_world_flange;
-  try {
-    T_world_flange = readFramePoses(frames, options.poses, pose_files);
-  } catch (const InputError&) {
-    if (options.poses) throw;  // asked for: a bad pose file is an error
+  // The hand-eye when there are robot poses: asked for (--poses), or pose files beside the frames
+  // (then every frame needs one).
+  bool any_pose = options.poses.has_value();
+  for (const auto& f : frames) any_pose = any_pose || fs::is_regular_file(framePoseFile(f, {}));
+  if (any_pose) {
+    std::vector<fs::path> pose_files;
+    report.hand_eye =
+        calibrateHandEye(readFramePoses(frames, options.poses, pose_files), T_camera_board);
   }
-  if (T_world_flange) report.hand_eye = calibrateHandEye(*T_world_flange, T_camera_board);
 
   const std::string from = "calibrated by cellmap import laser-images --calibrate from " +
                            std::to_string(frames.size()) + " frames (" +

@@ -266,6 +266,8 @@ int ImportCommand::run() const {
   m.start_time_s = a.start_time;
 
   if (a.quiet) spdlog::set_level(spdlog::level::warn);
+  if (!a.calibrate.empty() && r.format != Format::LaserImages)
+    throw optionError("--calibrate", "only laser-images calibrates (from checkerboard frames)");
   if (r.format == Format::LaserImages && !laserImageOptions(a, r)) return 0;
   if (a.output.empty()) throw optionError("--output", "give the dataset folder to write");
   const ImportSummary s = importRecording(r);
