@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "stages/import/laser_line.hpp"
+#include "stages/import/poses_io.hpp"
 #include "stages/import/readers.hpp"
 #include "tests/stages/import/import_test_support.hpp"
 
@@ -351,6 +352,37 @@ TEST(LaserImagesReal, EtnaCalib1CalibratesAndImports) {
   std::printf("etna world profiles: %zu points, median %.2f mm, 90 %% %.2f mm off one plane\n",
               world.size(), off[off.size() / 2] * 1e3, off[off.size() * 9 / 10] * 1e3);
   EXPECT_LT(off[off.size() / 2], 2e-3);  // measured 1.44 mm (90 %: 2.85 mm)
+}
+
+/// Why the shipped etna camera.yaml fails on calib1 (issue 5): it reprojects the frames' own
+/// corners several pixels off, and with it the hand-eye cannot put the fixed board at one world
+/// pose; the frames' own calibration does both (the test above).
+TEST(LaserImagesReal, EtnaShippedCameraDoesNotBelongToCalib1) {
+  CELLMAP_REQUIRE_SHARED_DATA(data, "etna_lasercam_calib");
+  const Camera shipped = readCameraYaml(data / "config" / "camera.yaml");
+  const Board board;  // 7x6 inner corners, 10 mm
+  std::vector<Pose> T_camera_board, T_world_flange;
+  double sq = 0;
+  for (int i = 1; i <= 8; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "calib1/frame%04d.png", i);
+    const cv::Mat grey = cv::imread((data / name).string(), cv::IMREAD_GRAYSCALE);
+    const auto corners = findCheckerboard(grey, board);
+    ASSERT_TRUE(corners.has_value()) << name;
+    const BoardPose pose = boardPose(*corners, board, shipped);
+    sq += pose.rms_px * pose.rms_px;
+    T_camera_board.push_back(pose.T_camera_board);
+    std::snprintf(name, sizeof name, "calib1/pose%04d.txt", i);
+    T_world_flange.push_back(readTuplePose(data / name));
+  }
+  const double rms = std::sqrt(sq / 8);
+  const HandEyeFit hand_eye = calibrateHandEye(T_world_flange, T_camera_board);
+  std::printf(
+      "shipped camera.yaml on calib1: corners %.2f px RMS; boards %.1f mm and %.1f deg "
+      "apart in the world\n",
+      rms, hand_eye.board_spread_m * 1e3, hand_eye.board_spread_deg);
+  EXPECT_GT(rms, 1.5);                        // measured 2.45 px (own intrinsics: 0.43 px)
+  EXPECT_GT(hand_eye.board_spread_m, 10e-3);  // measured 27.9 mm, 11.6 deg (own: 1.1 mm)
 }
 
 }  // namespace
