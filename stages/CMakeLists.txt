@@ -10,6 +10,7 @@ add_subdirectory(localization/stage)
 add_subdirectory(import)
 add_subdirectory(registration)
 add_subdirectory(collision)
+add_subdirectory(robot)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages

@@ -1,0 +1,28 @@
+#pragma once
+/// Convex collision geometry from meshes and URDF cylinders.
+#include <filesystem>
+#include <string>
+
+#include "stages/collision/shapes.hpp"
+
+namespace cellmap::robot {
+
+/// Reads a mesh file (binary or ASCII STL, or anything Assimp reads) as a convex hull, its
+/// vertices multiplied by `scale` per axis. The mesh must be a closed convex polyhedron: every
+/// vertex on the inner side of every face's plane within 1e-4 of its size; faces are turned
+/// outward where the file winds them inward. Throws InputError naming the file if it is missing,
+/// unreadable, open, or not convex (saying by how much), so that a link is never checked against
+/// a hull smaller or larger than its mesh.
+[[nodiscard]] collision::ConvexHull readConvexMesh(
+    const std::filesystem::path& file, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());
+
+/// Why `hull` is not a closed convex polyhedron (empty if it is), after turning its triangles
+/// outward; `tolerance` in its length unit.
+[[nodiscard]] std::string makeOutwardConvex(collision::ConvexHull& hull, double tolerance);
+
+/// A prism with `sides` faces around the local z axis that contains the cylinder of `radius`
+/// and `length` centred on the origin (its faces touch the cylinder): URDF's <cylinder>, kept
+/// conservative for collision checks.
+[[nodiscard]] collision::ConvexHull cylinderPrism(double radius, double length, int sides = 24);
+
+}  // namespace cellmap::robot

@@ -1,0 +1,190 @@
+#include "stages/robot/robot_yaml.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "pipeline/yaml_io.hpp"
+#include "stages/robot/convex_mesh.hpp"
+#include "stages/robot/urdf_chain.hpp"
+
+namespace cellmap::robot {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// {position: [x, y, z], orientation: [qx, qy, qz, qw]} with the orientation optional.
+Pose readPose(const YamlNode& node) {
+  if (node.has("orientation")) return node.asPose();
+  node.expectOnlyKeys({"position", "orientation"});
+  Pose T = Pose::Identity();
+  T.translation() = node["position"].asVector3();
+  return T;
+}
+
+double positiveLength(const YamlNode& node) {
+  const double v = node.asLength();
+  if (!(v > 0.0)) node.fail("must be > 0");
+  return v;
+}
+
+collision::Shape readShape(const YamlNode& node) {
+  const std::string type = node["type"].asString();
+  collision::Shape shape;
+  if (node.has("pose")) shape.pose = readPose(node["pose"]);
+  if (type == "sphere") {
+    node.expectOnlyKeys({"type", "radius", "pose"});
+    shape.geometry = collision::Sphere{positiveLength(node["radius"])};
+  } else if (type == "capsule") {
+    node.expectOnlyKeys({"type", "radius", "length", "pose"});
+    const double length = node["length"].asLength();
+    if (length < 0.0) node["length"].fail("must be >= 0");
+    shape.geometry = collision::Capsule{positiveLength(node["radius"]), length};
+  } else if (type == "box") {
+    node.expectOnlyKeys({"type", "size", "pose"});
+    const Eigen::Vector3d size = node["size"].asVector3();
+    if (!(size.minCoeff() > 0.0)) node["size"].fail("every edge must be > 0");
+    shape.geometry = collision::Box{size};
+  } else if (type == "cylinder") {
+    node.expectOnlyKeys({"type", "radius", "length", "pose"});
+    shape.geometry = cylinderPrism(positiveLength(node["radius"]), positiveLength(node["length"]));
+  } else {
+    node["type"].fail("expected sphere, capsule, box or cylinder, got '" + type + "'");
+  }
+  return shape;
+}
+
+OpwParameters readOpw(const YamlNode& node) {
+  node.expectOnlyKeys({"a1", "a2", "b", "c1", "c2", "c3", "c4", "offsets", "sign_corrections"});
+  OpwParameters p;
+  p.a1 = node["a1"].asLength();
+  p.a2 = node["a2"].asLength();
+  p.b = node.has("b") ? node["b"].asLength() : 0.0;
+  p.c1 = node["c1"].asLength();
+  p.c2 = positiveLength(node["c2"]);
+  p.c3 = node["c3"].asLength();
+  p.c4 = node["c4"].asLength();
+  if (node.has("offsets")) {
+    const YamlNode offsets = node["offsets"];
+    if (!offsets.isSequence() || offsets.size() != 6) offsets.fail("expected 6 angles");
+    for (std::size_t i = 0; i < 6; ++i) p.offsets[i] = offsets[i].asAngle();
+  }
+  if (node.has("sign_corrections")) {
+    const auto signs = node["sign_corrections"].asDoubles(6);
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (signs[i] != 1.0 && signs[i] != -1.0) node["sign_corrections"][i].fail("must be 1 or -1");
+      p.sign_corrections[i] = static_cast<int>(signs[i]);
+    }
+  }
+  return p;
+}
+
+fs::path besideYaml(const YamlNode& node, const fs::path& yaml) {
+  const fs::path p(node.asString());
+  return p.is_relative() ? yaml.parent_path() / p : p;
+}
+
+struct Parsed {
+  fs::path urdf;
+  std::string base_link, tip_link;
+  RobotDescription extra;  ///< base, tool, kinematics, ignore pairs
+  std::optional<fs::path> tool_mesh;
+  std::optional<Location> kinematics_at, ignore_at, tool_mesh_at;
+};
+
+Parsed parse(const fs::path& file) {
+  const YamlNode root = YamlNode::loadFile(file);
+  root.expectOnlyKeys(
+      {"urdf", "base", "base_link", "tip_link", "tool", "kinematics", "self_collision"});
+  Parsed out;
+  out.urdf = besideYaml(root["urdf"], file);
+  if (root.has("base")) out.extra.T_world_base = readPose(root["base"]);
+  if (root.has("base_link")) out.base_link = root["base_link"].asString();
+  if (root.has("tip_link")) out.tip_link = root["tip_link"].asString();
+  if (root.has("tool")) {
+    const YamlNode tool = root["tool"];
+    tool.expectOnlyKeys({"tcp", "shapes", "mesh"});
+    if (tool.has("tcp")) out.extra.T_tip_tcp = readPose(tool["tcp"]);
+    if (tool.has("shapes")) {
+      const YamlNode shapes = tool["shapes"];
+      if (!shapes.isSequence()) shapes.fail("expected a list of shapes");
+      for (std::size_t i = 0; i < shapes.size(); ++i)
+        out.extra.tool_shapes.push_back(readShape(shapes[i]));
+    }
+    if (tool.has("mesh")) {
+      out.tool_mesh = besideYaml(tool["mesh"], file);
+      out.tool_mesh_at = tool["mesh"].where();
+    }
+  }
+  if (root.has("kinematics")) {
+    const YamlNode kinematics = root["kinematics"];
+    kinematics.expectOnlyKeys({"opw"});
+    out.extra.opw = readOpw(kinematics["opw"]);
+    out.kinematics_at = kinematics["opw"].where();
+  }
+  if (root.has("self_collision")) {
+    const YamlNode self = root["self_collision"];
+    self.expectOnlyKeys({"ignore"});
+    const YamlNode ignore = self["ignore"];
+    if (!ignore.isSequence()) ignore.fail("expected a list of [link, link] pairs");
+    for (std::size_t i = 0; i < ignore.size(); ++i) {
+      if (!ignore[i].isSequence() || ignore[i].size() != 2)
+        ignore[i].fail("expected a pair [link, link]");
+      out.extra.ignore_pairs.emplace_back(ignore[i][0].asString(), ignore[i][1].asString());
+    }
+    out.ignore_at = ignore.where();
+  }
+  return out;
+}
+
+}  // namespace
+
+RobotModel loadRobot(const fs::path& robot_yaml) {
+  Parsed parsed;
+  try {
+    parsed = parse(robot_yaml);
+  } catch (const InputError& e) {
+    throw ConfigError(e.message(), e.where());  // ROBOT.yaml is configuration
+  }
+  RobotDescription d = readUrdfChain(parsed.urdf, parsed.base_link, parsed.tip_link);
+  d.T_world_base = parsed.extra.T_world_base;
+  d.T_tip_tcp = parsed.extra.T_tip_tcp;
+  d.tool_shapes = parsed.extra.tool_shapes;
+  if (parsed.tool_mesh) {
+    if (!fs::is_regular_file(*parsed.tool_mesh))
+      throw InputError("tool mesh " + parsed.tool_mesh->string() + " does not exist",
+                       *parsed.tool_mesh_at);
+    d.tool_shapes.push_back({readConvexMesh(*parsed.tool_mesh), Pose::Identity()});
+  }
+  d.opw = parsed.extra.opw;
+  d.ignore_pairs = parsed.extra.ignore_pairs;
+  for (const auto& [a, b] : d.ignore_pairs)
+    for (const auto& name : {a, b}) {
+      bool known = name == kToolLink;
+      for (const auto& link : d.links) known = known || link.name == name;
+      if (!known)
+        throw ConfigError("no link named '" + name + "' in " + parsed.urdf.string() +
+                              " (the tool is '" + kToolLink + "')",
+                          *parsed.ignore_at);
+    }
+  try {
+    RobotModel model(std::move(d));
+    if (model.opw()) {
+      const auto [m, rad] = model.opwAgreement();
+      if (m > 1e-6 || rad > 1e-6) {
+        std::ostringstream why;
+        why << "the OPW parameters disagree with the URDF chain's forward kinematics by up to "
+            << m * 1e3 << " mm and " << rad * 180.0 / 3.14159265358979323846
+            << " deg over 64 joint vectors; check a2's sign, the offsets and sign_corrections";
+        throw ConfigError(why.str(), *parsed.kinematics_at);
+      }
+    }
+    return model;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    throw ConfigError(e.message(), Location{robot_yaml.string(), std::nullopt, {}});
+  }
+}
+
+}  // namespace cellmap::robot
