@@ -6,7 +6,8 @@
      A3 -130..+154, A4 +-350, A5 +-130, A6 +-350 deg in KUKA's zero). Not KUKA's model: every
      axis turns about a positive x, y or z, the zero pose has the upper arm vertical and the
      forearm horizontal (so A2 and A3 ranges are shifted by 90 deg), and the collision shapes are
-     primitives sized by eye from the drawing (boxes, capsules as URDF cylinders and spheres).
+     primitives sized by eye from the drawing (boxes, a sphere, and cylinders, which cellmap
+     takes as the prisms that contain them).
      Frames: base_link on the floor, z up along A1, x ahead; tool0 at the flange, z out of it. -->
 <robot name="cellmap_arm">
   <link name="base_link">
@@ -21,14 +22,14 @@
       <geometry><cylinder radius="0.23" length="0.24"/></geometry>
     </collision>
     <collision>  <!-- the shoulder housing around A2 -->
-      <origin xyz="0.26 0 0.475" rpy="1.5707963267948966 0 0"/>
-      <geometry><cylinder radius="0.13" length="0.2"/></geometry>
+      <origin xyz="0.26 -0.1 0.475" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.13" length="0.34"/></geometry>
     </collision>
   </link>
   <link name="link_2">
-    <collision>  <!-- the upper arm -->
-      <origin xyz="0 0 0.34" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.68"/></geometry>
+    <collision>  <!-- the upper arm, beside the forearm (-y) so that the elbow folds past it -->
+      <origin xyz="0 -0.17 0.34" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.68"/></geometry>
     </collision>
   </link>
   <link name="link_3">
@@ -38,9 +39,9 @@
     </collision>
   </link>
   <link name="link_4">
-    <collision>  <!-- the forearm tube -->
-      <origin xyz="0.16 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.07" length="0.32"/></geometry>
+    <collision>  <!-- the forearm tube, up to the fork that holds the wrist -->
+      <origin xyz="0.12 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.07" length="0.24"/></geometry>
     </collision>
   </link>
   <link name="link_5">
