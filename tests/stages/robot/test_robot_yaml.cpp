@@ -1,1 +1,112 @@
+// ROBOT.yaml: the shipped cellmap_arm reads as documented; wrong keys, values and OPW parameters
+// are ConfigErrors naming file:line:key; a broken URDF or mesh is an InputError.
 #include <gtest/gtest.h>
+
+#include "pipeline/core/error.hpp"
+#include "stages/robot/robot_yaml.hpp"
+#include "tests/stages/robot/robot_fixtures.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap::robot {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kArmUrdf = test::sourceDir() / "datasets/robots/cellmap_arm/arm.urdf";
+
+TEST(RobotYaml, TheShippedArmReadsAsItsFileSays) {
+  const RobotModel arm = loadRobot(test::cellmapArmYaml());
+  EXPECT_EQ(arm.name(), "cellmap_arm");
+  EXPECT_EQ(arm.dof(), 6u);
+  EXPECT_TRUE(arm.opw().has_value());
+  EXPECT_NEAR(arm.opw()->c1, 0.675, 1e-15) << "675 mm read as m";
+  EXPECT_NEAR(arm.opw()->offsets[2], -M_PI / 2, 1e-15) << "-90 deg read as rad";
+  EXPECT_TRUE(arm.T_world_base().translation().isApprox(Eigen::Vector3d(0, -1.2, 0)));
+  const auto& tool = arm.links().back();
+  EXPECT_EQ(tool.name, kToolLink);
+  EXPECT_EQ(tool.shapes.size(), 3u);
+  EXPECT_NEAR(arm.T_tip_tcp().translation().z(), 0.42517, 1e-5);
+  // At home the flange points ahead of the robot (+y in the cell) and the TCP is beyond it.
+  const JointVector home = JointVector::Zero(6);
+  const Pose flange = arm.T_world_tip(home);
+  EXPECT_TRUE(flange.linear().col(2).isApprox(Eigen::Vector3d::UnitY(), 1e-12));
+  EXPECT_NEAR(flange.translation().y(), -1.2 + 0.26 + 0.25 + 0.42 + 0.158, 1e-12);
+  EXPECT_NEAR(flange.translation().z(), 0.675 + 0.68 - 0.035, 1e-12);
+  EXPECT_GT(arm.T_world_tcp(home).translation().y(), flange.translation().y() + 0.3);
+}
+
+class RobotYamlErrors : public ::testing::Test {
+ protected:
+  fs::path write(const std::string& text) {
+    return test::writeFile(dir_ / "robot.yaml", "urdf: " + kArmUrdf.string() + "\n" + text);
+  }
+  /// Loads and expects an error of type E whose message has `text`, at `line` and `key`.
+  template <typename E>
+  void expectError(const fs::path& file, const std::string& text, int line,
+                   const std::string& key) {
+    try {
+      (void)loadRobot(file);
+      ADD_FAILURE() << "no error; expected " << text;
+    } catch (const E& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+      EXPECT_EQ(e.where().file, file.string()) << e.what();
+      EXPECT_EQ(e.where().line, line) << e.what();
+      EXPECT_EQ(e.where().key, key) << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "wrong error type: " << e.what();
+    }
+  }
+  test::TempDir dir_;
+};
+
+TEST_F(RobotYamlErrors, AnUnknownKeyIsAConfigErrorWithFileLineAndKey) {
+  expectError<ConfigError>(write("bsae: {position: [0, 0, 0]}\n"), "unknown key", 2, "bsae");
+  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: sphere, radius: 0.1}\n    - "
+                                 "{type: capsule, radius: 0.1, lenght: 0.2}\n"),
+                           "unknown key", 5, "tool.shapes[1].lenght");
+  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: cone, radius: 0.1}\n"),
+                           "expected sphere, capsule, box or cylinder", 4, "tool.shapes[0].type");
+  expectError<ConfigError>(write("tool: {shapes: [{type: sphere, radius: -1 mm}]}\n"),
+                           "must be > 0", 2, "tool.shapes[0].radius");
+}
+
+TEST_F(RobotYamlErrors, OpwParametersThatDisagreeWithTheUrdfAreRefused) {
+  const std::string opw =
+      "kinematics:\n  opw: {a1: 0.26, a2: -0.035, c1: 0.675, c2: 0.68, c3: 0.67, c4: 0.158, "
+      "offsets: [0, 0, -90 deg, 0, 0, 0]}\n";
+  expectError<ConfigError>(write(opw), "disagree with the URDF chain", 3, "kinematics.opw");
+  expectError<ConfigError>(
+      write("kinematics:\n  opw: {a1: 0.26, a2: 0.035, c1: 0.675, c2: 0.68, c3: 0.67, c4: 0.158, "
+            "sign_corrections: [1, 1, 2, 1, 1, 1]}\n"),
+      "must be 1 or -1", 3, "kinematics.opw.sign_corrections[2]");
+}
+
+TEST_F(RobotYamlErrors, IgnorePairsMustNameLinks) {
+  expectError<ConfigError>(write("self_collision: {ignore: [[link_1, link_9]]}\n"),
+                           "no link named 'link_9'", 2, "self_collision.ignore");
+}
+
+TEST_F(RobotYamlErrors, AMissingUrdfOrToolMeshIsAnInputError) {
+  const auto missing = test::writeFile(dir_ / "robot.yaml", "urdf: nowhere/arm.urdf\n");
+  try {
+    (void)loadRobot(missing);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().file, (dir_ / "nowhere/arm.urdf").string()) << "relative to the yaml";
+  }
+  expectError<InputError>(write("tool: {mesh: torch.stl}\n"), "tool mesh", 2, "tool.mesh");
+}
+
+TEST_F(RobotYamlErrors, AToolMeshBesideTheYamlBecomesAToolShape) {
+  const auto cube = test::unitCube();
+  (void)test::writeStl(dir_ / "torch.stl", cube.vertices, cube.triangles);
+  const RobotModel arm = loadRobot(write("tool: {mesh: torch.stl, tcp: {position: [0, 0, 1]}}\n"));
+  ASSERT_EQ(arm.links().back().shapes.size(), 1u);
+  EXPECT_TRUE(std::holds_alternative<collision::ConvexHull>(arm.links().back().shapes[0].geometry));
+  EXPECT_TRUE(arm.T_tip_tcp().linear().isIdentity()) << "orientation optional";
+  EXPECT_FALSE(arm.opw().has_value());
+  EXPECT_THROW((void)arm.inverse(Pose::Identity()), Error) << "no IK without OPW parameters";
+}
+
+}  // namespace
+}  // namespace cellmap::robot

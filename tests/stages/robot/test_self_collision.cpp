@@ -71,8 +71,10 @@ TEST(SelfCollision, AdjacentAndFixedTogetherLinksAreNotPaired) {
 TEST(SelfCollision, TheIgnoreListSilencesExactlyItsPairs) {
   test::TempDir dir;
   const fs::path folder = test::sourceDir() / "datasets/robots/cellmap_arm";
-  const auto yaml = test::writeFile(dir / "robot.yaml", "urdf: " + (folder / "arm.urdf").string() +
-                                                            "\nself_collision:\n  ignore: [[base_link, tool], [link_6, base_link]]\n");
+  const auto yaml = test::writeFile(
+      dir / "robot.yaml",
+      "urdf: " + (folder / "arm.urdf").string() +
+          "\nself_collision:\n  ignore: [[base_link, tool], [link_6, base_link]]\n");
   const RobotModel arm = loadRobot(yaml);
   const SelfCollision folded = SelfCollisionChecker(arm).check(kArmFolded);
   EXPECT_FALSE(hasPair(folded, "base_link", kToolLink));
@@ -114,8 +116,8 @@ TEST(SelfCollision, CheckTimeOnRandomJoints) {  // a measurement, printed, not a
   test::TempDir dir;
   std::vector<std::pair<std::string, fs::path>> robots{{"cellmap_arm", test::cellmapArmYaml()}};
   for (const std::string name : {"kuka_kr16_2", "abb_irb2400"}) {
-    const auto yaml = test::sharedRobotYaml(name, dir.path(),
-                                            "self_collision: {ignore: [[link_4, link_6]]}\n");
+    const auto yaml =
+        test::sharedRobotYaml(name, dir.path(), "self_collision: {ignore: [[link_4, link_6]]}\n");
     if (!yaml.empty()) robots.emplace_back(name, yaml);
   }
   for (const auto& [name, yaml] : robots) {
@@ -125,9 +127,11 @@ TEST(SelfCollision, CheckTimeOnRandomJoints) {  // a measurement, printed, not a
     int colliding = 0;
     const int n = 2000;
     const auto start = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) colliding += checker.check(test::randomJoints(model, rng)).collides();
+    for (int i = 0; i < n; ++i)
+      colliding += checker.check(test::randomJoints(model, rng)).collides();
     const double us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+            .count() /
         n;
     std::cout << name << ": " << model.collisionPairs().size() << " link pairs, " << us
               << " us per check (all pairs), " << colliding << " of " << n
