@@ -85,17 +85,20 @@ std::vector<JointVector> opwInverse(const OpwParameters& p, const Pose& T_base_f
   std::vector<JointVector> out;
   for (const auto& arm : arms) {
     const Eigen::Matrix3d M = (rotZ(arm[0]) * rotY(arm[1] + arm[2])).transpose() * R;
+    // Axis 5 from the flange's z axis, axis 4 from its heading (0 where the wrist is straight
+    // and only t4 + t6 is fixed), then axis 6 from what is left: taking t6 from the remaining
+    // rotation rather than from M's third row keeps it exact when axis 5 is nearly straight
+    // and that row is all rounding noise.
     const double s5 = std::hypot(M(0, 2), M(1, 2));
+    const double t5 = std::atan2(s5, M(2, 2));
+    const double t4 = s5 < 1e-12 ? 0.0 : std::atan2(M(1, 2), M(0, 2));
     std::vector<std::array<double, 3>> wrists;
-    if (s5 < 1e-12) {
-      // Axis 5 straight: only t4 + t6 (or t6 - t4) is fixed; axis 4 stays at 0.
-      const double t5 = M(2, 2) > 0.0 ? 0.0 : kPi;
-      const Eigen::Matrix3d rest = rotY(t5).transpose() * M;
-      wrists.push_back({0.0, t5, std::atan2(rest(1, 0), rest(0, 0))});
-    } else {
-      const double t5 = std::atan2(s5, M(2, 2));
-      wrists.push_back({std::atan2(M(1, 2), M(0, 2)), t5, std::atan2(M(2, 1), -M(2, 0))});
-      wrists.push_back({std::atan2(-M(1, 2), -M(0, 2)), -t5, std::atan2(-M(2, 1), M(2, 0))});
+    for (const bool flip : {false, true}) {
+      if (flip && s5 < 1e-12) break;
+      const double w4 = flip ? t4 + kPi : t4;
+      const double w5 = flip ? -t5 : t5;
+      const Eigen::Matrix3d rest = (rotZ(w4) * rotY(w5)).transpose() * M;
+      wrists.push_back({w4, w5, std::atan2(rest(1, 0), rest(0, 0))});
     }
     for (const auto& wrist : wrists) {
       const std::array<double, 6> t{arm[0], arm[1], arm[2], wrist[0], wrist[1], wrist[2]};

@@ -2,6 +2,7 @@
 // FK(IK(T)) == T with the original joint vector among the solutions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -78,6 +79,19 @@ TEST_P(Kinematics, InverseOfForwardGivesThePoseBackAndTheJointsAmongTheSolutions
   EXPECT_LT(worst_rad, 1e-9);
 }
 
+TEST_P(Kinematics, AtTheWristSingularityTheSolutionsStillReachThePose) {
+  LOAD_OR_SKIP(model);
+  std::mt19937 rng(test::kSeed + 2);
+  for (int trial = 0; trial < 50; ++trial) {
+    JointVector q = test::randomJoints(*model, rng);
+    q[4] = 0.0;  // axes 4 and 6 in line: only their sum is fixed
+    const Pose T = model->T_world_tcp(q);
+    const auto all = model->inverse(T);
+    ASSERT_FALSE(all.empty()) << q.transpose();
+    for (const auto& s : all) EXPECT_TRUE(test::poseNear(model->T_world_tcp(s), T, 1e-9, 1e-9));
+  }
+}
+
 TEST_P(Kinematics, APoseOutOfReachHasNoSolution) {
   LOAD_OR_SKIP(model);
   Pose far = model->T_world_base();
@@ -91,14 +105,29 @@ TEST_P(Kinematics, SolveTimePerPose) {  // a measurement, printed, not asserted
   std::vector<Pose> targets;
   for (int i = 0; i < 2000; ++i)
     targets.push_back(model->T_world_tcp(test::randomJoints(*model, rng)));
-  std::size_t found = 0;
+  std::size_t found = 0, configurations = 0;
   const auto start = std::chrono::steady_clock::now();
-  for (const auto& T : targets) found += model->inverse(T).size();
+  std::vector<std::vector<JointVector>> all;
+  for (const auto& T : targets) all.push_back(model->inverse(T));
   const double us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count() /
       targets.size();
+  for (const auto& solutions : all) {
+    // Configurations: the solutions that differ by more than whole turns of a joint.
+    std::vector<JointVector> distinct;
+    for (const auto& s : solutions) {
+      const bool twin = std::any_of(distinct.begin(), distinct.end(), [&](const JointVector& d) {
+        const JointVector turns = (s - d) / (2.0 * M_PI);
+        return (turns - turns.array().round().matrix()).cwiseAbs().maxCoeff() < 1e-9;
+      });
+      if (!twin) distinct.push_back(s);
+    }
+    found += solutions.size();
+    configurations += distinct.size();
+  }
   std::cout << GetParam() << ": IK " << us << " us per pose, " << double(found) / targets.size()
-            << " solutions per pose\n";
+            << " solutions per pose (" << double(configurations) / targets.size()
+            << " configurations, the rest their 2 pi twins)\n";
   EXPECT_GT(found, 0u);
 }
 
