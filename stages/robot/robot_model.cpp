@@ -61,6 +61,7 @@ RobotModel::RobotModel(RobotDescription d)
                   " is not the link it moves");
     if (!(joint.lower <= joint.upper))
       throw Error("joint " + joint.name + ": lower limit above the upper one");
+    joint_parent_.push_back(parent);
   }
   if (opw_) {
     if (joints_.size() != 6) throw Error("OPW kinematics need 6 joints");
@@ -119,7 +120,7 @@ std::vector<Pose> RobotModel::chainFrames(const JointVector& q) const {
   std::vector<Pose> frames{Pose::Identity()};
   for (std::size_t i = 0; i < joints_.size(); ++i) {
     const Joint& joint = joints_[i];
-    const Link& parent = links_[linkIndex(joint.parent_link)];
+    const Link& parent = links_[joint_parent_[i]];
     Pose motion = Pose::Identity();
     if (joint.type == Joint::Type::Revolute)
       motion.linear() = Eigen::AngleAxisd(q[i], joint.axis).toRotationMatrix();

@@ -114,6 +114,7 @@ class RobotModel {
   std::string name_;
   std::vector<Joint> joints_;
   std::vector<Link> links_;
+  std::vector<int> joint_parent_;  ///< per joint, its parent link's index in links_
   int tip_ = 0;
   Pose T_world_base_ = Pose::Identity();
   Pose T_tip_tcp_ = Pose::Identity();

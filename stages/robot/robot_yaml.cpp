@@ -1,6 +1,5 @@
 #include "stages/robot/robot_yaml.hpp"
 
-#include <cmath>
 #include <sstream>
 
 #include "pipeline/yaml_io.hpp"
@@ -89,7 +88,7 @@ struct Parsed {
   std::string base_link, tip_link;
   RobotDescription extra;  ///< base, tool, kinematics, ignore pairs
   std::optional<fs::path> tool_mesh;
-  std::optional<Location> kinematics_at, ignore_at, tool_mesh_at;
+  std::optional<Location> kinematics_at, ignore_at, tool_mesh_at, base_link_at, tip_link_at;
 };
 
 Parsed parse(const fs::path& file) {
@@ -99,8 +98,14 @@ Parsed parse(const fs::path& file) {
   Parsed out;
   out.urdf = besideYaml(root["urdf"], file);
   if (root.has("base")) out.extra.T_world_base = readPose(root["base"]);
-  if (root.has("base_link")) out.base_link = root["base_link"].asString();
-  if (root.has("tip_link")) out.tip_link = root["tip_link"].asString();
+  if (root.has("base_link")) {
+    out.base_link = root["base_link"].asString();
+    out.base_link_at = root["base_link"].where();
+  }
+  if (root.has("tip_link")) {
+    out.tip_link = root["tip_link"].asString();
+    out.tip_link_at = root["tip_link"].where();
+  }
   if (root.has("tool")) {
     const YamlNode tool = root["tool"];
     tool.expectOnlyKeys({"tcp", "shapes", "mesh"});
@@ -146,7 +151,16 @@ RobotModel loadRobot(const fs::path& robot_yaml) {
   } catch (const InputError& e) {
     throw ConfigError(e.message(), e.where());  // ROBOT.yaml is configuration
   }
-  RobotDescription d = readUrdfChain(parsed.urdf, parsed.base_link, parsed.tip_link);
+  RobotDescription d;
+  try {
+    d = readUrdfChain(parsed.urdf, parsed.base_link, parsed.tip_link);
+  } catch (const InputError& e) {
+    // A link name this file gave (or should give) is this file's error.
+    if (e.where().key != "base_link" && e.where().key != "tip_link") throw;
+    const auto& at = e.where().key == "base_link" ? parsed.base_link_at : parsed.tip_link_at;
+    throw ConfigError(e.message() + " (in " + parsed.urdf.string() + ")",
+                      at ? *at : Location{robot_yaml.string(), std::nullopt, e.where().key});
+  }
   d.T_world_base = parsed.extra.T_world_base;
   d.T_tip_tcp = parsed.extra.T_tip_tcp;
   d.tool_shapes = parsed.extra.tool_shapes;

@@ -39,12 +39,13 @@ class UrdfReader {
     throw InputError(message, Location{urdf_.string(), std::nullopt, key});
   }
 
+  /// The link the key `role` (base_link, tip_link) names.
   urdf::LinkConstSharedPtr link(const std::string& name, const std::string& role) const {
     auto found = model_->getLink(name);
     if (!found) {
       std::string names;
       for (const auto& [n, l] : model_->links_) names += (names.empty() ? "" : ", ") + n;
-      fail("the URDF has no link named '" + name + "' (the " + role + "); its links: " + names);
+      fail("the URDF has no link named '" + name + "'; its links: " + names, role);
     }
     return found;
   }
@@ -68,18 +69,19 @@ class UrdfReader {
     };
     visit(visit, base, 0, 0);
     if (best.ties > 0)
-      fail("two chains below " + base->name + " are equally long; name the tip link (tip_link:)");
+      fail("two chains below " + base->name + " are equally long; name the tip link", "tip_link");
     return best.link;
   }
 
   RobotDescription read(const std::string& base_name, const std::string& tip_name) {
-    const auto base = base_name.empty() ? model_->getRoot() : link(base_name, "base link");
-    const auto tip = tip_name.empty() ? defaultTip(base) : link(tip_name, "tip link");
+    const auto base = base_name.empty() ? model_->getRoot() : link(base_name, "base_link");
+    const auto tip = tip_name.empty() ? defaultTip(base) : link(tip_name, "tip_link");
     // The chain: walk up from the tip to the base.
     std::vector<urdf::LinkConstSharedPtr> chain{tip};
     while (chain.back() != base) {
       const auto parent = chain.back()->getParent();
-      if (!parent) fail("the tip link " + tip->name + " does not hang below " + base->name);
+      if (!parent)
+        fail("the tip link " + tip->name + " does not hang below " + base->name, "tip_link");
       chain.push_back(parent);
     }
     std::reverse(chain.begin(), chain.end());

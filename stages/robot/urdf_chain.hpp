@@ -18,9 +18,9 @@ namespace cellmap::robot {
 /// (readConvexMesh; the path relative to the URDF, or absolute, or file://), <box>, <sphere>,
 /// <cylinder> (as the prism cylinderPrism() that contains it).
 ///
-/// Throws InputError naming the URDF (and the link and mesh) when it cannot be parsed, a link
-/// name is unknown, a mesh file is missing, uses package:// or is not convex, or a joint is
-/// planar or floating.
+/// Throws InputError naming the URDF (and the link and mesh) when it cannot be parsed, a mesh
+/// file is missing, uses package:// or is not convex, or a joint is planar or floating; and with
+/// the key `base_link` or `tip_link` when that link is unknown or the tip not below the base.
 [[nodiscard]] RobotDescription readUrdfChain(const std::filesystem::path& urdf,
                                              const std::string& base_link = {},
                                              const std::string& tip_link = {});

@@ -81,6 +81,12 @@ TEST_F(RobotYamlErrors, OpwParametersThatDisagreeWithTheUrdfAreRefused) {
       "must be 1 or -1", 3, "kinematics.opw.sign_corrections[2]");
 }
 
+TEST_F(RobotYamlErrors, BaseAndTipLinksMustBeInTheUrdf) {
+  expectError<ConfigError>(write("tip_link: flange\n"), "no link named 'flange'", 2, "tip_link");
+  expectError<ConfigError>(write("base_link: link_3\ntip_link: link_1\n"), "does not hang below", 3,
+                           "tip_link");
+}
+
 TEST_F(RobotYamlErrors, IgnorePairsMustNameLinks) {
   expectError<ConfigError>(write("self_collision: {ignore: [[link_1, link_9]]}\n"),
                            "no link named 'link_9'", 2, "self_collision.ignore");

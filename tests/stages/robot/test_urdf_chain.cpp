@@ -132,18 +132,23 @@ TEST_F(UrdfChain, BaseAndTipCanBeNamed) {
 }
 
 TEST_F(UrdfChain, ErrorsNameTheUrdfAndWhatIsWrong) {
-  const auto expectError = [&](const auto& call, const std::string& text) {
+  const auto expectError = [&](const auto& call, const std::string& text,
+                               const std::string& key = {}) {
     try {
       call();
       ADD_FAILURE() << "no error; expected one saying " << text;
     } catch (const InputError& e) {
       EXPECT_EQ(e.where().file, (dir_ / "toy.urdf").string()) << e.what();
       EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+      if (!key.empty()) {
+        EXPECT_EQ(e.where().key, key) << e.what();
+      }
     }
   };
   const fs::path good = urdf();
-  expectError([&] { (void)readUrdfChain(good, {}, "nowhere"); }, "no link named 'nowhere'");
-  expectError([&] { (void)readUrdfChain(good, "l2", "l1"); }, "does not hang below");
+  expectError([&] { (void)readUrdfChain(good, {}, "nowhere"); }, "no link named 'nowhere'",
+              "tip_link");
+  expectError([&] { (void)readUrdfChain(good, "l2", "l1"); }, "does not hang below", "tip_link");
   const fs::path missing = urdf("meshes/absent.stl");
   expectError([&] { (void)readUrdfChain(missing); }, "mesh meshes/absent.stl does not exist");
   const fs::path package = urdf("package://toy/meshes/cube.stl");
