@@ -71,27 +71,33 @@ RobotModel::RobotModel(RobotDescription d)
   }
 
   // The tool rides on the tip link.
-  links_.push_back(Link{kToolLink, links_[tip_].frame, links_[tip_].T_frame_link, d.tool_shapes});
+  links_.push_back(Link{kToolLink, links_[tip_].frame, links_[tip_].T_frame_link, d.tool_shapes,
+                        links_[tip_].name});
 
   for (const auto& [a, b] : d.ignore_pairs)
     for (const auto& name : {a, b})
       if (linkIndex(name) < 0) throw Error("self-collision ignore: no link named " + name);
-  const auto named = [](const std::pair<std::string, std::string>& pair, const std::string& a,
-                        const std::string& b) {
-    return (pair.first == a && pair.second == b) || (pair.first == b && pair.second == a);
+  // A link's parent for adjacency: the nearest ancestor that has shapes.
+  const auto solidParent = [&](int link) {
+    int at = linkIndex(links_[link].parent);
+    for (std::size_t steps = 0; at >= 0 && links_[at].shapes.empty(); ++steps) {
+      if (steps > links_.size()) throw Error("the links' parents form a loop");
+      at = linkIndex(links_[at].parent);
+    }
+    return at;
   };
-  for (std::size_t i = 0; i < links_.size(); ++i)
-    for (std::size_t j = i + 1; j < links_.size(); ++j) {
+  const auto ignored = [&](const std::string& a, const std::string& b) {
+    return std::any_of(d.ignore_pairs.begin(), d.ignore_pairs.end(), [&](const auto& pair) {
+      return (pair.first == a && pair.second == b) || (pair.first == b && pair.second == a);
+    });
+  };
+  for (int i = 0; i < static_cast<int>(links_.size()); ++i)
+    for (int j = i + 1; j < static_cast<int>(links_.size()); ++j) {
       const Link& a = links_[i];
       const Link& b = links_[j];
       if (a.shapes.empty() || b.shapes.empty() || a.frame == b.frame) continue;
-      const bool joined = std::any_of(joints_.begin(), joints_.end(), [&](const Joint& joint) {
-        return named({joint.parent_link, joint.child_link}, a.name, b.name);
-      });
-      const bool ignored =
-          std::any_of(d.ignore_pairs.begin(), d.ignore_pairs.end(),
-                      [&](const auto& pair) { return named(pair, a.name, b.name); });
-      if (!joined && !ignored) collision_pairs_.emplace_back(i, j);
+      if (solidParent(i) == j || solidParent(j) == i || ignored(a.name, b.name)) continue;
+      collision_pairs_.emplace_back(i, j);
     }
 }
 

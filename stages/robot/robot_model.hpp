@@ -39,6 +39,7 @@ struct Link {
   int frame = -1;
   Pose T_frame_link = Pose::Identity();
   std::vector<collision::Shape> shapes;  ///< in the link's frame
+  std::string parent;                    ///< the link it hangs from (empty for the base link)
 };
 
 /// The name the tool's shapes carry in worldShapes() and self-collision results.
@@ -101,8 +102,10 @@ class RobotModel {
   /// fixed pseudo-random joint vectors within the limits: {metres, radians}.
   [[nodiscard]] std::pair<double, double> opwAgreement(int samples = 64) const;
 
-  /// The link pairs (indices into links(), both with shapes) self-collision checks: neither
-  /// moving with the same chain frame, nor joined by one joint, nor in the ignore list.
+  /// The link pairs (indices into links(), both with shapes) self-collision checks: not moving
+  /// with the same chain frame, not adjacent (one the parent of the other, where links without
+  /// shapes count as absent: a tool on a bare tool0 is adjacent to link_6), not in the ignore
+  /// list.
   [[nodiscard]] const std::vector<std::pair<int, int>>& collisionPairs() const {
     return collision_pairs_;
   }

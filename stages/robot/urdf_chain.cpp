@@ -89,7 +89,7 @@ class UrdfReader {
     RobotDescription d;
     d.name = model_->getName();
     for (std::size_t i = 0; i < chain.size(); ++i) {
-      Link link{chain[i]->name, -1, Pose::Identity(), {}};
+      Link link{chain[i]->name, -1, Pose::Identity(), {}, i > 0 ? chain[i - 1]->name : ""};
       if (i > 0) {
         const urdf::Joint& joint = *chain[i]->parent_joint;
         const Link& parent = d.links[linkOf(d, chain[i - 1]->name)];
@@ -163,7 +163,7 @@ class UrdfReader {
         motion.translation() = q * held.axis;
       T_frame_link = T_frame_link * motion;
     }
-    d.links.push_back(Link{at->name, parent.frame, T_frame_link, shapes(*at)});
+    d.links.push_back(Link{at->name, parent.frame, T_frame_link, shapes(*at), parent.name});
     const Link placed = d.links.back();
     for (const auto& child : at->child_links) addBranch(d, placed, child);
   }

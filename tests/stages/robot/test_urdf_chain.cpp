@@ -124,6 +124,16 @@ TEST_F(UrdfChain, WorldShapesCarryTheirLinkAndCollisionOrigin) {
   EXPECT_EQ(mesh.vertices.size(), 8u);
 }
 
+TEST_F(UrdfChain, LinksWithoutShapesAreSeeThroughForAdjacency) {
+  const RobotModel model(readUrdfChain(urdf()));
+  std::vector<std::string> pairs;
+  for (const auto& [i, j] : model.collisionPairs())
+    pairs.push_back(model.links()[i].name + "-" + model.links()[j].name);
+  // l2 hangs from the bare l1b, so it is adjacent to l1; the fan moves with l1 (never checked
+  // against it) but is checked against the base and l2.
+  EXPECT_EQ(pairs, (std::vector<std::string>{"base-l2", "base-fan", "l2-fan"}));
+}
+
 TEST_F(UrdfChain, BaseAndTipCanBeNamed) {
   const RobotDescription d = readUrdfChain(urdf(), "l1", "l2");
   ASSERT_EQ(d.joints.size(), 1u);
