@@ -11,6 +11,7 @@ add_subdirectory(import)
 add_subdirectory(registration)
 add_subdirectory(collision)
 add_subdirectory(planning)
+add_subdirectory(robot)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages
