@@ -1,0 +1,121 @@
+#pragma once
+/// Our collision queries against an octree: convex shapes (spheres, capsules, boxes, convex hulls)
+/// placed in the map's frame against a plain octomap::OcTree — the full-resolution map or a
+/// Multimap — with early exit, and the clearance (distance to the nearest occupied voxel).
+///
+/// What counts as an obstacle, exactly as FCL 0.7's fcl::OcTree decides it (tested against FCL on
+/// every map): a node without children is an obstacle iff its log-odds >= the tree's occupancy
+/// threshold (octomap's isNodeOccupied); an inner node is opened iff its log-odds is > 0 (FCL's
+/// fixed free threshold, probability 0.5) and >= the occupancy threshold. Inner nodes hold the
+/// maximum of their children (OctoMap after updateInnerOccupancy(), every Multimap), so with the
+/// default threshold 0.5 nothing occupied is skipped. (With a threshold below 0.5, FCL — and so
+/// this engine — never opens inner nodes whose maximum lies in [threshold, 0]; the occupied leaves
+/// under them are missed. cellmap's maps use 0.5.)
+///
+/// Unknown space (no node) is free, as in FCL, which never collides with it. A planner that must
+/// not enter unscanned space queries a Multimap built with `unknown: occupied`, whose cut leaves
+/// over unknown space are occupied.
+#include <octomap/OcTree.h>
+
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "stages/collision/shapes.hpp"
+
+namespace cellmap::collision {
+
+/// A node's cube: centre, edge length, octree depth.
+struct Voxel {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double size_m = 0.0;
+  int depth = 0;
+};
+
+/// The verdict of one query.
+struct CollisionResult {
+  bool collides = false;
+  int shape_index = -1;          ///< the shape that hit the first obstacle found (-1: none)
+  Voxel voxel;                   ///< that obstacle (the first found, not the deepest or nearest)
+  std::size_t boxes_tested = 0;  ///< node cubes tested against a shape (bounding and exact tests)
+};
+
+/// The distance from a shape to the nearest obstacle voxel's cube (0 when they touch).
+struct ClearanceResult {
+  bool found = false;  ///< an obstacle lies within the max distance asked for
+  double distance_m = std::numeric_limits<double>::infinity();  ///< when found
+  Voxel voxel;                   ///< the nearest obstacle, when found
+  std::size_t boxes_tested = 0;  ///< node cubes whose distance was computed
+};
+
+/// A shape placed in the world with what the cube tests need, computed once per query: its
+/// axis-aligned bounding box and, per kind, the segment (sphere, capsule) or the separating axes
+/// with the shape's own projection interval on each (box, convex hull).
+struct PlacedShape {
+  enum class Kind { Segment, Polytope };
+  Kind kind = Kind::Segment;
+  Eigen::Vector3d aabb_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d aabb_max = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< Segment: from a to b (a == b for a sphere)
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;  ///< Segment: radius
+  struct Axis {
+    Eigen::Vector3d direction;  ///< not normalized
+    Eigen::Vector3d abs_direction;
+    double min, max;  ///< the shape's projection onto direction
+  };
+  /// Polytope: the shape's face normals and the cross products of its edge directions with the
+  /// world axes (the world axes themselves are the bounding box test).
+  std::vector<Axis> axes;
+};
+
+/// Places a shape (its pose is T_world_shape). A hull's triangles must bound a convex polyhedron
+/// (shapes.hpp: loaders check it); degenerate faces and edges are skipped.
+[[nodiscard]] PlacedShape place(const Shape& shape);
+
+/// Whether the placed shape and the closed cube [min, max] share a point (exact: segment-box
+/// distance for spheres and capsules, the separating axis test for boxes and hulls).
+[[nodiscard]] bool intersectsCube(const PlacedShape& shape, const Eigen::Vector3d& min,
+                                  const Eigen::Vector3d& max);
+
+/// The collision engine over one tree, built once and queried many times (const, so threads may
+/// share it). The tree must outlive the collider and not change while it is used.
+class OctreeCollider {
+ public:
+  explicit OctreeCollider(const octomap::OcTree& tree);
+
+  /// Whether the shape (placed in the map's frame) touches an obstacle; stops at the first.
+  [[nodiscard]] CollisionResult collides(const Shape& shape) const;
+  /// Whether any of the shapes (one robot state) touches an obstacle: one descent for all of them,
+  /// each node tested only against the shapes whose tests its parent passed; stops at the first.
+  [[nodiscard]] CollisionResult collides(const std::vector<Shape>& shapes) const;
+  /// The same for shapes placed already (place() once, query many maps).
+  [[nodiscard]] CollisionResult collides(const std::vector<PlacedShape>& shapes) const;
+
+  /// Distance from a sphere or capsule to the nearest obstacle, by branch and bound (children in
+  /// order of their distance, subtrees farther than the best so far skipped). Only obstacles
+  /// within max_distance_m count; a smaller max stops earlier. Throws cellmap::Error for a box or
+  /// a hull (not supported).
+  [[nodiscard]] ClearanceResult clearance(
+      const Shape& shape, double max_distance_m = std::numeric_limits<double>::infinity()) const;
+
+  [[nodiscard]] const octomap::OcTree& tree() const { return tree_; }
+
+ private:
+  struct Descent;
+  bool descend(Descent& d, const octomap::OcTreeNode* node, const Eigen::Vector3d& min,
+               const Eigen::Vector3d& max, int depth, std::uint64_t active) const;
+  void nearest(ClearanceResult& r, const PlacedShape& s, const octomap::OcTreeNode* node,
+               const Eigen::Vector3d& min, const Eigen::Vector3d& max, int depth,
+               double lower_bound_m) const;
+
+  const octomap::OcTree& tree_;
+  float occupied_log_odds_;  ///< the tree's occupancy threshold
+  float free_log_odds_;      ///< FCL's free threshold (log-odds 0)
+  double root_half_m_;       ///< the root cube is [-root_half, root_half]^3 (FCL's root box)
+};
+
+}  // namespace cellmap::collision
