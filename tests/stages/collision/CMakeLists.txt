@@ -6,3 +6,13 @@ cellmap_test(test_collision
     collision_verdicts.cpp
     ../multimap/multimap_test_trees.cpp
   DEPS cellmap::collision cellmap::multimap)
+
+# The same on real maps: box_on_pallet built from the shipped recording (profiles, filtering and
+# mapping, so PCL), its Multimaps, and the OctoMap sample maps in ../shared/data (skipped there).
+cellmap_test(test_collision_maps
+  SOURCES
+    test_collision_maps.cpp
+    collision_test_maps.cpp
+    collision_test_shapes.cpp
+    collision_verdicts.cpp
+  DEPS cellmap::collision cellmap::multimap cellmap::mapping cellmap::profiles cellmap::filtering)

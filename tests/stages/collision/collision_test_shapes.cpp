@@ -103,6 +103,23 @@ std::vector<Shape> shapesNear(std::mt19937& rng, const std::vector<Eigen::Vector
   return shapes;
 }
 
+std::vector<Shape> shapesInsideCapsule(std::mt19937& rng, const Eigen::Vector3d& a,
+                                       const Eigen::Vector3d& b, double radius_m, std::size_t n,
+                                       double size_m, Kinds kinds) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Shape> shapes;
+  while (shapes.size() < n) {
+    Shape s = randomShape(rng, a + u(rng) * (b - a), size_m, kinds);
+    const double room = radius_m - boundingRadius(s);
+    if (room < 0.0) continue;
+    const Eigen::Vector3d direction = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    s.pose.translation() += room * u(rng) * direction;
+    shapes.push_back(std::move(s));
+  }
+  return shapes;
+}
+
 double boundingRadius(const Shape& shape) {
   struct Radius {
     double operator()(const Sphere& s) const { return s.radius; }

@@ -31,6 +31,13 @@ enum class Kinds { All, CapsulesAndHulls };
                                             std::size_t n, double size_m, double spread_m,
                                             Kinds kinds = Kinds::All);
 
+/// `n` shapes lying wholly inside the capsule of `radius_m` about the segment [a, b] (each
+/// centred on a random point of the segment, moved by at most the room its bounding ball leaves).
+[[nodiscard]] std::vector<Shape> shapesInsideCapsule(std::mt19937& rng, const Eigen::Vector3d& a,
+                                                     const Eigen::Vector3d& b, double radius_m,
+                                                     std::size_t n, double size_m,
+                                                     Kinds kinds = Kinds::All);
+
 /// The radius of a ball about the shape's origin that holds the shape.
 [[nodiscard]] double boundingRadius(const Shape& shape);
 
