@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <type_traits>
 #include <utility>
 
@@ -11,8 +12,6 @@
 namespace cellmap::collision {
 
 namespace {
-
-constexpr int kMaxBatch = 64;  // shapes of one descent: one bit each
 
 double pointCubeDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& min,
                                 const Eigen::Vector3d& max) {
@@ -24,100 +23,114 @@ bool aabbOverlap(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::
   return (s.aabb_min.array() <= max.array()).all() && (min.array() <= s.aabb_max.array()).all();
 }
 
-// Whether `v` is parallel (or anti-parallel) to an axis already in `axes`, to rounding.
-bool hasParallel(const std::vector<PlacedShape::Axis>& axes, const Eigen::Vector3d& v) {
-  for (const auto& a : axes) {
-    if (a.direction.cross(v).squaredNorm() <= 1e-24 * a.direction.squaredNorm() * v.squaredNorm())
-      return true;
+// Appends v unless it is parallel (or anti-parallel) to one already there, to rounding, or
+// degenerate.
+void addDistinctDirection(std::vector<Eigen::Vector3d>& directions, const Eigen::Vector3d& v) {
+  if (!(v.squaredNorm() > 1e-30)) return;
+  for (const auto& d : directions) {
+    if (d.cross(v).squaredNorm() <= 1e-24 * d.squaredNorm() * v.squaredNorm()) return;
   }
-  return false;
+  directions.push_back(v);
 }
 
-// A polytope from its world vertices, face normals and edge directions: the face normals and the
-// edge directions crossed with the world axes become separating axes, each with the polytope's
-// projection interval; the world axes themselves are the bounding box.
-void placePolytope(PlacedShape& s, const std::vector<Eigen::Vector3d>& vertices,
-                   const std::vector<Eigen::Vector3d>& normals,
-                   const std::vector<Eigen::Vector3d>& edges) {
-  s.kind = PlacedShape::Kind::Polytope;
-  s.aabb_min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  s.aabb_max = -s.aabb_min;
-  for (const auto& v : vertices) {
-    s.aabb_min = s.aabb_min.cwiseMin(v);
-    s.aabb_max = s.aabb_max.cwiseMax(v);
-  }
-  const auto add = [&](const Eigen::Vector3d& direction) {
-    const double n2 = direction.squaredNorm();
-    if (!(n2 > 1e-30) || hasParallel(s.axes, direction)) return;
-    PlacedShape::Axis axis{direction, direction.cwiseAbs(), std::numeric_limits<double>::infinity(),
-                           -std::numeric_limits<double>::infinity()};
-    for (const auto& v : vertices) {
-      const double p = direction.dot(v);
-      axis.min = std::min(axis.min, p);
-      axis.max = std::max(axis.max, p);
+PlacedShape placeSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+  PlacedShape s;
+  s.a = a;
+  s.b = b;
+  s.radius_m = radius;
+  s.aabb_min = a.cwiseMin(b).array() - radius;
+  s.aabb_max = a.cwiseMax(b).array() + radius;
+  return s;
+}
+
+}  // namespace
+
+PreparedGeometry prepare(const Geometry& geometry) {
+  PreparedGeometry p;
+  p.geometry = geometry;
+  if (const auto* box = std::get_if<Box>(&geometry)) {
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d sign(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+      p.vertices.push_back(sign.cwiseProduct(box->size));
     }
-    s.axes.push_back(axis);
-  };
-  for (const auto& n : normals) add(n);
-  std::vector<Eigen::Vector3d> unique_edges;
-  for (const auto& e : edges) {
-    const bool seen = std::any_of(unique_edges.begin(), unique_edges.end(), [&](const auto& u) {
-      return u.cross(e).squaredNorm() <= 1e-24 * u.squaredNorm() * e.squaredNorm();
-    });
-    if (!seen && e.squaredNorm() > 1e-30) unique_edges.push_back(e);
+    for (int j = 0; j < 3; ++j) {
+      p.normals.push_back(Eigen::Vector3d::Unit(j));
+      p.edges.push_back(Eigen::Vector3d::Unit(j));
+    }
+  } else if (const auto* hull = std::get_if<ConvexHull>(&geometry)) {
+    p.vertices = hull->vertices;
+    // Each edge with the normals of its triangles: an edge between two coplanar triangles (a
+    // polygon split into triangles) is no edge of the polyhedron and adds no axis.
+    std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> edge_normals;
+    for (const auto& t : hull->triangles) {
+      const Eigen::Vector3d &v0 = p.vertices[t[0]], &v1 = p.vertices[t[1]], &v2 = p.vertices[t[2]];
+      const Eigen::Vector3d n = (v1 - v0).cross(v2 - v0);
+      addDistinctDirection(p.normals, n);
+      for (int i = 0; i < 3; ++i) {
+        const int a = t[i], b = t[(i + 1) % 3];
+        edge_normals[{std::min(a, b), std::max(a, b)}].push_back(n);
+      }
+    }
+    for (const auto& [edge, normals] : edge_normals) {
+      const bool flat = normals.size() == 2 &&
+                        normals[0].cross(normals[1]).squaredNorm() <=
+                            1e-24 * normals[0].squaredNorm() * normals[1].squaredNorm() &&
+                        normals[0].dot(normals[1]) > 0.0;
+      if (!flat) addDistinctDirection(p.edges, p.vertices[edge.second] - p.vertices[edge.first]);
+    }
   }
-  for (const auto& e : unique_edges) {
-    for (int j = 0; j < 3; ++j) add(e.cross(Eigen::Vector3d::Unit(j)));
-  }
+  return p;
 }
 
-PlacedShape placeGeometry(const Sphere& g, const Eigen::Isometry3d& T) {
+PlacedShape place(const PreparedGeometry& geometry, const Eigen::Isometry3d& T) {
+  if (const auto* sphere = std::get_if<Sphere>(&geometry.geometry))
+    return placeSegment(T.translation(), T.translation(), sphere->radius);
+  if (const auto* capsule = std::get_if<Capsule>(&geometry.geometry)) {
+    return placeSegment(T * Eigen::Vector3d(0, 0, -0.5 * capsule->length),
+                        T * Eigen::Vector3d(0, 0, 0.5 * capsule->length), capsule->radius);
+  }
   PlacedShape s;
-  s.a = s.b = T.translation();
-  s.radius_m = g.radius;
-  s.aabb_min = s.a.array() - g.radius;
-  s.aabb_max = s.a.array() + g.radius;
+  s.kind = PlacedShape::Kind::Polytope;
+  const Eigen::Index n_vertices = static_cast<Eigen::Index>(geometry.vertices.size());
+  s.vertices.resize(3, n_vertices);
+  for (Eigen::Index i = 0; i < n_vertices; ++i) s.vertices.col(i) = T * geometry.vertices[i];
+  s.aabb_min = s.vertices.rowwise().minCoeff();
+  s.aabb_max = s.vertices.rowwise().maxCoeff();
+  s.R_world_shape = T.linear();
+  s.prepared = &geometry;
   return s;
 }
 
-PlacedShape placeGeometry(const Capsule& g, const Eigen::Isometry3d& T) {
-  PlacedShape s;
-  s.a = T * Eigen::Vector3d(0, 0, -0.5 * g.length);
-  s.b = T * Eigen::Vector3d(0, 0, 0.5 * g.length);
-  s.radius_m = g.radius;
-  s.aabb_min = s.a.cwiseMin(s.b).array() - g.radius;
-  s.aabb_max = s.a.cwiseMax(s.b).array() + g.radius;
+PlacedShape place(const Shape& shape) {
+  auto prepared = std::make_shared<const PreparedGeometry>(prepare(shape.geometry));
+  PlacedShape s = place(*prepared, shape.pose);
+  if (s.kind == PlacedShape::Kind::Polytope) s.owned = std::move(prepared);
   return s;
 }
 
-PlacedShape placeGeometry(const Box& g, const Eigen::Isometry3d& T) {
-  PlacedShape s;
-  std::vector<Eigen::Vector3d> corners;
-  for (int i = 0; i < 8; ++i) {
-    const Eigen::Vector3d sign(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
-    corners.push_back(T * sign.cwiseProduct(g.size));
-  }
-  const Eigen::Matrix3d R = T.linear();
-  const std::vector<Eigen::Vector3d> axes{R.col(0), R.col(1), R.col(2)};
-  placePolytope(s, corners, axes, axes);
-  return s;
-}
+namespace {
 
-PlacedShape placeGeometry(const ConvexHull& g, const Eigen::Isometry3d& T) {
-  PlacedShape s;
-  std::vector<Eigen::Vector3d> vertices;
-  vertices.reserve(g.vertices.size());
-  for (const auto& v : g.vertices) vertices.push_back(T * v);
-  std::vector<Eigen::Vector3d> normals, edges;
-  for (const auto& t : g.triangles) {
-    const Eigen::Vector3d &p0 = vertices[t[0]], &p1 = vertices[t[1]], &p2 = vertices[t[2]];
-    normals.push_back((p1 - p0).cross(p2 - p0));
-    edges.push_back(p1 - p0);
-    edges.push_back(p2 - p1);
-    edges.push_back(p0 - p2);
+// The separating axes of a placed polytope: its face normals and its edge directions crossed with
+// the world axes, each with the polytope's projection interval.
+void makeAxes(const PlacedShape& s) {
+  const PreparedGeometry& g = *s.prepared;
+  s.axes.resize(3, static_cast<Eigen::Index>(g.normals.size() + 3 * g.edges.size()));
+  Eigen::Index k = 0;
+  for (const auto& n : g.normals) s.axes.col(k++) = s.R_world_shape * n;
+  for (const auto& e : g.edges) {
+    const Eigen::Vector3d w = s.R_world_shape * e;
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d axis = w.cross(Eigen::Vector3d::Unit(j));
+      if (axis.squaredNorm() > 1e-30 * w.squaredNorm()) s.axes.col(k++) = axis;  // not along j
+    }
   }
-  placePolytope(s, vertices, normals, edges);
-  return s;
+  s.axes.conservativeResize(3, k);
+  s.abs_axes = s.axes.cwiseAbs();
+  // The intervals are made axis by axis when first tested (NaN until then): a separating axis
+  // found early spares the rest.
+  s.axis_min.setConstant(k, std::numeric_limits<double>::quiet_NaN());
+  s.axis_max.resize(k);
+  s.axes_ready = true;
 }
 
 Voxel voxelOf(const Eigen::Vector3d& min, const Eigen::Vector3d& max, int depth) {
@@ -148,29 +161,42 @@ double cubeDistance(const PlacedShape& s, const Eigen::Vector3d& min, const Eige
 
 }  // namespace
 
-PlacedShape place(const Shape& shape) {
-  return std::visit([&](const auto& g) { return placeGeometry(g, shape.pose); }, shape.geometry);
-}
-
 bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
   if (!aabbOverlap(s, min, max)) return false;
+  // A cube holding the shape's bounding box holds the shape (the large cubes near the root).
+  if ((min.array() <= s.aabb_min.array()).all() && (s.aabb_max.array() <= max.array()).all())
+    return true;
   if (s.kind == PlacedShape::Kind::Segment) {
+    // The cube's centre against the segment decides most cubes: beyond the radius plus the
+    // cube's circumscribed ball, no; within the radius plus its inscribed ball, yes.
+    const Eigen::Vector3d center = 0.5 * (min + max);
+    const double half = 0.5 * (max.x() - min.x());
+    const double c2 = multimap::pointSegmentDistanceSquared(center, s.a, s.b);
+    const double outer = s.radius_m + half * std::sqrt(3.0), inner = s.radius_m + half;
+    if (c2 > outer * outer) return false;
+    if (c2 <= inner * inner) return true;
     const double d2 = s.a == s.b ? pointCubeDistanceSquared(s.a, min, max)
                                  : multimap::segmentBoxDistanceSquared(s.a, s.b, min, max);
     return d2 <= s.radius_m * s.radius_m;
   }
+  if (!s.axes_ready) makeAxes(s);
   const Eigen::Vector3d center = 0.5 * (min + max);
   const Eigen::Vector3d half = 0.5 * (max - min);
-  for (const auto& axis : s.axes) {
-    const double c = axis.direction.dot(center);
-    const double r = axis.abs_direction.dot(half);
-    if (c + r < axis.min || c - r > axis.max) return false;
+  for (Eigen::Index k = 0; k < s.axes.cols(); ++k) {
+    if (std::isnan(s.axis_min[k])) {
+      const auto projections = s.axes.col(k).transpose() * s.vertices;
+      s.axis_min[k] = projections.minCoeff();
+      s.axis_max[k] = projections.maxCoeff();
+    }
+    const double c = s.axes.col(k).dot(center);
+    const double r = s.abs_axes.col(k).dot(half);
+    if (c + r < s.axis_min[k] || c - r > s.axis_max[k]) return false;
   }
   return true;
 }
 
 struct OctreeCollider::Descent {
-  const PlacedShape* shapes = nullptr;  // at most kMaxBatch of them
+  const PlacedShape* shapes = nullptr;  // at most 64 of them, one bit each in a mask
   int offset = 0;                       // index of shapes[0] in the caller's list
   CollisionResult result;
 };
@@ -193,25 +219,54 @@ CollisionResult OctreeCollider::collides(const std::vector<Shape>& shapes) const
 }
 
 CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes) const {
-  CollisionResult total;
-  const octomap::OcTreeNode* root = tree_.getRoot();
-  if (root == nullptr) return total;
-  const Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
-  const Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
-  for (std::size_t first = 0; first < shapes.size(); first += kMaxBatch) {
-    const std::size_t n = std::min<std::size_t>(kMaxBatch, shapes.size() - first);
+  CollisionResult result;
+  const octomap::OcTreeNode* node = tree_.getRoot();
+  if (node == nullptr || shapes.empty()) return result;
+  // The shared part: down from the root while one child's cube holds every shape's bounding box
+  // strictly inside (closed cubes: a box touching a face touches the neighbour too), where every
+  // shape's cube test would pass; the occupancy rules still apply on the way.
+  Eigen::Vector3d lo = shapes.front().aabb_min, hi = shapes.front().aabb_max;
+  for (const auto& s : shapes) {
+    lo = lo.cwiseMin(s.aabb_min);
+    hi = hi.cwiseMax(s.aabb_max);
+  }
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
+  int depth = 0;
+  while (tree_.nodeHasChildren(node) && node->getLogOdds() >= occupied_log_odds_ &&
+         node->getLogOdds() > free_log_odds_) {
+    unsigned child = 0;
+    bool inside_one = true;
+    for (int j = 0; j < 3; ++j) {
+      const double mid = (min[j] + max[j]) * 0.5;
+      if (lo[j] > mid) {
+        child |= 1u << j;
+      } else if (!(hi[j] < mid)) {
+        inside_one = false;
+      }
+    }
+    if (!inside_one) break;
+    if (!tree_.nodeChildExists(node, child)) return result;  // all in unknown space
+    Eigen::Vector3d child_min, child_max;
+    childCube(min, max, child, child_min, child_max);
+    node = tree_.getNodeChild(node, child);
+    min = child_min;
+    max = child_max;
+    ++depth;
+  }
+  // Then each shape on its own, in the order given, from that node.
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
     Descent d;
-    d.shapes = shapes.data() + first;
-    d.offset = static_cast<int>(first);
-    const std::uint64_t all = n == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << n) - 1;
-    const bool hit = descend(d, root, min, max, 0, all);
-    total.boxes_tested += d.result.boxes_tested;
+    d.shapes = &shapes[k];
+    d.offset = static_cast<int>(k);
+    const bool hit = descend(d, node, min, max, depth, 1);
+    result.boxes_tested += d.result.boxes_tested;
     if (hit) {
-      d.result.boxes_tested = total.boxes_tested;
+      d.result.boxes_tested = result.boxes_tested;
       return d.result;
     }
   }
-  return total;
+  return result;
 }
 
 bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,

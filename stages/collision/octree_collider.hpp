@@ -18,10 +18,12 @@
 #include <octomap/OcTree.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "stages/collision/shapes.hpp"
@@ -51,9 +53,12 @@ struct ClearanceResult {
   std::size_t boxes_tested = 0;  ///< node cubes whose distance was computed
 };
 
-/// A shape placed in the world with what the cube tests need, computed once per query: its
-/// axis-aligned bounding box and, per kind, the segment (sphere, capsule) or the separating axes
-/// with the shape's own projection interval on each (box, convex hull).
+struct PreparedGeometry;
+
+/// A shape placed in the world with what the cube tests need: its axis-aligned bounding box and,
+/// per kind, the segment (sphere, capsule) or the world vertices (box, convex hull) with the
+/// separating axes, which are made on the first exact cube test (most placed shapes never need
+/// one). So a PlacedShape belongs to one thread at a time.
 struct PlacedShape {
   enum class Kind { Segment, Polytope };
   Kind kind = Kind::Segment;
@@ -61,19 +66,40 @@ struct PlacedShape {
   Eigen::Vector3d aabb_max = Eigen::Vector3d::Zero();
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< Segment: from a to b (a == b for a sphere)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double radius_m = 0.0;  ///< Segment: radius
-  struct Axis {
-    Eigen::Vector3d direction;  ///< not normalized
-    Eigen::Vector3d abs_direction;
-    double min, max;  ///< the shape's projection onto direction
-  };
-  /// Polytope: the shape's face normals and the cross products of its edge directions with the
-  /// world axes (the world axes themselves are the bounding box test).
-  std::vector<Axis> axes;
+  double radius_m = 0.0;                                        ///< Segment: radius
+  Eigen::Matrix3Xd vertices;                                    ///< Polytope: in the world
+  Eigen::Matrix3d R_world_shape = Eigen::Matrix3d::Identity();  ///< Polytope: its orientation
+  /// Polytope: its normals and edges (place() keeps a pointer: the prepared geometry must outlive
+  /// the placed shape, unless `owned` holds it).
+  const PreparedGeometry* prepared = nullptr;
+  std::shared_ptr<const PreparedGeometry> owned;
+  /// Polytope, made on first use: the separating axes beside the world axes (those are the
+  /// bounding box test) — the face normals and the edge directions crossed with the world axes,
+  /// one column each, not normalized —, their absolute values, and the shape's interval on each
+  /// (each made when its axis is first tested).
+  mutable bool axes_ready = false;
+  mutable Eigen::Matrix3Xd axes;
+  mutable Eigen::Matrix3Xd abs_axes;
+  mutable Eigen::VectorXd axis_min, axis_max;
 };
 
-/// Places a shape (its pose is T_world_shape). A hull's triangles must bound a convex polyhedron
-/// (shapes.hpp: loaders check it); degenerate faces and edges are skipped.
+/// A geometry with what placing it needs, computed once (for a hull: its distinct face normals
+/// and edge directions): prepare a robot link once, place it for every query.
+struct PreparedGeometry {
+  Geometry geometry;
+  std::vector<Eigen::Vector3d> vertices;  ///< box corners or hull vertices, shape frame
+  std::vector<Eigen::Vector3d> normals;   ///< distinct face normal directions, shape frame
+  std::vector<Eigen::Vector3d> edges;     ///< distinct edge directions, shape frame
+};
+
+/// A hull's triangles must bound a convex polyhedron (shapes.hpp: loaders check it); degenerate
+/// faces and edges are skipped.
+[[nodiscard]] PreparedGeometry prepare(const Geometry& geometry);
+
+/// Places a prepared geometry at T_world_shape.
+[[nodiscard]] PlacedShape place(const PreparedGeometry& geometry,
+                                const Eigen::Isometry3d& T_world_shape);
+/// prepare() and place() in one (its pose is T_world_shape).
 [[nodiscard]] PlacedShape place(const Shape& shape);
 
 /// Whether the placed shape and the closed cube [min, max] share a point (exact: segment-box
@@ -89,8 +115,12 @@ class OctreeCollider {
 
   /// Whether the shape (placed in the map's frame) touches an obstacle; stops at the first.
   [[nodiscard]] CollisionResult collides(const Shape& shape) const;
-  /// Whether any of the shapes (one robot state) touches an obstacle: one descent for all of them,
-  /// each node tested only against the shapes whose tests its parent passed; stops at the first.
+  /// Whether any of the shapes (one robot state) touches an obstacle. The descent is shared from
+  /// the root down to the deepest node whose cube holds every shape's bounding box; from there
+  /// each shape descends on its own, in the order given (list the likeliest to collide first,
+  /// e.g. the tool), and the query stops at the first obstacle. (Descending with all shapes at
+  /// once, each node tested against every shape its parent passed, tested 1.5-3x more boxes on
+  /// the benchmark's arm states.)
   [[nodiscard]] CollisionResult collides(const std::vector<Shape>& shapes) const;
   /// The same for shapes placed already (place() once, query many maps).
   [[nodiscard]] CollisionResult collides(const std::vector<PlacedShape>& shapes) const;
