@@ -136,8 +136,7 @@ TEST(OctreeCollider, BatchAgreesWithSingleQueries) {
     ASSERT_EQ(batch.collides, first >= 0) << state;
     if (batch.collides) {
       ++colliding_states;
-      ASSERT_GE(batch.shape_index, 0);
-      EXPECT_TRUE(collider.collides(shapes[batch.shape_index]).collides);
+      EXPECT_EQ(batch.shape_index, first);  // the shapes are tried in order
     }
   }
   EXPECT_GT(colliding_states, 30);
@@ -159,6 +158,12 @@ TEST(OctreeCollider, UnknownSpaceIsFreeAsInFcl) {
   EXPECT_FALSE(fcl.collides(in_unknown));
   EXPECT_FALSE(collider.collides(in_free).collides);
   EXPECT_FALSE(fcl.collides(in_free));
+  // A state wholly in unknown space ends in the shared part of the descent.
+  const Shape also_in_unknown = at(Capsule{0.02, 0.1}, {0.6, 0.6, 0.6});
+  EXPECT_FALSE(collider.collides(std::vector<Shape>{in_unknown, also_in_unknown}).collides);
+  EXPECT_FALSE(fcl.collides(also_in_unknown));
+  EXPECT_TRUE(collider.collides(std::vector<Shape>{in_unknown, in_free, on_obstacle}).collides);
+  EXPECT_EQ(collider.collides(std::vector<Shape>{in_unknown, in_free, on_obstacle}).shape_index, 2);
   const CollisionResult hit = collider.collides(on_obstacle);
   EXPECT_TRUE(hit.collides);
   EXPECT_TRUE(fcl.collides(on_obstacle));
