@@ -1,0 +1,361 @@
+#include "stages/collision/octree_collider.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <type_traits>
+#include <utility>
+
+#include "pipeline/core/error.hpp"
+#include "stages/multimap/area.hpp"
+
+namespace cellmap::collision {
+
+namespace {
+
+double pointCubeDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& min,
+                                const Eigen::Vector3d& max) {
+  const Eigen::Vector3d e = (min - p).cwiseMax(p - max).cwiseMax(0.0);
+  return e.squaredNorm();
+}
+
+bool aabbOverlap(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  return (s.aabb_min.array() <= max.array()).all() && (min.array() <= s.aabb_max.array()).all();
+}
+
+// Appends v unless it is parallel (or anti-parallel) to one already there, to rounding, or
+// degenerate.
+void addDistinctDirection(std::vector<Eigen::Vector3d>& directions, const Eigen::Vector3d& v) {
+  if (!(v.squaredNorm() > 1e-30)) return;
+  for (const auto& d : directions) {
+    if (d.cross(v).squaredNorm() <= 1e-24 * d.squaredNorm() * v.squaredNorm()) return;
+  }
+  directions.push_back(v);
+}
+
+PlacedShape placeSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) {
+  PlacedShape s;
+  s.a = a;
+  s.b = b;
+  s.radius_m = radius;
+  s.aabb_min = a.cwiseMin(b).array() - radius;
+  s.aabb_max = a.cwiseMax(b).array() + radius;
+  return s;
+}
+
+}  // namespace
+
+PreparedGeometry prepare(const Geometry& geometry) {
+  PreparedGeometry p;
+  p.geometry = geometry;
+  if (const auto* box = std::get_if<Box>(&geometry)) {
+    for (int i = 0; i < 8; ++i) {
+      const Eigen::Vector3d sign(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5);
+      p.vertices.push_back(sign.cwiseProduct(box->size));
+    }
+    for (int j = 0; j < 3; ++j) {
+      p.normals.push_back(Eigen::Vector3d::Unit(j));
+      p.edges.push_back(Eigen::Vector3d::Unit(j));
+    }
+  } else if (const auto* hull = std::get_if<ConvexHull>(&geometry)) {
+    p.vertices = hull->vertices;
+    // Each edge with the normals of its triangles: an edge between two coplanar triangles (a
+    // polygon split into triangles) is no edge of the polyhedron and adds no axis.
+    std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> edge_normals;
+    for (const auto& t : hull->triangles) {
+      const Eigen::Vector3d &v0 = p.vertices[t[0]], &v1 = p.vertices[t[1]], &v2 = p.vertices[t[2]];
+      const Eigen::Vector3d n = (v1 - v0).cross(v2 - v0);
+      addDistinctDirection(p.normals, n);
+      for (int i = 0; i < 3; ++i) {
+        const int a = t[i], b = t[(i + 1) % 3];
+        edge_normals[{std::min(a, b), std::max(a, b)}].push_back(n);
+      }
+    }
+    for (const auto& [edge, normals] : edge_normals) {
+      const bool flat = normals.size() == 2 &&
+                        normals[0].cross(normals[1]).squaredNorm() <=
+                            1e-24 * normals[0].squaredNorm() * normals[1].squaredNorm() &&
+                        normals[0].dot(normals[1]) > 0.0;
+      if (!flat) addDistinctDirection(p.edges, p.vertices[edge.second] - p.vertices[edge.first]);
+    }
+  }
+  return p;
+}
+
+PlacedShape place(const PreparedGeometry& geometry, const Eigen::Isometry3d& T) {
+  if (const auto* sphere = std::get_if<Sphere>(&geometry.geometry))
+    return placeSegment(T.translation(), T.translation(), sphere->radius);
+  if (const auto* capsule = std::get_if<Capsule>(&geometry.geometry)) {
+    return placeSegment(T * Eigen::Vector3d(0, 0, -0.5 * capsule->length),
+                        T * Eigen::Vector3d(0, 0, 0.5 * capsule->length), capsule->radius);
+  }
+  PlacedShape s;
+  s.kind = PlacedShape::Kind::Polytope;
+  const Eigen::Index n_vertices = static_cast<Eigen::Index>(geometry.vertices.size());
+  s.vertices.resize(3, n_vertices);
+  for (Eigen::Index i = 0; i < n_vertices; ++i) s.vertices.col(i) = T * geometry.vertices[i];
+  s.aabb_min = s.vertices.rowwise().minCoeff();
+  s.aabb_max = s.vertices.rowwise().maxCoeff();
+  s.R_world_shape = T.linear();
+  s.prepared = &geometry;
+  return s;
+}
+
+PlacedShape place(const Shape& shape) {
+  auto prepared = std::make_shared<const PreparedGeometry>(prepare(shape.geometry));
+  PlacedShape s = place(*prepared, shape.pose);
+  if (s.kind == PlacedShape::Kind::Polytope) s.owned = std::move(prepared);
+  return s;
+}
+
+namespace {
+
+// The separating axes of a placed polytope: its face normals and its edge directions crossed with
+// the world axes, each with the polytope's projection interval.
+void makeAxes(const PlacedShape& s) {
+  const PreparedGeometry& g = *s.prepared;
+  s.axes.resize(3, static_cast<Eigen::Index>(g.normals.size() + 3 * g.edges.size()));
+  Eigen::Index k = 0;
+  for (const auto& n : g.normals) s.axes.col(k++) = s.R_world_shape * n;
+  for (const auto& e : g.edges) {
+    const Eigen::Vector3d w = s.R_world_shape * e;
+    for (int j = 0; j < 3; ++j) {
+      const Eigen::Vector3d axis = w.cross(Eigen::Vector3d::Unit(j));
+      if (axis.squaredNorm() > 1e-30 * w.squaredNorm()) s.axes.col(k++) = axis;  // not along j
+    }
+  }
+  s.axes.conservativeResize(3, k);
+  s.abs_axes = s.axes.cwiseAbs();
+  // The intervals are made axis by axis when first tested (NaN until then): a separating axis
+  // found early spares the rest.
+  s.axis_min.setConstant(k, std::numeric_limits<double>::quiet_NaN());
+  s.axis_max.resize(k);
+  s.axes_ready = true;
+}
+
+Voxel voxelOf(const Eigen::Vector3d& min, const Eigen::Vector3d& max, int depth) {
+  return {0.5 * (min + max), max.x() - min.x(), depth};
+}
+
+// Child i's cube, as FCL's computeChildBV makes it (bit 0: x, bit 1: y, bit 2: z upper half), so
+// both engines test the very same boxes.
+void childCube(const Eigen::Vector3d& min, const Eigen::Vector3d& max, unsigned i,
+               Eigen::Vector3d& child_min, Eigen::Vector3d& child_max) {
+  for (int j = 0; j < 3; ++j) {
+    const double mid = (min[j] + max[j]) * 0.5;
+    if (i & (1u << j)) {
+      child_min[j] = mid;
+      child_max[j] = max[j];
+    } else {
+      child_min[j] = min[j];
+      child_max[j] = mid;
+    }
+  }
+}
+
+double cubeDistance(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  const double d2 = s.a == s.b ? pointCubeDistanceSquared(s.a, min, max)
+                               : multimap::segmentBoxDistanceSquared(s.a, s.b, min, max);
+  return std::max(0.0, std::sqrt(d2) - s.radius_m);
+}
+
+}  // namespace
+
+bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  if (!aabbOverlap(s, min, max)) return false;
+  // A cube holding the shape's bounding box holds the shape (the large cubes near the root).
+  if ((min.array() <= s.aabb_min.array()).all() && (s.aabb_max.array() <= max.array()).all())
+    return true;
+  if (s.kind == PlacedShape::Kind::Segment) {
+    // The cube's centre against the segment decides most cubes: beyond the radius plus the
+    // cube's circumscribed ball, no; within the radius plus its inscribed ball, yes.
+    const Eigen::Vector3d center = 0.5 * (min + max);
+    const double half = 0.5 * (max.x() - min.x());
+    const double c2 = multimap::pointSegmentDistanceSquared(center, s.a, s.b);
+    const double outer = s.radius_m + half * std::sqrt(3.0), inner = s.radius_m + half;
+    if (c2 > outer * outer) return false;
+    if (c2 <= inner * inner) return true;
+    const double d2 = s.a == s.b ? pointCubeDistanceSquared(s.a, min, max)
+                                 : multimap::segmentBoxDistanceSquared(s.a, s.b, min, max);
+    return d2 <= s.radius_m * s.radius_m;
+  }
+  if (!s.axes_ready) makeAxes(s);
+  const Eigen::Vector3d center = 0.5 * (min + max);
+  const Eigen::Vector3d half = 0.5 * (max - min);
+  for (Eigen::Index k = 0; k < s.axes.cols(); ++k) {
+    if (std::isnan(s.axis_min[k])) {
+      const auto projections = s.axes.col(k).transpose() * s.vertices;
+      s.axis_min[k] = projections.minCoeff();
+      s.axis_max[k] = projections.maxCoeff();
+    }
+    const double c = s.axes.col(k).dot(center);
+    const double r = s.abs_axes.col(k).dot(half);
+    if (c + r < s.axis_min[k] || c - r > s.axis_max[k]) return false;
+  }
+  return true;
+}
+
+struct OctreeCollider::Descent {
+  const PlacedShape* shapes = nullptr;  // at most 64 of them, one bit each in a mask
+  int offset = 0;                       // index of shapes[0] in the caller's list
+  CollisionResult result;
+};
+
+OctreeCollider::OctreeCollider(const octomap::OcTree& tree)
+    : tree_(tree),
+      occupied_log_odds_(tree.getOccupancyThresLog()),
+      free_log_odds_(0.0f),
+      root_half_m_(static_cast<double>(1u << tree.getTreeDepth()) * tree.getResolution() / 2) {}
+
+CollisionResult OctreeCollider::collides(const Shape& shape) const {
+  return collides(std::vector<PlacedShape>{place(shape)});
+}
+
+CollisionResult OctreeCollider::collides(const std::vector<Shape>& shapes) const {
+  std::vector<PlacedShape> placed;
+  placed.reserve(shapes.size());
+  for (const auto& s : shapes) placed.push_back(place(s));
+  return collides(placed);
+}
+
+CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes) const {
+  CollisionResult result;
+  const octomap::OcTreeNode* node = tree_.getRoot();
+  if (node == nullptr || shapes.empty()) return result;
+  // The shared part: down from the root while one child's cube holds every shape's bounding box
+  // strictly inside (closed cubes: a box touching a face touches the neighbour too), where every
+  // shape's cube test would pass; the occupancy rules still apply on the way.
+  Eigen::Vector3d lo = shapes.front().aabb_min, hi = shapes.front().aabb_max;
+  for (const auto& s : shapes) {
+    lo = lo.cwiseMin(s.aabb_min);
+    hi = hi.cwiseMax(s.aabb_max);
+  }
+  Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
+  Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
+  int depth = 0;
+  while (tree_.nodeHasChildren(node) && node->getLogOdds() >= occupied_log_odds_ &&
+         node->getLogOdds() > free_log_odds_) {
+    unsigned child = 0;
+    bool inside_one = true;
+    for (int j = 0; j < 3; ++j) {
+      const double mid = (min[j] + max[j]) * 0.5;
+      if (lo[j] > mid) {
+        child |= 1u << j;
+      } else if (!(hi[j] < mid)) {
+        inside_one = false;
+      }
+    }
+    if (!inside_one) break;
+    if (!tree_.nodeChildExists(node, child)) return result;  // all in unknown space
+    Eigen::Vector3d child_min, child_max;
+    childCube(min, max, child, child_min, child_max);
+    node = tree_.getNodeChild(node, child);
+    min = child_min;
+    max = child_max;
+    ++depth;
+  }
+  // Then each shape on its own, in the order given, from that node.
+  for (std::size_t k = 0; k < shapes.size(); ++k) {
+    Descent d;
+    d.shapes = &shapes[k];
+    d.offset = static_cast<int>(k);
+    const bool hit = descend(d, node, min, max, depth, 1);
+    result.boxes_tested += d.result.boxes_tested;
+    if (hit) {
+      d.result.boxes_tested = result.boxes_tested;
+      return d.result;
+    }
+  }
+  return result;
+}
+
+bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
+                             const Eigen::Vector3d& min, const Eigen::Vector3d& max, int depth,
+                             std::uint64_t active) const {
+  // FCL's rules (see the header): a leaf is an obstacle iff occupied; an inner node is opened iff
+  // it is neither free nor uncertain.
+  const float log_odds = node->getLogOdds();
+  const bool leaf = !tree_.nodeHasChildren(node);
+  if (log_odds < occupied_log_odds_ || (!leaf && log_odds <= free_log_odds_)) return false;
+  std::uint64_t touching = 0;
+  for (std::uint64_t bits = active; bits != 0; bits &= bits - 1) {
+    const int i = __builtin_ctzll(bits);
+    ++d.result.boxes_tested;
+    if (intersectsCube(d.shapes[i], min, max)) touching |= std::uint64_t{1} << i;
+  }
+  if (touching == 0) return false;
+  if (leaf) {
+    d.result.collides = true;
+    d.result.shape_index = d.offset + __builtin_ctzll(touching);
+    d.result.voxel = voxelOf(min, max, depth);
+    return true;
+  }
+  Eigen::Vector3d child_min, child_max;
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree_.nodeChildExists(node, i)) continue;
+    childCube(min, max, i, child_min, child_max);
+    if (descend(d, tree_.getNodeChild(node, i), child_min, child_max, depth + 1, touching))
+      return true;
+  }
+  return false;
+}
+
+ClearanceResult OctreeCollider::clearance(const Shape& shape, double max_distance_m) const {
+  if (!std::holds_alternative<Sphere>(shape.geometry) &&
+      !std::holds_alternative<Capsule>(shape.geometry))
+    throw Error("clearance: only spheres and capsules are supported, not boxes or hulls");
+  ClearanceResult r;
+  r.distance_m = max_distance_m;
+  const octomap::OcTreeNode* root = tree_.getRoot();
+  if (root == nullptr) return r;
+  const PlacedShape s = place(shape);
+  const Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
+  const Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
+  ++r.boxes_tested;
+  const double lb = cubeDistance(s, min, max);
+  if (lb <= max_distance_m && root->getLogOdds() >= occupied_log_odds_)
+    nearest(r, s, root, min, max, 0, lb);
+  if (!r.found) r.distance_m = std::numeric_limits<double>::infinity();
+  return r;
+}
+
+void OctreeCollider::nearest(ClearanceResult& r, const PlacedShape& s,
+                             const octomap::OcTreeNode* node, const Eigen::Vector3d& min,
+                             const Eigen::Vector3d& max, int depth, double lower_bound_m) const {
+  // The node is occupied (its log-odds, the maximum below it, reaches the threshold) and its cube
+  // may hold something nearer than the best so far.
+  if (!tree_.nodeHasChildren(node)) {
+    r.found = true;
+    r.distance_m = lower_bound_m;
+    r.voxel = voxelOf(min, max, depth);
+    return;
+  }
+  struct Child {
+    double lower_bound;
+    unsigned index;
+    Eigen::Vector3d min, max;
+  };
+  std::array<Child, 8> children;
+  std::size_t n = 0;
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree_.nodeChildExists(node, i)) continue;
+    if (tree_.getNodeChild(node, i)->getLogOdds() < occupied_log_odds_) continue;
+    Child& c = children[n++];
+    c.index = i;
+    childCube(min, max, i, c.min, c.max);
+    ++r.boxes_tested;
+    c.lower_bound = cubeDistance(s, c.min, c.max);
+  }
+  for (std::size_t i = 1; i < n; ++i) {  // insertion sort of at most 8 (std::sort trips GCC 12)
+    for (std::size_t j = i; j > 0 && children[j - 1].lower_bound > children[j].lower_bound; --j)
+      std::swap(children[j - 1], children[j]);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    const Child& c = children[k];
+    const bool better = r.found ? c.lower_bound < r.distance_m : c.lower_bound <= r.distance_m;
+    if (!better) break;  // sorted: the rest are no nearer
+    nearest(r, s, tree_.getNodeChild(node, c.index), c.min, c.max, depth + 1, c.lower_bound);
+  }
+}
+
+}  // namespace cellmap::collision
