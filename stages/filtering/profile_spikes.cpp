@@ -11,18 +11,21 @@ namespace cellmap {
 namespace {
 
 /// One point of a profile in the sensor frame: the angle of its ray in the laser plane (seen from
-/// the emitter, the sensor origin) and its range (z). Range noise runs along the ray, so it moves
-/// a point in range only, never in angle.
+/// the emitter, the sensor origin), its range (z) and its x. Range noise runs along the ray, so
+/// it moves a point in range only, never in angle.
 struct ProfilePoint {
   double along = 0.0;  ///< ray angle, rad
   double range = 0.0;
   std::size_t index = 0;  ///< in the cloud
+  double x = 0.0;         ///< across the laser line (m)
 };
 
 enum class Verdict { Keep, Spike, Mixed };
 
 /// The range a side of the run predicts at `along`: linear through its two points nearest the
-/// run, or constant when it has one (or the two share a position).
+/// run, or constant when it has one (or the two share a position). (Intersecting the ray with the
+/// side's straight line in the laser plane would be exact for a plane, but at grazing incidence a
+/// line through two noisy points is far less stable than range against angle.)
 double extrapolate(const ProfilePoint& near, const ProfilePoint* far, double along) {
   if (far == nullptr || std::abs(near.along - far->along) < 1e-9) return near.range;
   const double slope = (near.range - far->range) / (near.along - far->along);
@@ -91,7 +94,7 @@ ProfileSpikeResult profileSpikes(const SensorCloud& cloud, const ProfileSpikeOpt
     points.clear();
     for (std::size_t n = start[k]; n < start[k + 1]; ++n) {
       const Eigen::Vector3d s = T_sensor_world * cloud.points[order[n]].cast<double>();
-      points.push_back({std::atan2(s.x(), s.z()), s.z(), order[n]});
+      points.push_back({std::atan2(s.x(), s.z()), s.z(), order[n], s.x()});
     }
     std::sort(points.begin(), points.end(), [](const ProfilePoint& a, const ProfilePoint& b) {
       return a.along < b.along || (a.along == b.along && a.index < b.index);
@@ -100,7 +103,12 @@ ProfileSpikeResult profileSpikes(const SensorCloud& cloud, const ProfileSpikeOpt
     // Pieces between gaps along the line; runs are judged inside a piece only.
     for (std::size_t b = 0; b < points.size();) {
       std::size_t e = b + 1;
-      while (e < points.size() && points[e].along - points[e - 1].along <= options.max_gap_m) ++e;
+      while (e < points.size() &&
+             (points[e].along - points[e - 1].along) *
+                     std::min(std::hypot(points[e].x, points[e].range),
+                              std::hypot(points[e - 1].x, points[e - 1].range)) <=
+                 options.max_gap_m)
+        ++e;
       const std::vector<ProfilePoint> piece(points.begin() + static_cast<std::ptrdiff_t>(b),
                                             points.begin() + static_cast<std::ptrdiff_t>(e));
       b = e;

@@ -15,6 +15,12 @@
 ///
 /// A slanted surface, however steep, continues its neighbours' line and stays. Every surviving
 /// point keeps its profile (and so its sensor origin).
+///
+/// What it cannot tell apart: a steep face that shows max_run points or fewer between two other
+/// surfaces (the side of a board or a rim, seen almost edge-on) looks exactly like a mixed pixel
+/// and is removed. Measured on a clean simulation of datasets/box_on_pallet (no outliers, 0.15 mm
+/// range noise), every removal of which is such a point at a convex edge: 0.42 % of the points
+/// with threshold 1 mm and max_run 2, 0.19 % with max_run 1, 0.12 % with max_run 1 and 2 mm.
 #include <cstddef>
 
 #include "pipeline/core/sensor_cloud.hpp"

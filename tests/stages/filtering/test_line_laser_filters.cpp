@@ -145,6 +145,26 @@ TEST(ProfileSpikes, IsolatedPointsOnlyWhenAsked) {
   EXPECT_EQ(r.cloud.size(), 20u);
 }
 
+// max_gap is a distance across the line (angle apart times range), not an angle: at 0.25 m,
+// points 2 mm apart are 8 mrad apart, more than 5 mrad, and still neighbours.
+TEST(ProfileSpikes, MaxGapIsADistanceAtTheNearerRange) {
+  SensorCloud c;
+  c.passes = {"p"};
+  c.profiles.resize(1);
+  for (int i = 0; i < 21; ++i) {
+    const float range = i == 10 ? 0.27f : 0.25f;  // one spike 20 mm off the flat line
+    c.push(Eigen::Vector3f(0.002f * (i - 10) * range / 0.25f, 0.0f, range), 0);
+  }
+  ProfileSpikeOptions o;
+  o.remove_isolated = true;
+  const ProfileSpikeResult r = profileSpikes(c, o);
+  EXPECT_EQ(r.spikes, 1u);
+  EXPECT_EQ(r.isolated, 0u);
+  EXPECT_EQ(r.cloud.size(), 20u);
+  o.max_gap_m = 0.0015;  // now every point is alone
+  EXPECT_EQ(profileSpikes(c, o).isolated, 21u);
+}
+
 TEST(ProfileSpikes, BadOptionsNameTheirKey) {
   ProfileSpikeOptions o;
   o.max_run = 0;
