@@ -1,23 +1,29 @@
-// bench_collision [--map MAP.bt|.ot] [--path PATH.yaml] [--queries N] [--runs R] [--seed S]
+// bench_collision [--map MAP.bt|.ot] [--states N] [--runs R] [--seed S] [--step M]
+//                 [--robots NAME,NAME,...]
 //
-// Collision queries side by side in one run, the same queries for every engine and map:
-//   FCL   fcl::collide() of fcl::Capsule/Convex/... against fcl::OcTree over the map (geometries
-//         made once per query shape, as a planner would; one contact, libccd)
-//   ours  OctreeCollider::collides() (geometries prepared once, placed per query; a robot state
-//         in one descent)
-// on the full-resolution map and on its Multimaps with the paper's three parametrizations around
-// test case 1. Query sets:
-//   near part   single capsules and convex hulls (20-60 mm) within 30 mm of the box's occupied
-//   voxels arm states  6 shapes per state: a tool capsule and a wrist hull at a point near the box,
-//   then
-//               4 link capsules (r 40-60 mm, 200-400 mm) going up and away (a random arm pose)
-//   path sweep  the same arm with its tool point along test case 1 (20 mm above the rim), tool
-//               pointing down
-// Every query runs R times (default 5) and keeps its fastest time. Per engine and map: queries/s
-// (from the sum of those times), median and p99 per query, boxes tested (ours), agreement of our
-// verdict with FCL's on the same map, misses and false collisions against FCL on the full map, and
-// the ratios FCL-full / FCL-Multimap and FCL-full / ours (total time). Without --map the map is
-// built as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm). Release build only.
+// Collision queries of real robots side by side in one run, the same robot states for every
+// engine and map:
+//   FCL   fcl::collide() of each link's and the tool's fcl geometry against fcl::OcTree over the
+//         map (geometries made once per robot, moved per state, as a planner does; one contact,
+//         libccd), stopping at the first colliding shape
+//   ours  OctreeCollider::collides() of the state's shapes (prepared once per robot, placed per
+//         state; a robot state in one descent)
+// on the full-resolution map and, per test case, on its Multimaps: the paper's three
+// parametrizations (M1-M3, 25.6 mm innermost voxels) and M1 with its innermost area at the map's
+// own resolution (M1f). Robots (tests/stages/collision/robot_workloads.hpp): cellmap_arm, the
+// KUKA KR 16-2 and the ABB IRB 2400 of ../shared/data/robots (skipped when absent), all standing
+// where datasets/robots/cellmap_arm/robot.yaml puts cellmap_arm, with its torch. Workloads:
+//   arm states  N joint vectors (default 10^4) uniform within the limits, kept when the TCP lies
+//               in the box around both test cases' paths grown by 0.25 m and the arm does not
+//               collide with itself
+//   path sweep  a tool pose every M (default 1 mm) along the case's world path, torch down, IK
+//               nearest to the previous state (self-colliding solutions dropped)
+// Every query runs R times (default 3) and keeps its fastest time. Per engine and map: queries/s
+// (from the sum of those times), median and p99 per query, boxes tested (ours), agreement with
+// FCL on the same map, misses and false collisions against the full map, the false collisions of
+// ours split by where the obstacle it found lies (inside / outside the innermost area), and the
+// ratio FCL-full / this row (total time). Without --map the map is built as config/default.yaml
+// builds it (datasets/box_on_pallet, 3.2 mm). Release build only.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -25,6 +31,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,134 +41,70 @@
 #include "stages/mapping/octree_io.hpp"
 #include "stages/multimap/multimap.hpp"
 #include "tests/stages/collision/collision_test_maps.hpp"
-#include "tests/stages/collision/collision_test_shapes.hpp"
+#include "tests/stages/collision/robot_workloads.hpp"
+#include "tests/support/test_support.hpp"
 
-namespace fs = std::filesystem;
 namespace col = cellmap::collision;
 namespace mm = cellmap::multimap;
+using cellmap::Pose;
 
 namespace {
 
-using State = std::vector<col::Shape>;  // one query: any shape colliding is a collision
-
 struct Args {
   std::string map;
-  std::string path;
-  std::size_t queries = 2000;
-  int runs = 5;
+  std::size_t states = 10000;
+  int runs = 3;
   unsigned seed = 20261213;
+  double step_m = 0.001;
+  std::vector<std::string> robots{"cellmap_arm", "kuka_kr16_2", "abb_irb2400"};
 };
 
 Args parseArgs(int argc, char** argv) {
   Args a;
-  a.path = std::string(CELLMAP_SOURCE_DIR) + "/datasets/box_on_pallet/paths/case1_edge_world.yaml";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 < argc && arg == "--map") {
       a.map = argv[++i];
-    } else if (i + 1 < argc && arg == "--path") {
-      a.path = argv[++i];
-    } else if (i + 1 < argc && arg == "--queries") {
-      a.queries = static_cast<std::size_t>(std::max(1, std::atoi(argv[++i])));
+    } else if (i + 1 < argc && arg == "--states") {
+      a.states = static_cast<std::size_t>(std::max(1, std::atoi(argv[++i])));
     } else if (i + 1 < argc && arg == "--runs") {
       a.runs = std::max(1, std::atoi(argv[++i]));
     } else if (i + 1 < argc && arg == "--seed") {
       a.seed = static_cast<unsigned>(std::atoi(argv[++i]));
+    } else if (i + 1 < argc && arg == "--step") {
+      a.step_m = std::max(1e-4, std::atof(argv[++i]));
+    } else if (i + 1 < argc && arg == "--robots") {
+      a.robots.clear();
+      std::stringstream list(argv[++i]);
+      for (std::string name; std::getline(list, name, ',');) a.robots.push_back(name);
     } else {
       std::fprintf(stderr,
-                   "usage: bench_collision [--map MAP.bt|.ot] [--path PATH.yaml] [--queries N] "
-                   "[--runs R] [--seed S]\n");
+                   "usage: bench_collision [--map MAP.bt|.ot] [--states N] [--runs R] [--seed S] "
+                   "[--step M] [--robots cellmap_arm,kuka_kr16_2,abb_irb2400]\n");
       std::exit(2);
     }
   }
   return a;
 }
 
-Eigen::Isometry3d alongZ(const Eigen::Vector3d& from, const Eigen::Vector3d& direction,
-                         double length) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), direction.normalized())
-                   .toRotationMatrix();
-  T.translation() = from + 0.5 * length * direction.normalized();
-  return T;
-}
-
-// A random direction within `max_angle` of `axis`.
-Eigen::Vector3d directionNear(std::mt19937& rng, const Eigen::Vector3d& axis, double max_angle) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Eigen::Vector3d side = axis.cross(Eigen::Vector3d(g(rng), g(rng), g(rng))).normalized();
-  return Eigen::AngleAxisd(max_angle * u(rng), side) * axis.normalized();
-}
-
-// A random arm pose whose tool point is `tcp`, tool pointing roughly along `tool_direction`
-// (from the flange to the tool point).
-State armAt(std::mt19937& rng, const Eigen::Vector3d& tcp, const Eigen::Vector3d& tool_direction) {
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  State s;
-  const Eigen::Vector3d up = -directionNear(rng, tool_direction, 0.3);
-  const double tool_length = 0.08 + 0.07 * u(rng), tool_radius = 0.01 + 0.01 * u(rng);
-  col::Shape tool{col::Capsule{tool_radius, tool_length},
-                  alongZ(tcp + tool_radius * up, up, tool_length)};
-  s.push_back(tool);
-  Eigen::Vector3d joint = tcp + (tool_length + 2 * tool_radius) * up;
-  col::Shape wrist{col::test::randomHull(rng, 0.08), alongZ(joint, up, 0.08)};
-  s.push_back(wrist);
-  joint += 0.08 * up;
-  Eigen::Vector3d direction = up;
-  for (int link = 0; link < 4; ++link) {
-    direction = directionNear(rng, Eigen::Vector3d(direction.x(), direction.y(), 1.0), 1.2);
-    const double length = 0.2 + 0.2 * u(rng), radius = 0.04 + 0.02 * u(rng);
-    s.push_back(
-        {col::Capsule{radius, length}, alongZ(joint + radius * direction, direction, length)});
-    joint += (length + radius) * direction;
-  }
-  return s;
-}
-
-struct QuerySet {
+// One robot's queries: its shapes (geometry and order fixed) and their world poses per state.
+struct Workload {
   std::string name;
-  std::vector<State> states;
+  std::vector<col::Shape> shapes;
+  std::vector<std::vector<Pose>> poses;  // per state, one per shape
 };
 
-std::vector<QuerySet> makeQueries(std::mt19937& rng, const octomap::OcTree& source,
-                                  const cellmap::ProcessPath& path, std::size_t n) {
-  // The box: its occupied voxels above the pallet deck, within 0.3 m of the path's middle.
-  const Eigen::Vector3d middle =
-      0.5 * (path.waypoints.front().position + path.waypoints.back().position);
-  std::vector<Eigen::Vector3d> part;
-  for (const auto& c : col::test::occupiedCenters(source)) {
-    if (c.z() > 0.16 && (c - middle).head<2>().norm() < 0.35) part.push_back(c);
-  }
-  if (part.empty()) part = col::test::occupiedCenters(source);
-  std::vector<QuerySet> sets(3);
-  sets[0].name = "near part";
-  for (auto& s :
-       col::test::shapesNear(rng, part, n, 0.04, 0.03, col::test::Kinds::CapsulesAndHulls))
-    sets[0].states.push_back({s});
-  sets[1].name = "arm states";
-  std::uniform_int_distribution<std::size_t> pick(0, part.size() - 1);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d tcp = part[pick(rng)] + 0.05 * Eigen::Vector3d(u(rng), u(rng), u(rng));
-    sets[1].states.push_back(armAt(rng, tcp, -Eigen::Vector3d::UnitZ()));
-  }
-  sets[2].name = "path sweep";
-  for (std::size_t i = 0; i < n; ++i) {
-    const double t = static_cast<double>(i) / static_cast<double>(std::max<std::size_t>(1, n - 1)) *
-                     static_cast<double>(path.segments());
-    const std::size_t seg = std::min(static_cast<std::size_t>(t), path.segments() - 1);
-    const Eigen::Vector3d tcp =
-        path.waypoints[seg].position +
-        (t - seg) * (path.waypoints[seg + 1].position - path.waypoints[seg].position);
-    sets[2].states.push_back(armAt(rng, tcp, -Eigen::Vector3d::UnitZ()));
-  }
-  return sets;
+Workload workload(const std::string& name, const cellmap::robot::RobotModel& robot,
+                  const std::vector<cellmap::robot::JointVector>& qs) {
+  Workload w{name, col::test::stateShapes(robot, qs.front()), {}};
+  for (const auto& q : qs) w.poses.push_back(col::test::statePoses(robot, q));
+  return w;
 }
 
 struct Timing {
   std::vector<double> seconds;  // per query
   std::vector<bool> verdicts;
+  std::vector<col::Voxel> voxels;  // ours: the obstacle found, per query
   std::size_t boxes = 0;
   [[nodiscard]] double total() const {
     double t = 0;
@@ -181,47 +124,51 @@ template <typename Query>
 Timing timeQueries(std::size_t n, int runs, const Query& query) {
   Timing t;
   t.seconds.assign(n, std::numeric_limits<double>::infinity());
+  t.verdicts.resize(n);
+  t.voxels.resize(n);
   for (int run = 0; run < runs; ++run) {
     std::size_t boxes = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const auto t0 = std::chrono::steady_clock::now();
-      const bool verdict = query(i, boxes);
+      const bool verdict = query(i, boxes, t.voxels[i]);
       t.seconds[i] =
           std::min(t.seconds[i],
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      if (run == 0) t.verdicts.push_back(verdict);
+      t.verdicts[i] = verdict;
     }
     t.boxes = boxes;
   }
   return t;
 }
 
-Timing timeFcl(const octomap::OcTree& tree, const std::vector<std::vector<col::FclShape>>& fcl,
-               int runs) {
+Timing timeFcl(const octomap::OcTree& tree, const Workload& w, int runs) {
   const col::FclOctree octree(tree);
-  return timeQueries(fcl.size(), runs, [&](std::size_t i, std::size_t&) {
-    for (const auto& shape : fcl[i])
-      if (octree.collides(shape)) return true;
+  std::vector<col::FclShape> fcl;
+  for (const auto& s : w.shapes) fcl.emplace_back(s);
+  return timeQueries(w.poses.size(), runs, [&](std::size_t i, std::size_t&, col::Voxel&) {
+    for (std::size_t k = 0; k < fcl.size(); ++k) {
+      fcl[k].setPose(w.poses[i][k]);
+      if (octree.collides(fcl[k])) return true;
+    }
     return false;
   });
 }
 
-// Our engine with each shape's geometry prepared once (as FCL's geometries are made once) and
-// placed per query.
-Timing timeOurs(const octomap::OcTree& tree, const std::vector<State>& states, int runs) {
-  std::vector<std::vector<col::PreparedGeometry>> prepared(states.size());
-  for (std::size_t i = 0; i < states.size(); ++i)
-    for (const auto& s : states[i]) prepared[i].push_back(col::prepare(s.geometry));
+Timing timeOurs(const octomap::OcTree& tree, const Workload& w, int runs) {
+  std::vector<col::PreparedGeometry> prepared;
+  for (const auto& s : w.shapes) prepared.push_back(col::prepare(s.geometry));
   const col::OctreeCollider collider(tree);
   std::vector<col::PlacedShape> placed;
-  return timeQueries(states.size(), runs, [&](std::size_t i, std::size_t& boxes) {
-    placed.clear();
-    for (std::size_t k = 0; k < states[i].size(); ++k)
-      placed.push_back(col::place(prepared[i][k], states[i][k].pose));
-    const col::CollisionResult r = collider.collides(placed);
-    boxes += r.boxes_tested;
-    return r.collides;
-  });
+  return timeQueries(w.poses.size(), runs,
+                     [&](std::size_t i, std::size_t& boxes, col::Voxel& voxel) {
+                       placed.clear();
+                       for (std::size_t k = 0; k < prepared.size(); ++k)
+                         placed.push_back(col::place(prepared[k], w.poses[i][k]));
+                       const col::CollisionResult r = collider.collides(placed);
+                       boxes += r.boxes_tested;
+                       voxel = r.voxel;
+                       return r.collides;
+                     });
 }
 
 std::size_t count(const std::vector<bool>& a, const std::vector<bool>& b, bool va, bool vb) {
@@ -230,17 +177,56 @@ std::size_t count(const std::vector<bool>& a, const std::vector<bool>& b, bool v
   return n;
 }
 
-void printRow(const char* map, const char* engine, std::size_t nodes, const Timing& t,
-              const Timing& fcl_same_map, const Timing& fcl_full, bool ours) {
+struct Map {
+  std::string name;
+  const octomap::OcTree* tree;
+  const mm::Multimap* multimap;  // null for the full map
+};
+
+void printRow(const Map& map, const char* engine, const Timing& t, const Timing& fcl_same_map,
+              const Timing& fcl_full, bool ours) {
   const std::size_t n = t.seconds.size();
   const std::size_t agree = count(t.verdicts, fcl_same_map.verdicts, true, true) +
                             count(t.verdicts, fcl_same_map.verdicts, false, false);
-  std::printf("%-5s %-5s %9zu %10.0f %9.1f %9.1f %9s %7zu/%-5zu %8zu %7zu %8zu %8.2f\n", map,
-              engine, nodes, static_cast<double>(n) / t.total(), t.quantile(0.5) * 1e6,
-              t.quantile(0.99) * 1e6, ours ? std::to_string(t.boxes / n).c_str() : "-", agree, n,
+  const std::size_t false_collisions = count(fcl_full.verdicts, t.verdicts, false, true);
+  std::string split = "-";
+  if (ours && map.multimap != nullptr) {
+    std::size_t inside = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (fcl_full.verdicts[i] || !t.verdicts[i]) continue;
+      const double h = t.voxels[i].size_m / 2;
+      inside += col::test::inInnermostArea(*map.multimap, t.voxels[i].center.array() - h,
+                                           t.voxels[i].center.array() + h);
+    }
+    split = std::to_string(inside) + "/" + std::to_string(false_collisions - inside);
+  }
+  std::printf("%-4s %-4s %9zu %10.0f %8.1f %8.1f %8s %6zu/%-6zu %7zu %6zu %6zu %11s %8.2f\n",
+              map.name.c_str(), engine, map.tree->size(), static_cast<double>(n) / t.total(),
+              t.quantile(0.5) * 1e6, t.quantile(0.99) * 1e6,
+              ours ? std::to_string(t.boxes / n).c_str() : "-", agree, n,
               count(t.verdicts, t.verdicts, true, true),
-              count(fcl_full.verdicts, t.verdicts, true, false),
-              count(fcl_full.verdicts, t.verdicts, false, true), fcl_full.total() / t.total());
+              count(fcl_full.verdicts, t.verdicts, true, false), false_collisions, split.c_str(),
+              fcl_full.total() / t.total());
+}
+
+void runWorkload(const Workload& w, const std::vector<Map>& maps, int runs) {
+  std::printf("\n-- %s: %zu states of %zu shapes, fastest of %d runs each\n", w.name.c_str(),
+              w.poses.size(), w.shapes.size(), runs);
+  std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s\n", "map", "eng.", "nodes",
+              "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide", "misses",
+              "false", "false in/out", "vs FCL-full");
+  Timing fcl_full;
+  for (const Map& m : maps) {
+    const Timing f = timeFcl(*m.tree, w, runs);
+    if (m.multimap == nullptr) fcl_full = f;
+    const Timing o = timeOurs(*m.tree, w, runs);
+    printRow(m, "FCL", f, f, fcl_full, false);
+    printRow(m, "ours", o, f, fcl_full, true);
+  }
+}
+
+double seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
 }  // namespace
@@ -250,26 +236,64 @@ int main(int argc, char** argv) {
 #ifndef NDEBUG
   std::printf("WARNING: not a Release build; times are not meaningful\n");
 #endif
-  const auto t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   const std::unique_ptr<octomap::OcTree> source =
       args.map.empty()
           ? col::test::boxOnPalletMap(CELLMAP_SOURCE_DIR, Eigen::Vector3d(-0.9, -0.7, -0.05),
                                       Eigen::Vector3d(0.9, 0.7, 1.0))
           : cellmap::readOctree(args.map);
-  const cellmap::ProcessPath path = cellmap::readProcessPath(args.path);
   std::printf(
-      "map %s: res %.4f m, %zu nodes (%.1f s to get it); path %s\n",
+      "map %s: res %.4f m, %zu nodes (%.1f s to get it)\n",
       args.map.empty() ? "box_on_pallet as config/default.yaml builds it" : args.map.c_str(),
-      source->getResolution(), source->size(),
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-      args.path.c_str());
+      source->getResolution(), source->size(), seconds(t0));
 
-  struct Map {
-    const char* name;
-    const octomap::OcTree* tree;
+  const std::string paths_dir = std::string(CELLMAP_SOURCE_DIR) + "/datasets/box_on_pallet/paths/";
+  const std::pair<const char*, cellmap::ProcessPath> cases[] = {
+      {"case 1 (edge)", cellmap::readProcessPath(paths_dir + "case1_edge_world.yaml")},
+      {"case 2 (into the box)", cellmap::readProcessPath(paths_dir + "case2_into_box_world.yaml")}};
+  Eigen::Vector3d box_min, box_max;
+  col::test::boxAroundPaths({cases[0].second, cases[1].second}, 0.25, box_min, box_max);
+
+  // The robots and their states (the same for every map).
+  const cellmap::test::TempDir dir;
+  struct RobotWorkloads {
+    Workload arm;
+    std::vector<Workload> sweeps;  // per case
   };
-  std::vector<std::unique_ptr<octomap::OcTree>> owned;
-  std::vector<Map> maps{{"full", source.get()}};
+  std::vector<RobotWorkloads> robots;
+  for (const std::string& name : args.robots) {
+    t0 = std::chrono::steady_clock::now();
+    const auto robot = col::test::cellRobot(name, dir.path());
+    if (!robot) {
+      std::printf("%s: skipped, ../shared/data/robots/%s is absent\n", name.c_str(), name.c_str());
+      continue;
+    }
+    std::mt19937 rng(args.seed);
+    const col::test::Sampled arm =
+        col::test::armStatesAround(*robot, rng, box_min, box_max, args.states);
+    if (arm.q.empty()) {
+      std::printf("%s: no state with its TCP around the part in %zu draws; skipped\n", name.c_str(),
+                  arm.tried);
+      continue;
+    }
+    RobotWorkloads r{workload(name + " arm states", *robot, arm.q), {}};
+    std::printf(
+        "%s: %zu shapes; %zu arm states with the TCP in [%.2f %.2f %.2f]..[%.2f %.2f %.2f] from "
+        "%zu draws (%zu self-colliding dropped)",
+        name.c_str(), r.arm.shapes.size(), arm.q.size(), box_min.x(), box_min.y(), box_min.z(),
+        box_max.x(), box_max.y(), box_max.z(), arm.tried, arm.self_colliding);
+    for (const auto& [case_name, path] : cases) {
+      const col::test::Sweep sweep =
+          col::test::sweepAlong(*robot, col::test::toolPosesAlong(path, args.step_m));
+      std::printf("; %s sweep %zu poses, %zu unreachable", case_name, sweep.poses,
+                  sweep.unreachable);
+      if (sweep.q.empty()) continue;
+      r.sweeps.push_back(workload(name + " path sweep, " + case_name, *robot, sweep.q));
+    }
+    std::printf(" (%.1f s)\n", seconds(t0));
+    robots.push_back(std::move(r));
+  }
+
   const auto parametrization = [](std::vector<double> radii, double min_v, double max_v) {
     mm::MultimapConfig c;
     c.radii_m = std::move(radii);
@@ -280,33 +304,28 @@ int main(int argc, char** argv) {
   const std::pair<const char*, mm::MultimapConfig> params[] = {
       {"M1", parametrization({0.07, 0.14, 0.25}, 0.04, 0.30)},
       {"M2", parametrization({0.14}, 0.04, 0.30)},
-      {"M3", parametrization({0.10, 0.25}, 0.04, 0.15)}};
-  for (const auto& [name, config] : params) {
-    owned.push_back(std::move(mm::build(*source, path, config).tree));
-    maps.push_back({name, owned.back().get()});
-  }
-
-  std::mt19937 rng(args.seed);
-  for (const QuerySet& set : makeQueries(rng, *source, path, args.queries)) {
-    std::vector<std::vector<col::FclShape>> fcl(set.states.size());
-    for (std::size_t i = 0; i < set.states.size(); ++i)
-      for (const auto& s : set.states[i]) fcl[i].emplace_back(s);
-    std::printf("\n== %s: %zu queries of %zu shape(s), fastest of %d runs each\n", set.name.c_str(),
-                set.states.size(), set.states.front().size(), args.runs);
-    std::printf("%-5s %-5s %9s %10s %9s %9s %9s %13s %8s %7s %8s %8s\n", "map", "eng.", "nodes",
-                "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide", "misses",
-                "false", "vs FCL-full");
-    Timing fcl_full;
-    for (const Map& m : maps) {
-      const Timing f = timeFcl(*m.tree, fcl, args.runs);
-      if (m.tree == source.get()) fcl_full = f;
-      const Timing o = timeOurs(*m.tree, set.states, args.runs);
-      printRow(m.name, "FCL", m.tree->size(), f, f, fcl_full, false);
-      printRow(m.name, "ours", m.tree->size(), o, f, fcl_full, true);
+      {"M3", parametrization({0.10, 0.25}, 0.04, 0.15)},
+      {"M1f", parametrization({0.07, 0.14, 0.25}, source->getResolution(), 0.30)}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    const auto& [case_name, path] = cases[c];
+    std::vector<mm::Multimap> multimaps;
+    for (const auto& [name, config] : params) multimaps.push_back(mm::build(*source, path, config));
+    std::vector<Map> maps{{"full", source.get(), nullptr}};
+    std::printf("\n==== %s: Multimaps", case_name);
+    for (std::size_t i = 0; i < multimaps.size(); ++i) {
+      maps.push_back({params[i].first, multimaps[i].tree.get(), &multimaps[i]});
+      std::printf(" %s innermost %.1f mm,", params[i].first,
+                  multimaps[i].plan.voxelSize(multimaps[i].plan.area_depths.front()) * 1e3);
+    }
+    std::printf(" source %zu nodes\n", source->size());
+    for (const RobotWorkloads& r : robots) {
+      runWorkload(r.arm, maps, args.runs);
+      if (c < r.sweeps.size()) runWorkload(r.sweeps[c], maps, args.runs);
     }
   }
   std::printf(
-      "\nagree: our verdicts equal to FCL's on the same map; misses / false: against FCL on the "
-      "full map; vs FCL-full: total time of FCL on the full map / this row's\n");
+      "\nagree: verdicts equal to FCL's on the same map; misses / false: against FCL on the full "
+      "map (misses must be 0); false in/out (ours): the obstacle found lies in / outside the "
+      "innermost area; vs FCL-full: total time of FCL on the full map / this row's\n");
   return 0;
 }
