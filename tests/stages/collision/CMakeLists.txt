@@ -16,3 +16,14 @@ cellmap_test(test_collision_maps
     collision_test_shapes.cpp
     collision_verdicts.cpp
   DEPS cellmap::collision cellmap::multimap cellmap::mapping cellmap::profiles cellmap::filtering)
+
+# The safety property over real-robot states (cellmap_arm; the KUKA and ABB of ../shared/data,
+# skipped there): box_on_pallet and the OctoMap sample maps, every Multimap.
+cellmap_test(test_collision_robots
+  SOURCES
+    test_collision_robots.cpp
+    collision_test_maps.cpp
+    robot_workloads.cpp
+    ../robot/robot_fixtures.cpp
+  DEPS cellmap::collision cellmap::multimap cellmap::mapping cellmap::profiles cellmap::filtering
+    cellmap::robot yaml-cpp)

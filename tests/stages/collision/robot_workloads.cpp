@@ -65,6 +65,13 @@ std::vector<Pose> statePoses(const robot::RobotModel& robot, const robot::JointV
   return out;
 }
 
+Workload workload(const std::string& name, const robot::RobotModel& robot,
+                  const std::vector<robot::JointVector>& qs) {
+  Workload w{name, stateShapes(robot, qs.front()), {}};
+  for (const auto& q : qs) w.poses.push_back(statePoses(robot, q));
+  return w;
+}
+
 Sampled armStatesAround(const robot::RobotModel& robot, std::mt19937& rng,
                         const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
                         std::size_t n, std::size_t max_tries) {

@@ -38,6 +38,18 @@ using State = std::vector<Shape>;  ///< one query: any shape colliding is a coll
 [[nodiscard]] std::vector<Pose> statePoses(const robot::RobotModel& robot,
                                            const robot::JointVector& q);
 
+/// One robot's states as the queries take them: its shapes (geometry and order fixed, made once
+/// per robot as a planner does) and their world poses per state.
+struct Workload {
+  std::string name;
+  std::vector<Shape> shapes;
+  std::vector<std::vector<Pose>> poses;  ///< per state, one per shape
+};
+
+/// The workload of the robot's states (not empty).
+[[nodiscard]] Workload workload(const std::string& name, const robot::RobotModel& robot,
+                                const std::vector<robot::JointVector>& qs);
+
 struct Sampled {
   std::vector<robot::JointVector> q;
   std::size_t tried = 0;           ///< joint vectors drawn

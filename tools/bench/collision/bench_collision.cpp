@@ -87,19 +87,7 @@ Args parseArgs(int argc, char** argv) {
   return a;
 }
 
-// One robot's queries: its shapes (geometry and order fixed) and their world poses per state.
-struct Workload {
-  std::string name;
-  std::vector<col::Shape> shapes;
-  std::vector<std::vector<Pose>> poses;  // per state, one per shape
-};
-
-Workload workload(const std::string& name, const cellmap::robot::RobotModel& robot,
-                  const std::vector<cellmap::robot::JointVector>& qs) {
-  Workload w{name, col::test::stateShapes(robot, qs.front()), {}};
-  for (const auto& q : qs) w.poses.push_back(col::test::statePoses(robot, q));
-  return w;
-}
+using col::test::Workload;
 
 struct Timing {
   std::vector<double> seconds;  // per query
@@ -276,7 +264,7 @@ int main(int argc, char** argv) {
                   arm.tried);
       continue;
     }
-    RobotWorkloads r{workload(name + " arm states", *robot, arm.q), {}};
+    RobotWorkloads r{col::test::workload(name + " arm states", *robot, arm.q), {}};
     std::printf(
         "%s: %zu shapes; %zu arm states with the TCP in [%.2f %.2f %.2f]..[%.2f %.2f %.2f] from "
         "%zu draws (%zu self-colliding dropped)",
@@ -288,7 +276,7 @@ int main(int argc, char** argv) {
       std::printf("; %s sweep %zu poses, %zu unreachable", case_name, sweep.poses,
                   sweep.unreachable);
       if (sweep.q.empty()) continue;
-      r.sweeps.push_back(workload(name + " path sweep, " + case_name, *robot, sweep.q));
+      r.sweeps.push_back(col::test::workload(name + " path sweep, " + case_name, *robot, sweep.q));
     }
     std::printf(" (%.1f s)\n", seconds(t0));
     robots.push_back(std::move(r));
