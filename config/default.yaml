@@ -44,3 +44,8 @@ stages:
     files: [map.bt, map.ot]
 
   - stage: export.multimap
+
+  # Is the path feasible for the shipped robot? Tool poses every 1 mm along it (torch down),
+  # IK, and each state against the Multimap and itself -> path_check.json (warnings if not).
+  - stage: plan.check_path
+    robot: ../datasets/robots/cellmap_arm/robot.yaml

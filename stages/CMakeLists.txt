@@ -12,10 +12,13 @@ add_subdirectory(registration)
 add_subdirectory(collision)
 add_subdirectory(planning)
 add_subdirectory(robot)
+add_subdirectory(check)
+add_subdirectory(check/stage)
 
 # The closed table of all stages, for the command line and end-to-end tests.
 cellmap_library(stages
   SOURCES all_stages.cpp
   PUBLIC_DEPS cellmap::profiles cellmap::filtering cellmap::mapping cellmap::export
     cellmap::multimap_stage cellmap::localization_stage
-    cellmap::registration)
+    cellmap::registration
+    cellmap::check_stage)

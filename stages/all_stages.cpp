@@ -1,5 +1,6 @@
 #include "stages/all_stages.hpp"
 
+#include "stages/check/stage/check_stages.hpp"
 #include "stages/export/export_stages.hpp"
 #include "stages/filtering/filtering_stages.hpp"
 #include "stages/localization/stage/localization_stages.hpp"
@@ -18,6 +19,7 @@ void registerAllStages(Registry& registry) {
   registerMultimapStages(registry);
   registerLocalizationStages(registry);
   registerRegistrationStages(registry);
+  registerCheckStages(registry);
 }
 
 }  // namespace cellmap

@@ -23,6 +23,7 @@
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/point_file.hpp"
+#include "tools/cellmap/check_command.hpp"
 #include "tools/cellmap/import_command.hpp"
 #include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
@@ -436,6 +437,7 @@ int main(int argc, char** argv) {
   lc->add_flag("--json", largs.json, "the result as JSON");
 
   const cellmap::cli::ImportCommand import_command(app);
+  const cellmap::cli::CheckCommand check_command(app);
 
   CLI11_PARSE(app, argc, argv);
   setUpLogging(quiet);
@@ -448,6 +450,7 @@ int main(int argc, char** argv) {
     if (*rd) return renderCommand(rargs);
     if (*lc) return localizeCommand(largs);
     if (import_command.chosen()) return import_command.run();
+    if (check_command.chosen()) return check_command.run();
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -1,0 +1,126 @@
+#include "stages/check/path_check.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "pipeline/core/error.hpp"
+
+namespace cellmap::check {
+
+void PathCheckOptions::validate() const {
+  if (!(step_m > 0.0)) throw ConfigError("must be > 0", Location{{}, std::nullopt, "step_m"});
+  if (!(max_joint_jump_rad > 0.0))
+    throw ConfigError("must be > 0", Location{{}, std::nullopt, "max_joint_jump_rad"});
+}
+
+namespace {
+
+Eigen::Quaterniond defaultOrientation(const PathCheckOptions& o) {
+  if (o.tool_orientation) return o.tool_orientation->normalized();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(o.heading_rad, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                            Eigen::AngleAxisd(o.tilt_rad, Eigen::Vector3d::UnitX()));
+}
+
+Pose makePose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  Pose T = Pose::Identity();
+  T.linear() = q.normalized().toRotationMatrix();
+  T.translation() = p;
+  return T;
+}
+
+void keep(std::vector<PosePoint>& examples, const PosePoint& p, std::size_t max) {
+  if (examples.size() < max) examples.push_back(p);
+}
+
+}  // namespace
+
+std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
+                                                     const PathCheckOptions& options) {
+  options.validate();
+  if (path.frame != ProcessPath::Frame::World)
+    throw ConfigError("the path is in the part frame; the map is in the world: give a world path",
+                      Location{{}, std::nullopt, "path"});
+  const Eigen::Quaterniond fallback = defaultOrientation(options);
+  const auto& w = path.waypoints;
+  std::vector<std::pair<std::size_t, Pose>> out;
+  if (w.size() == 1) {
+    out.emplace_back(0, makePose(w[0].position, w[0].orientation.value_or(fallback)));
+    return out;
+  }
+  for (std::size_t s = 0; s + 1 < w.size(); ++s) {
+    const Waypoint& a = w[s];
+    const Waypoint& b = w[s + 1];
+    const double length = (b.position - a.position).norm();
+    const auto n = static_cast<std::size_t>(std::ceil(length / options.step_m - 1e-9));
+    // Each segment after the first starts at the previous one's end, which is already checked.
+    for (std::size_t i = s == 0 ? 0 : 1; i <= n; ++i) {
+      const double t = n == 0 ? 1.0 : static_cast<double>(i) / static_cast<double>(n);
+      Eigen::Quaterniond q = fallback;
+      if (a.orientation && b.orientation)
+        q = a.orientation->slerp(t, *b.orientation);
+      else if (a.orientation || b.orientation)
+        q = a.orientation ? *a.orientation : *b.orientation;
+      out.emplace_back(s, makePose(a.position + t * (b.position - a.position), q));
+    }
+  }
+  return out;
+}
+
+PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
+                    const PathCheckOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const robot::RobotModel& robot = checker.robot();
+  robot::JointVector previous =
+      options.home.size() == 0 ? robot::JointVector::Zero(static_cast<Eigen::Index>(robot.dof()))
+                               : options.home;
+  if (static_cast<std::size_t>(previous.size()) != robot.dof())
+    throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values, got " +
+                          std::to_string(previous.size()),
+                      Location{{}, std::nullopt, "home"});
+  bool have_previous = false;
+  PathCheck r;
+  const auto poses = samplePath(path, options);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    PosePoint p;
+    p.index = i;
+    p.segment = poses[i].first;
+    p.T_world_tcp = poses[i].second;
+    const std::vector<robot::JointVector> solutions = robot.inverse(p.T_world_tcp);
+    ++r.poses;
+    if (solutions.empty()) {
+      ++r.unreachable;
+      keep(r.unreachable_examples, p, options.max_examples);
+      continue;
+    }
+    p.reachable = true;
+    p.q = robot::nearest(solutions, previous);
+    if (have_previous) {
+      p.joint_jump_rad = (p.q - previous).cwiseAbs().maxCoeff();
+      r.max_joint_jump_rad = std::max(r.max_joint_jump_rad, p.joint_jump_rad);
+      p.jump = p.joint_jump_rad > options.max_joint_jump_rad;
+    }
+    previous = p.q;
+    have_previous = true;
+    p.state = checker.check(p.q);
+    if (p.state.clearance_m && (!r.min_clearance_m || *p.state.clearance_m < *r.min_clearance_m))
+      r.min_clearance_m = p.state.clearance_m;
+    if (p.state.fcl_collides && *p.state.fcl_collides != p.state.collides) ++r.fcl_disagreements;
+    if (p.state.collides) {
+      ++r.colliding;
+      keep(r.colliding_examples, p, options.max_examples);
+    }
+    if (p.state.self_collision) {
+      ++r.self_colliding;
+      keep(r.self_colliding_examples, p, options.max_examples);
+    }
+    if (p.jump) {
+      ++r.jumps;
+      keep(r.jump_examples, p, options.max_examples);
+    }
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return r;
+}
+
+}  // namespace cellmap::check

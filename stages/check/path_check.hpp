@@ -1,0 +1,70 @@
+#pragma once
+/// A process path checked for a robot: tool poses every `step` along the (world) path, IK at each
+/// (the solution nearest the previous pose's, the first nearest `home`), and every pose's state
+/// checked against the map and the robot itself (state_check.hpp).
+///
+/// Orientation along the path: slerped between the two waypoints of a segment when both give
+/// one, the one given when only one does, else the default tool orientation: the torch pointing
+/// down (TCP z along world -z, TCP x along world x), turned by `heading` about world z and tilted
+/// by `tilt` about the TCP's x axis — or a fixed world orientation (`tool_orientation`).
+#include <Eigen/Geometry>
+#include <optional>
+#include <vector>
+
+#include "pipeline/core/process_path.hpp"
+#include "stages/check/state_check.hpp"
+
+namespace cellmap::check {
+
+struct PathCheckOptions {
+  double step_m = 0.001;  ///< distance between checked poses along a segment
+  double heading_rad = 0.0;
+  double tilt_rad = 0.0;
+  /// Replaces the torch-down default for waypoints without an orientation (T_world_tcp's).
+  std::optional<Eigen::Quaterniond> tool_orientation;
+  /// The joint vector the first pose's IK solution is chosen nearest to (empty: all zeros).
+  robot::JointVector home;
+  /// A larger change of any joint between neighbouring poses is a jump (a configuration flip).
+  double max_joint_jump_rad = 0.5236;  // 30 deg
+  std::size_t max_examples = 5;        ///< offending poses kept per class
+  /// Throws ConfigError naming the member (step_m, max_joint_jump_rad).
+  void validate() const;
+};
+
+/// One checked pose.
+struct PosePoint {
+  std::size_t index = 0;    ///< along the whole path
+  std::size_t segment = 0;  ///< 0-based: from waypoint `segment` to `segment + 1`
+  Pose T_world_tcp = Pose::Identity();
+  bool reachable = false;       ///< IK gave a joint vector within the limits
+  robot::JointVector q;         ///< the chosen one, when reachable
+  StateCheck state;             ///< when reachable
+  double joint_jump_rad = 0.0;  ///< largest joint change from the previous reachable pose
+  bool jump = false;
+};
+
+struct PathCheck {
+  std::size_t poses = 0, unreachable = 0, colliding = 0, self_colliding = 0, jumps = 0;
+  std::optional<double> min_clearance_m;  ///< over the reachable poses (see StateCheck)
+  double max_joint_jump_rad = 0.0;
+  /// Poses where FCL (fcl_cross_check) disagreed with our collider; 0 without it.
+  std::size_t fcl_disagreements = 0;
+  /// The first max_examples poses of each class.
+  std::vector<PosePoint> unreachable_examples, colliding_examples, self_colliding_examples,
+      jump_examples;
+  double seconds = 0.0;
+  [[nodiscard]] bool ok() const {
+    return unreachable == 0 && colliding == 0 && self_colliding == 0 && jumps == 0;
+  }
+};
+
+/// The tool poses along the path (positions every step, both ends of each segment included; a
+/// single waypoint gives one pose). The path must be in the world frame (ConfigError otherwise).
+[[nodiscard]] std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
+                                                                   const PathCheckOptions& options);
+
+/// Checks every sampled pose with `checker`.
+[[nodiscard]] PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
+                                  const PathCheckOptions& options);
+
+}  // namespace cellmap::check

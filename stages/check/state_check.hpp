@@ -1,0 +1,84 @@
+#pragma once
+/// One robot state against a map: every link's and the tool's shapes (RobotModel::worldShapes)
+/// against the octree with our OctreeCollider (optionally FCL alongside, which must agree), the
+/// robot against itself (SelfCollisionChecker), and the clearance of the shapes the clearance
+/// query supports (spheres and capsules: on cellmap_arm the torch's body and neck; boxes and the
+/// cylinder prisms of the URDF links are checked for collision but have no clearance).
+///
+/// Unknown space is free (as for the collider): check against a Multimap built with
+/// `unknown: occupied` to treat unscanned space as an obstacle.
+#include <octomap/OcTree.h>
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pipeline/core/error.hpp"
+#include "stages/collision/octree_collider.hpp"
+#include "stages/robot/robot_model.hpp"
+#include "stages/robot/self_collision.hpp"
+
+namespace cellmap::check {
+
+struct StateCheckOptions {
+  bool self_collision = true;  ///< check the robot's link pairs
+  bool clearance = true;       ///< compute the clearance of the sphere and capsule shapes
+  /// Obstacles farther than this do not count for the clearance (it is then "> max").
+  double max_clearance_m = 0.25;
+  bool fcl_cross_check = false;  ///< also ask FCL; its verdict is reported beside ours
+};
+
+/// The verdict for one joint vector.
+struct StateCheck {
+  bool within_limits = true;
+  bool collides = false;   ///< a robot or tool shape touches an occupied voxel of the map
+  std::string link;        ///< when collides: the link (or "tool") whose shape hit first
+  collision::Voxel voxel;  ///< when collides: that voxel (the first found, not the deepest)
+  /// The first self-colliding link pair, if any (when self-collision is checked).
+  std::optional<std::pair<std::string, std::string>> self_collision;
+  /// Min distance to the map over the sphere and capsule shapes (0 when one touches it), when an
+  /// obstacle lies within max_clearance_m of one; empty: farther, or no such shape.
+  std::optional<double> clearance_m;
+  std::string clearance_link;        ///< the link of the shape nearest the map
+  std::size_t clearance_shapes = 0;  ///< how many shapes the clearance covered
+  std::optional<bool> fcl_collides;  ///< FCL's verdict, with fcl_cross_check
+  [[nodiscard]] bool free() const { return within_limits && !collides && !self_collision; }
+};
+
+/// Built once per robot and map (the FCL tree and the robot's self-collision geometry are made
+/// here); check() is const. The robot and the tree must outlive the checker.
+class StateChecker {
+ public:
+  StateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
+               StateCheckOptions options = {});
+  ~StateChecker();
+  StateChecker(const StateChecker&) = delete;
+  StateChecker& operator=(const StateChecker&) = delete;
+
+  /// Throws cellmap::Error if q has the wrong number of joints.
+  [[nodiscard]] StateCheck check(const robot::JointVector& q) const;
+
+  [[nodiscard]] const robot::RobotModel& robot() const { return robot_; }
+
+ private:
+  struct Fcl;
+  const robot::RobotModel& robot_;
+  StateCheckOptions options_;
+  collision::OctreeCollider collider_;
+  robot::SelfCollisionChecker self_;
+  std::unique_ptr<Fcl> fcl_;
+};
+
+}  // namespace cellmap::check
+
+namespace cellmap::check {
+
+/// Joint values as a user writes them: each a number in degrees, or with a unit ("1.2 rad",
+/// "90 deg"). Throws ConfigError at `where` for a value that is not an angle.
+[[nodiscard]] robot::JointVector parseJointVector(const std::vector<std::string>& values,
+                                                  const Location& where);
+
+}  // namespace cellmap::check
