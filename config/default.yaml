@@ -1,6 +1,7 @@
 # The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
 # the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm -> the
-# box localized against its CAD mesh -> the Multimap around the paper's first test case.
+# box localized against its CAD mesh -> the Multimap around the paper's first test case -> that
+# path checked for the shipped robot (cellmap_arm: reach, collisions, self-collision).
 # tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
 name: default
 dataset: ../datasets/box_on_pallet

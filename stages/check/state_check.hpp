@@ -2,8 +2,9 @@
 /// One robot state against a map: every link's and the tool's shapes (RobotModel::worldShapes)
 /// against the octree with our OctreeCollider (optionally FCL alongside, which must agree), the
 /// robot against itself (SelfCollisionChecker), and the clearance of the shapes the clearance
-/// query supports (spheres and capsules: on cellmap_arm the torch's body and neck; boxes and the
-/// cylinder prisms of the URDF links are checked for collision but have no clearance).
+/// query supports (spheres and capsules: on cellmap_arm the wrist sphere of link_5 and the
+/// torch's body and neck; boxes and the cylinder prisms of the URDF links are checked for
+/// collision but have no clearance).
 ///
 /// Unknown space is free (as for the collider): check against a Multimap built with
 /// `unknown: occupied` to treat unscanned space as an obstacle.

@@ -112,7 +112,8 @@ class CheckPathStage final : public Stage {
               Range::positive());
       v.flag("self_collision", state.self_collision, "check the robot against itself");
       v.flag("clearance", state.clearance,
-             "the distance of the sphere and capsule shapes (the torch) to the map");
+             "the distance of the sphere and capsule shapes (on cellmap_arm: the torch, the wrist) "
+             "to the map");
       v.length("max_clearance", state.max_clearance_m,
                "obstacles farther than this do not count for the clearance", Range::positive());
       v.flag("fcl", state.fcl_cross_check,
