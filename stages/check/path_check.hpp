@@ -8,6 +8,7 @@
 /// down (TCP z along world -z, TCP x along world x), turned by `heading` about world z and tilted
 /// by `tilt` about the TCP's x axis — or a fixed world orientation (`tool_orientation`).
 #include <Eigen/Geometry>
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -25,8 +26,8 @@ struct PathCheckOptions {
   /// The joint vector the first pose's IK solution is chosen nearest to (empty: all zeros).
   robot::JointVector home;
   /// A larger change of any joint between neighbouring poses is a jump (a configuration flip).
-  double max_joint_jump_rad = 0.5236;  // 30 deg
-  std::size_t max_examples = 5;        ///< offending poses kept per class
+  double max_joint_jump_rad = 30.0 * M_PI / 180.0;
+  std::size_t max_examples = 5;  ///< offending poses kept per class
   /// Throws ConfigError naming the member (step_m, max_joint_jump_rad).
   void validate() const;
 };
