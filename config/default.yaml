@@ -1,6 +1,7 @@
 # The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
 # the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm -> the
-# box localized against its CAD mesh -> the Multimap around the paper's first test case.
+# box localized against its CAD mesh -> the Multimap around the paper's first test case -> that
+# path checked for the shipped robot (cellmap_arm: reach, collisions, self-collision).
 # tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
 name: default
 dataset: ../datasets/box_on_pallet
@@ -44,3 +45,8 @@ stages:
     files: [map.bt, map.ot]
 
   - stage: export.multimap
+
+  # Is the path feasible for the shipped robot? Tool poses every 1 mm along it (torch down),
+  # IK, and each state against the Multimap and itself -> path_check.json (warnings if not).
+  - stage: plan.check_path
+    robot: ../datasets/robots/cellmap_arm/robot.yaml
