@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <type_traits>
 #include <variant>
@@ -36,6 +37,24 @@ bool RobotStateChecker::freeOfMap(const Joints& q) const {
     placed_.push_back(collision::place(
         p.geometry, T_world_link[static_cast<std::size_t>(p.link)] * p.T_link_shape));
   return !collider_.collides(placed_).collides;
+}
+
+std::string RobotStateChecker::explain(const Joints& q) const {
+  const std::vector<Pose> T_world_link = robot_.linkPoses(q);
+  std::vector<collision::PlacedShape> placed;
+  for (const Part& p : parts_)
+    placed.push_back(collision::place(
+        p.geometry, T_world_link[static_cast<std::size_t>(p.link)] * p.T_link_shape));
+  const collision::CollisionResult r = collider_.collides(placed);
+  if (!r.collides) return "free";
+  const Eigen::Vector3d& c = r.voxel.center;
+  char text[160];
+  std::snprintf(
+      text, sizeof text, "%s touches the %.1f mm voxel at (%.4f, %.4f, %.4f)",
+      robot_.links()[static_cast<std::size_t>(parts_[static_cast<std::size_t>(r.shape_index)].link)]
+          .name.c_str(),
+      r.voxel.size_m * 1e3, c.x(), c.y(), c.z());
+  return text;
 }
 
 bool RobotStateChecker::free(const Joints& q) const {
@@ -164,23 +183,20 @@ std::vector<Joints> solvePath(const robot::RobotModel& robot,
   return chain;
 }
 
-double chooseHeading(const robot::RobotModel& robot, const ProcessPath& path, const Joints& home,
-                     double step_m, const std::vector<double>& candidates) {
+std::vector<double> rankHeadings(const robot::RobotModel& robot, const ProcessPath& path,
+                                 const Joints& home, double step_m,
+                                 const std::vector<double>& candidates) {
   const robot::SelfCollisionChecker self(robot);
-  double best = std::numeric_limits<double>::quiet_NaN();
-  double best_distance = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, double>> ranked;  // distance from home, heading
   for (const double heading : candidates) {
     const auto chain = solvePath(robot, self, samplePath(path, step_m, heading), home);
-    if (!chain.empty() && (chain.front() - home).norm() < best_distance) {
-      best_distance = (chain.front() - home).norm();
-      best = heading;
-    }
+    if (!chain.empty()) ranked.emplace_back((chain.front() - home).norm(), heading);
   }
-  if (std::isnan(best))
-    throw InputError(
-        "no torch-down heading reaches every sample of the process path without "
-        "self-collision or a configuration change");
-  return best;
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<double> out;
+  for (const auto& r : ranked) out.push_back(r.second);
+  return out;
 }
 
 namespace {
@@ -228,14 +244,29 @@ ProcessPlan planProcessPath(const robot::RobotModel& robot, const RobotStateChec
   }
   if (!checker.free(home)) return finish("the home configuration collides");
 
-  const std::vector<PathSample> samples =
-      samplePath(path, options.sample_step_m, options.heading_rad);
+  if (options.headings_rad.empty()) return finish("no torch heading to try");
   const robot::SelfCollisionChecker self(robot);
-  const std::vector<Joints> chain = solvePath(robot, self, samples, home);
-  if (chain.empty()) return finish("the path has no continuous IK solution at this heading");
-  for (std::size_t i = 0; i < chain.size(); ++i)
-    if (!checker.free(chain[i]))
-      return finish("path sample " + std::to_string(i) + " collides with the map");
+  std::vector<PathSample> samples;
+  std::vector<Joints> chain;
+  std::string why;
+  for (const double heading : options.headings_rad) {
+    why.clear();
+    samples = samplePath(path, options.sample_step_m, heading);
+    chain = solvePath(robot, self, samples, home);
+    result.heading_rad = heading;
+    if (chain.empty()) {
+      why = "the path has no continuous IK solution at heading " + std::to_string(heading);
+      continue;
+    }
+    for (std::size_t i = 0; i < chain.size() && why.empty(); ++i)
+      if (!checker.free(chain[i]))
+        why = "path sample " + std::to_string(i) + " collides with the map (" +
+              checker.explain(chain[i]) + ")";
+    if (why.empty()) break;
+    chain.clear();
+  }
+  if (chain.empty())
+    return finish(why + (options.headings_rad.size() > 1 ? " (last heading)" : ""));
 
   // Home to the first path pose: the planner.
   const StateCheck valid = checker.asStateCheck();

@@ -36,6 +36,8 @@ class RobotStateChecker {
   [[nodiscard]] bool free(const Joints& q) const;
   /// Only the map (no self-collision).
   [[nodiscard]] bool freeOfMap(const Joints& q) const;
+  /// What the map check of q found: "free", or the link and the obstacle voxel hit first.
+  [[nodiscard]] std::string explain(const Joints& q) const;
   [[nodiscard]] long checks() const { return checks_; }
   [[nodiscard]] StateCheck asStateCheck() const {
     return [this](const Joints& q) { return free(q); };
@@ -91,19 +93,22 @@ struct PathSample {
                                             const std::vector<PathSample>& samples,
                                             const Joints& home, double max_jump_rad = 0.5);
 
-/// The heading (of `candidates`) whose solvePath() chain exists and starts nearest `home`.
-/// Throws InputError naming the path when none does.
-[[nodiscard]] double chooseHeading(const robot::RobotModel& robot, const ProcessPath& path,
-                                   const Joints& home, double step_m,
-                                   const std::vector<double>& candidates);
+/// The headings of `candidates` whose solvePath() chain exists, nearest home first (by the
+/// joint distance from home to the chain's first solution). Empty when none has a chain.
+[[nodiscard]] std::vector<double> rankHeadings(const robot::RobotModel& robot,
+                                               const ProcessPath& path, const Joints& home,
+                                               double step_m,
+                                               const std::vector<double>& candidates);
 
 struct ProcessPlanOptions {
   /// The planner for the leg from home and for any path leg whose straight motion collides.
   PlannerOptions planner;
   /// Largest distance between two path samples (m).
   double sample_step_m = 0.005;
-  /// The torch's heading about the vertical along the path (chooseHeading() picks one).
-  double heading_rad = 0.0;
+  /// The torch's headings about the vertical along the path, tried in this order (e.g. from
+  /// rankHeadings()): the first whose IK chain exists and whose every sample is free on the map
+  /// is planned.
+  std::vector<double> headings_rad{0.0};
 };
 
 /// What planning along a process path gave.
@@ -116,6 +121,7 @@ struct ProcessPlan {
   long checks = 0;             ///< state checks made
   int planned_legs = 0;        ///< legs that needed the planner (the home leg included)
   double home_leg_s = 0.0;     ///< the planner's time on the home leg
+  double heading_rad = 0.0;    ///< the torch heading planned
 };
 
 /// Plans home -> first path pose -> ... -> last path pose. Path legs: the straight joint motion

@@ -2,6 +2,7 @@
 
 #include "pipeline/process_path_io.hpp"
 #include "stages/filtering/crop_box.hpp"
+#include "stages/filtering/outlier_removal.hpp"
 #include "stages/filtering/voxel_grid.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/profiles/dataset.hpp"
@@ -11,7 +12,7 @@ namespace cellmap::collision::test {
 
 std::unique_ptr<octomap::OcTree> boxOnPalletMap(const std::filesystem::path& source_dir,
                                                 const Eigen::Vector3d& min,
-                                                const Eigen::Vector3d& max) {
+                                                const Eigen::Vector3d& max, bool remove_outliers) {
   const Dataset dataset = readDataset(source_dir / "datasets" / "box_on_pallet");
   CropBoxOptions crop;
   crop.min = min;
@@ -21,7 +22,14 @@ std::unique_ptr<octomap::OcTree> boxOnPalletMap(const std::filesystem::path& sou
   grid.leaf_size_m = 0.001;
   OctomapOptions map;
   map.resolution_m = 0.0032;
-  return buildOctree(voxelGrid(cropped, grid).cloud, map).tree;
+  SensorCloud cloud = voxelGrid(cropped, grid).cloud;
+  if (remove_outliers) {
+    RadiusOutlierOptions outliers;
+    outliers.radius_m = 0.005;
+    outliers.min_neighbours = 3;
+    cloud = radiusOutlierRemoval(cloud, outliers).cloud;
+  }
+  return buildOctree(cloud, map).tree;
 }
 
 ProcessPath boxOnPalletCase1(const std::filesystem::path& source_dir) {

@@ -12,10 +12,13 @@
 namespace cellmap::collision::test {
 
 /// The map of datasets/box_on_pallet (under `source_dir`) from the points inside [min, max]
-/// (world, m); the default pipeline crops to [-0.9, -0.7, -0.05]..[0.9, 0.7, 1.0].
+/// (world, m); the default pipeline crops to [-0.9, -0.7, -0.05]..[0.9, 0.7, 1.0]. With
+/// `remove_outliers`, the recording's stray returns (multiple reflections, anywhere in the range)
+/// are dropped after the voxel grid by a radius outlier filter (5 mm, 3 neighbours), as
+/// filter.outlier_removal would.
 [[nodiscard]] std::unique_ptr<octomap::OcTree> boxOnPalletMap(
-    const std::filesystem::path& source_dir, const Eigen::Vector3d& min,
-    const Eigen::Vector3d& max);
+    const std::filesystem::path& source_dir, const Eigen::Vector3d& min, const Eigen::Vector3d& max,
+    bool remove_outliers = false);
 
 /// The paper's test case 1 in the world (paths/case1_edge_world.yaml: the box's true pose).
 [[nodiscard]] ProcessPath boxOnPalletCase1(const std::filesystem::path& source_dir);

@@ -118,7 +118,7 @@ TEST_F(ProcessPlanner, AnObstacleOnThePathIsAFailureNotAPath) {
   blocked.updateInnerOccupancy();
   const RobotStateChecker checker(*arm_, blocked);
   ProcessPlanOptions options;
-  options.heading_rad = chooseHeading(*arm_, path, home(), options.sample_step_m, {0.0, M_PI});
+  options.headings_rad = rankHeadings(*arm_, path, home(), options.sample_step_m, {0.0, M_PI});
   const ProcessPlan plan = planProcessPath(*arm_, checker, home(), path, options);
   EXPECT_FALSE(plan.solved);
   EXPECT_NE(plan.failure.find("collides with the map"), std::string::npos) << plan.failure;
