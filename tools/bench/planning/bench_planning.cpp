@@ -22,7 +22,8 @@
 // map is built as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a
 // temporary .bt (or --write-map's) to be read back; --remove-outliers drops the recording's stray
 // returns first (a radius outlier filter, 5 mm / 3 neighbours, after the voxel grid): the default
-// map keeps them, and a few lie on the paths. Release build only.
+// map keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads of the .bt,
+// plus the Multimap build. Release build only.
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
@@ -180,9 +181,18 @@ int main(int argc, char** argv) {
     for (int deg = 0; deg < 360; deg += 15) headings.push_back(deg * M_PI / 180.0);
     const std::vector<double> ranked = pl::rankHeadings(arm, path, home, args.step_m, headings);
 
+    // The read is timed 3 times, its median kept (the machine is shared, the first read may
+    // find the file out of the page cache); the last read's tree is planned on.
+    std::unique_ptr<octomap::OcTree> full;
+    std::vector<double> reads;
     auto t0 = std::chrono::steady_clock::now();
-    const std::unique_ptr<octomap::OcTree> full = cellmap::readOctree(map_file);
-    const double load_s = secondsSince(t0);
+    for (int i = 0; i < 3; ++i) {
+      full.reset();
+      t0 = std::chrono::steady_clock::now();
+      full = cellmap::readOctree(map_file);
+      reads.push_back(secondsSince(t0));
+    }
+    const double load_s = median(reads);
     struct Map {
       std::string name;
       const octomap::OcTree* tree;
