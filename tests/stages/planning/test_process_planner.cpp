@@ -76,8 +76,9 @@ TEST_F(ProcessPlanner, Case1OnTheMultimapIsFreeOnTheFullMapAndFollowsThePath) {
   ASSERT_LT(multimap.tree->size(), map_->size() / 4);
 
   ProcessPlanOptions options;
-  options.heading_rad =
-      chooseHeading(*arm_, path, home(), options.sample_step_m, {0.0, M_PI / 2, M_PI, 1.5 * M_PI});
+  options.headings_rad =
+      rankHeadings(*arm_, path, home(), options.sample_step_m, {0.0, M_PI / 2, M_PI, 1.5 * M_PI});
+  ASSERT_FALSE(options.headings_rad.empty());
   const RobotStateChecker on_multimap(*arm_, *multimap.tree);
   const ProcessPlan plan = planProcessPath(*arm_, on_multimap, home(), path, options);
   ASSERT_TRUE(plan.solved) << plan.failure;
