@@ -8,6 +8,6 @@ target_compile_features(cellmap_collision_shapes INTERFACE cxx_std_17)
 # The collision queries: our octree engine (octree_collider) and FCL as the reference
 # (fcl_reference), both over a plain octomap::OcTree. No pipeline, no PCL.
 cellmap_library(collision
-  SOURCES octree_collider.cpp fcl_reference.cpp
+  SOURCES octree_collider.cpp convex_overlap.cpp fcl_reference.cpp
   PUBLIC_DEPS cellmap::collision_shapes cellmap::core cellmap::multimap octomap octomath fcl
     Eigen3::Eigen)

@@ -1,5 +1,6 @@
 #include "stages/collision/octree_collider.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -7,6 +8,7 @@
 #include <utility>
 
 #include "pipeline/core/error.hpp"
+#include "stages/collision/convex_overlap.hpp"
 #include "stages/multimap/area.hpp"
 
 namespace cellmap::collision {
@@ -41,6 +43,116 @@ PlacedShape placeSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, dou
   s.aabb_min = a.cwiseMin(b).array() - radius;
   s.aabb_max = a.cwiseMax(b).array() + radius;
   return s;
+}
+
+// Whether the segment [a, b] swept by `radius` meets the closed cube [min, max]. The cube's centre
+// decides most cubes: beyond the radius plus the cube's circumscribed ball, no; within the radius
+// plus its inscribed ball, yes; the rest by the exact segment-box distance.
+bool segmentBallMeetsCube(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                          const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  const Eigen::Vector3d center = 0.5 * (min + max);
+  const double half = 0.5 * (max.x() - min.x());
+  const double c2 = multimap::pointSegmentDistanceSquared(center, a, b);
+  const double outer = radius + half * std::sqrt(3.0), inner = radius + half;
+  if (c2 > outer * outer) return false;
+  if (c2 <= inner * inner) return true;
+  const double d2 = a == b ? pointCubeDistanceSquared(a, min, max)
+                           : multimap::segmentBoxDistanceSquared(a, b, min, max);
+  return d2 <= radius * radius;
+}
+
+// The capsule about axis u through c (unit) that holds every vertex: the vertices' extent along
+// u, the largest distance from the axis as radius, the ends pulled in as far as the round caps
+// still hold every vertex.
+SegmentBall boundingCapsule(const std::vector<Eigen::Vector3d>& vertices, const Eigen::Vector3d& c,
+                            const Eigen::Vector3d& u) {
+  double t_min = std::numeric_limits<double>::infinity(), t_max = -t_min, radius = 0.0;
+  for (const auto& v : vertices) {
+    const double t = (v - c).dot(u);
+    t_min = std::min(t_min, t);
+    t_max = std::max(t_max, t);
+    radius = std::max(radius, ((v - c) - t * u).norm());
+  }
+  radius *= 1.0 + 1e-12;
+  double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& v : vertices) {
+    const double t = (v - c).dot(u);
+    const double rho = ((v - c) - t * u).norm();
+    const double reach = std::sqrt(std::max(0.0, radius * radius - rho * rho));
+    lo = std::max(lo, t - reach);  // the upper end may not come nearer than this
+    hi = std::min(hi, t + reach);  // the lower end may not come nearer than this
+  }
+  // Ends at [hi, lo] hold every vertex when hi <= lo; else keep the full extent.
+  if (hi <= lo) {
+    t_min = std::max(t_min, hi);
+    t_max = std::min(t_max, lo);
+  }
+  return {c + t_min * u, c + t_max * u, radius};
+}
+
+// The capsule about axis u through c that every face plane leaves inside: its radius the distance
+// from c to the nearest face plane, its segment the part of the axis where that radius still
+// fits. Radius 0 when c is not inside.
+SegmentBall inscribedCapsule(const std::vector<Eigen::Vector3d>& normals,
+                             const std::vector<double>& offsets, const Eigen::Vector3d& c,
+                             const Eigen::Vector3d& u) {
+  double radius = std::numeric_limits<double>::infinity();
+  for (std::size_t f = 0; f < normals.size(); ++f)
+    radius = std::min(radius, offsets[f] - normals[f].dot(c));
+  if (!(radius > 0.0) || !std::isfinite(radius)) return {c, c, 0.0};
+  double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t f = 0; f < normals.size(); ++f) {
+    const double k = normals[f].dot(u);
+    const double slack = std::max(0.0, offsets[f] - normals[f].dot(c) - radius);
+    if (k > 1e-12) hi = std::min(hi, slack / k);
+    if (k < -1e-12) lo = std::max(lo, slack / k);
+  }
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return {c, c, 0.0};  // no closed hull
+  return {c + lo * u, c + hi * u, radius};
+}
+
+double capsuleVolume(const SegmentBall& s) {
+  return s.radius_m * s.radius_m * ((s.b - s.a).norm() + 4.0 / 3.0 * s.radius_m);
+}
+
+// A hull's bounding box and its tightest bounding and largest inscribed capsules about one of
+// its principal axes.
+void prepareHullBounds(PreparedGeometry& p, const ConvexHull& hull) {
+  Eigen::Vector3d lo = p.vertices.front(), hi = lo, c = Eigen::Vector3d::Zero();
+  for (const auto& v : p.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+    c += v;
+  }
+  c /= static_cast<double>(p.vertices.size());
+  p.box_center = 0.5 * (lo + hi);
+  p.box_half = 0.5 * (hi - lo);
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (const auto& v : p.vertices) covariance += (v - c) * (v - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);
+  std::vector<Eigen::Vector3d> normals;
+  std::vector<double> offsets;
+  for (const auto& t : hull.triangles) {
+    const Eigen::Vector3d &v0 = p.vertices[t[0]], &v1 = p.vertices[t[1]], &v2 = p.vertices[t[2]];
+    const Eigen::Vector3d n = (v1 - v0).cross(v2 - v0);
+    if (!(n.squaredNorm() > 1e-30)) continue;
+    normals.push_back(n.normalized());
+    offsets.push_back(normals.back().dot(v0));
+  }
+  double best_outer = std::numeric_limits<double>::infinity(), best_inner = -1.0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d u = eigen.eigenvectors().col(k).normalized();
+    const SegmentBall outer = boundingCapsule(p.vertices, c, u);
+    if (capsuleVolume(outer) < best_outer) {
+      best_outer = capsuleVolume(outer);
+      p.outer = outer;
+    }
+    const SegmentBall inner = inscribedCapsule(normals, offsets, c, u);
+    if (capsuleVolume(inner) > best_inner) {
+      best_inner = capsuleVolume(inner);
+      p.inner = inner;
+    }
+  }
 }
 
 }  // namespace
@@ -78,6 +190,10 @@ PreparedGeometry prepare(const Geometry& geometry) {
                         normals[0].dot(normals[1]) > 0.0;
       if (!flat) addDistinctDirection(p.edges, p.vertices[edge.second] - p.vertices[edge.first]);
     }
+    p.vertex_matrix.resize(3, static_cast<Eigen::Index>(p.vertices.size()));
+    for (std::size_t i = 0; i < p.vertices.size(); ++i)
+      p.vertex_matrix.col(static_cast<Eigen::Index>(i)) = p.vertices[i];
+    prepareHullBounds(p, *hull);
   }
   return p;
 }
@@ -90,14 +206,26 @@ PlacedShape place(const PreparedGeometry& geometry, const Eigen::Isometry3d& T) 
                         T * Eigen::Vector3d(0, 0, 0.5 * capsule->length), capsule->radius);
   }
   PlacedShape s;
-  s.kind = PlacedShape::Kind::Polytope;
-  const Eigen::Index n_vertices = static_cast<Eigen::Index>(geometry.vertices.size());
-  s.vertices.resize(3, n_vertices);
-  for (Eigen::Index i = 0; i < n_vertices; ++i) s.vertices.col(i) = T * geometry.vertices[i];
-  s.aabb_min = s.vertices.rowwise().minCoeff();
-  s.aabb_max = s.vertices.rowwise().maxCoeff();
   s.R_world_shape = T.linear();
+  s.t_world_shape = T.translation();
+  if (const auto* box = std::get_if<Box>(&geometry.geometry)) {
+    s.kind = PlacedShape::Kind::Box;
+    s.half = 0.5 * box->size;
+    const Eigen::Vector3d extent = s.R_world_shape.cwiseAbs() * s.half;
+    s.aabb_min = s.t_world_shape - extent;
+    s.aabb_max = s.t_world_shape + extent;
+    return s;
+  }
+  s.kind = PlacedShape::Kind::Polytope;
   s.prepared = &geometry;
+  // The bounding box: the hull's own box turned, cut by the bounding capsule's box (both hold it).
+  const Eigen::Vector3d center = T * geometry.box_center;
+  const Eigen::Vector3d extent = s.R_world_shape.cwiseAbs() * geometry.box_half;
+  s.outer = {T * geometry.outer.a, T * geometry.outer.b, geometry.outer.radius_m};
+  s.inner = {T * geometry.inner.a, T * geometry.inner.b, geometry.inner.radius_m};
+  const Eigen::Vector3d r = Eigen::Vector3d::Constant(s.outer.radius_m);
+  s.aabb_min = (center - extent).cwiseMax(s.outer.a.cwiseMin(s.outer.b) - r);
+  s.aabb_max = (center + extent).cwiseMin(s.outer.a.cwiseMax(s.outer.b) + r);
   return s;
 }
 
@@ -114,6 +242,12 @@ namespace {
 // the world axes, each with the polytope's projection interval.
 void makeAxes(const PlacedShape& s) {
   const PreparedGeometry& g = *s.prepared;
+  s.vertices.resize(3, static_cast<Eigen::Index>(g.vertices.size()));
+  for (std::size_t i = 0; i < g.vertices.size(); ++i)
+    s.vertices.col(static_cast<Eigen::Index>(i)) =
+        s.R_world_shape * g.vertices[i] + s.t_world_shape;
+  s.vertex_min = s.vertices.rowwise().minCoeff();
+  s.vertex_max = s.vertices.rowwise().maxCoeff();
   s.axes.resize(3, static_cast<Eigen::Index>(g.normals.size() + 3 * g.edges.size()));
   Eigen::Index k = 0;
   for (const auto& n : g.normals) s.axes.col(k++) = s.R_world_shape * n;
@@ -161,25 +295,13 @@ double cubeDistance(const PlacedShape& s, const Eigen::Vector3d& min, const Eige
 
 }  // namespace
 
-bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+bool intersectsCubeBySeparatingAxes(const PlacedShape& s, const Eigen::Vector3d& min,
+                                    const Eigen::Vector3d& max) {
   if (!aabbOverlap(s, min, max)) return false;
-  // A cube holding the shape's bounding box holds the shape (the large cubes near the root).
-  if ((min.array() <= s.aabb_min.array()).all() && (s.aabb_max.array() <= max.array()).all())
-    return true;
-  if (s.kind == PlacedShape::Kind::Segment) {
-    // The cube's centre against the segment decides most cubes: beyond the radius plus the
-    // cube's circumscribed ball, no; within the radius plus its inscribed ball, yes.
-    const Eigen::Vector3d center = 0.5 * (min + max);
-    const double half = 0.5 * (max.x() - min.x());
-    const double c2 = multimap::pointSegmentDistanceSquared(center, s.a, s.b);
-    const double outer = s.radius_m + half * std::sqrt(3.0), inner = s.radius_m + half;
-    if (c2 > outer * outer) return false;
-    if (c2 <= inner * inner) return true;
-    const double d2 = s.a == s.b ? pointCubeDistanceSquared(s.a, min, max)
-                                 : multimap::segmentBoxDistanceSquared(s.a, s.b, min, max);
-    return d2 <= s.radius_m * s.radius_m;
-  }
   if (!s.axes_ready) makeAxes(s);
+  // The world axes (the placed bounding box may be looser than the vertices' one).
+  if ((s.vertex_min.array() > max.array()).any() || (min.array() > s.vertex_max.array()).any())
+    return false;
   const Eigen::Vector3d center = 0.5 * (min + max);
   const Eigen::Vector3d half = 0.5 * (max - min);
   for (Eigen::Index k = 0; k < s.axes.cols(); ++k) {
@@ -194,6 +316,55 @@ bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eige
   }
   return true;
 }
+
+bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  if (!aabbOverlap(s, min, max)) return false;
+  // A cube holding the shape's bounding box holds the shape (the large cubes near the root).
+  if ((min.array() <= s.aabb_min.array()).all() && (s.aabb_max.array() <= max.array()).all())
+    return true;
+  switch (s.kind) {
+    case PlacedShape::Kind::Segment:
+      return segmentBallMeetsCube(s.a, s.b, s.radius_m, min, max);
+    case PlacedShape::Kind::Box:
+      return multimap::orientedBoxIntersectsBox(s.R_world_shape, s.t_world_shape, s.half, min, max);
+    case PlacedShape::Kind::Polytope:
+      break;
+  }
+  if (!segmentBallMeetsCube(s.outer.a, s.outer.b, s.outer.radius_m, min, max)) return false;
+  if (s.inner.radius_m > 0.0 &&
+      segmentBallMeetsCube(s.inner.a, s.inner.b, s.inner.radius_m, min, max))
+    return true;
+  // GJK in the hull's frame, where the cube is an oriented box.
+  OrientedBoxInFrame cube;
+  cube.axes = s.R_world_shape.transpose();
+  cube.center = cube.axes * (0.5 * (min + max) - s.t_world_shape);
+  cube.half = 0.5 * (max - min);
+  switch (gjkOverlap(s.prepared->vertex_matrix, cube)) {
+    case Overlap::Disjoint:
+      return false;
+    case Overlap::Intersecting:
+      return true;
+    case Overlap::Undecided:
+      break;
+  }
+  return intersectsCubeBySeparatingAxes(s, min, max);
+}
+
+namespace {
+
+// Whether a shape may reach into an inner node's cube: only leaves decide a verdict, so an inner
+// node needs a test that never says no wrongly, and an exact one only where it saves more than it
+// costs. A box or hull against a cube at least as large as its bounding box: the bounding boxes'
+// overlap (GJK between a hull and a cube that dwarfs it is all rounding); else the exact test.
+bool mayMeetInnerCube(const PlacedShape& s, const Eigen::Vector3d& min,
+                      const Eigen::Vector3d& max) {
+  if (s.kind != PlacedShape::Kind::Segment &&
+      max.x() - min.x() >= (s.aabb_max - s.aabb_min).maxCoeff())
+    return aabbOverlap(s, min, max);
+  return intersectsCube(s, min, max);
+}
+
+}  // namespace
 
 struct OctreeCollider::Descent {
   const PlacedShape* shapes = nullptr;  // at most 64 of them, one bit each in a mask
@@ -281,7 +452,8 @@ bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
   for (std::uint64_t bits = active; bits != 0; bits &= bits - 1) {
     const int i = __builtin_ctzll(bits);
     ++d.result.boxes_tested;
-    if (intersectsCube(d.shapes[i], min, max)) touching |= std::uint64_t{1} << i;
+    if (leaf ? intersectsCube(d.shapes[i], min, max) : mayMeetInnerCube(d.shapes[i], min, max))
+      touching |= std::uint64_t{1} << i;
   }
   if (touching == 0) return false;
   if (leaf) {

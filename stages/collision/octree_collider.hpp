@@ -55,41 +55,59 @@ struct ClearanceResult {
 
 struct PreparedGeometry;
 
+/// A capsule (segment and radius) bounding or inscribed in a polytope.
+struct SegmentBall {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double radius_m = 0.0;
+};
+
 /// A shape placed in the world with what the cube tests need: its axis-aligned bounding box and,
-/// per kind, the segment (sphere, capsule) or the world vertices (box, convex hull) with the
-/// separating axes, which are made on the first exact cube test (most placed shapes never need
-/// one). So a PlacedShape belongs to one thread at a time.
+/// per kind, the segment (sphere, capsule), the pose and half sizes (box), or the pose with a
+/// bounding and an inscribed capsule (convex hull: the cubes between the two are decided by GJK
+/// in the hull's own frame, the rare undecided ones by the separating axis test on the world
+/// vertices, which are made on first need). So a PlacedShape belongs to one thread at a time.
 struct PlacedShape {
-  enum class Kind { Segment, Polytope };
+  enum class Kind { Segment, Box, Polytope };
   Kind kind = Kind::Segment;
   Eigen::Vector3d aabb_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d aabb_max = Eigen::Vector3d::Zero();
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< Segment: from a to b (a == b for a sphere)
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double radius_m = 0.0;                                        ///< Segment: radius
-  Eigen::Matrix3Xd vertices;                                    ///< Polytope: in the world
-  Eigen::Matrix3d R_world_shape = Eigen::Matrix3d::Identity();  ///< Polytope: its orientation
-  /// Polytope: its normals and edges (place() keeps a pointer: the prepared geometry must outlive
-  /// the placed shape, unless `owned` holds it).
+  double radius_m = 0.0;  ///< Segment: radius
+  /// Box, Polytope: the shape's pose in the world.
+  Eigen::Matrix3d R_world_shape = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_world_shape = Eigen::Vector3d::Zero();
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();  ///< Box: half edge lengths
+  SegmentBall outer, inner;  ///< Polytope: bounding and inscribed capsules, in the world
+  /// Polytope: its vertices, normals and edges (place() keeps a pointer: the prepared geometry
+  /// must outlive the placed shape, unless `owned` holds it).
   const PreparedGeometry* prepared = nullptr;
   std::shared_ptr<const PreparedGeometry> owned;
-  /// Polytope, made on first use: the separating axes beside the world axes (those are the
-  /// bounding box test) — the face normals and the edge directions crossed with the world axes,
-  /// one column each, not normalized —, their absolute values, and the shape's interval on each
-  /// (each made when its axis is first tested).
+  /// Polytope, made on the first separating axis test: the world vertices; the separating axes
+  /// beside the world axes (those are the bounding box test) — the face normals and the edge
+  /// directions crossed with the world axes, one column each, not normalized —, their absolute
+  /// values, and the shape's interval on each (each made when its axis is first tested).
   mutable bool axes_ready = false;
+  mutable Eigen::Matrix3Xd vertices;
+  mutable Eigen::Vector3d vertex_min, vertex_max;  ///< their bounding box
   mutable Eigen::Matrix3Xd axes;
   mutable Eigen::Matrix3Xd abs_axes;
   mutable Eigen::VectorXd axis_min, axis_max;
 };
 
 /// A geometry with what placing it needs, computed once (for a hull: its distinct face normals
-/// and edge directions): prepare a robot link once, place it for every query.
+/// and edge directions, its bounding box, and a bounding and an inscribed capsule about its
+/// principal axis): prepare a robot link once, place it for every query.
 struct PreparedGeometry {
   Geometry geometry;
   std::vector<Eigen::Vector3d> vertices;  ///< box corners or hull vertices, shape frame
+  Eigen::Matrix3Xd vertex_matrix;         ///< hull: the same, one column each
   std::vector<Eigen::Vector3d> normals;   ///< distinct face normal directions, shape frame
   std::vector<Eigen::Vector3d> edges;     ///< distinct edge directions, shape frame
+  Eigen::Vector3d box_center = Eigen::Vector3d::Zero();  ///< hull: its bounding box, shape frame
+  Eigen::Vector3d box_half = Eigen::Vector3d::Zero();
+  SegmentBall outer, inner;  ///< hull: bounding and inscribed capsules, shape frame
 };
 
 /// A hull's triangles must bound a convex polyhedron (shapes.hpp: loaders check it); degenerate
@@ -103,9 +121,15 @@ struct PreparedGeometry {
 [[nodiscard]] PlacedShape place(const Shape& shape);
 
 /// Whether the placed shape and the closed cube [min, max] share a point (exact: segment-box
-/// distance for spheres and capsules, the separating axis test for boxes and hulls).
+/// distance for spheres and capsules, the separating axis test for boxes, and for hulls the
+/// capsules, GJK with certificates, and the separating axis test where GJK is undecided).
 [[nodiscard]] bool intersectsCube(const PlacedShape& shape, const Eigen::Vector3d& min,
                                   const Eigen::Vector3d& max);
+/// The separating axis test alone, for a hull or a box placed as a hull (the reference in the
+/// tests; intersectsCube's last resort for hulls).
+[[nodiscard]] bool intersectsCubeBySeparatingAxes(const PlacedShape& polytope,
+                                                  const Eigen::Vector3d& min,
+                                                  const Eigen::Vector3d& max);
 
 /// The collision engine over one tree, built once and queried many times (const, so threads may
 /// share it). The tree must outlive the collider and not change while it is used.

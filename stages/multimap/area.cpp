@@ -116,16 +116,17 @@ OrientedBox::OrientedBox(const Eigen::Isometry3d& T_world_box,
       T_box_world_(T_world_box.inverse()),
       half_extents_m_(half_extents_m) {}
 
-bool OrientedBox::intersectsBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max) const {
+bool orientedBoxIntersectsBox(const Eigen::Matrix3d& R, const Eigen::Vector3d& center,
+                              const Eigen::Vector3d& half, const Eigen::Vector3d& min,
+                              const Eigen::Vector3d& max) {
   // Separating axis test: two closed convex boxes are disjoint iff their projections onto one of
   // the 3 + 3 face normals or the 9 edge-pair cross products are separated by a positive gap.
   const Eigen::Vector3d c_box = 0.5 * (min + max);
   const Eigen::Vector3d h_box = 0.5 * (max - min);
-  const Eigen::Matrix3d R = T_world_box_.linear();
-  const Eigen::Vector3d t = T_world_box_.translation() - c_box;
+  const Eigen::Vector3d t = center - c_box;
   auto separated = [&](const Eigen::Vector3d& axis) {
     const double r_aabb = h_box.dot(axis.cwiseAbs());
-    const double r_obb = half_extents_m_.dot((R.transpose() * axis).cwiseAbs());
+    const double r_obb = half.dot((R.transpose() * axis).cwiseAbs());
     return std::abs(t.dot(axis)) > r_aabb + r_obb;
   };
   for (int i = 0; i < 3; ++i) {
@@ -141,6 +142,11 @@ bool OrientedBox::intersectsBox(const Eigen::Vector3d& min, const Eigen::Vector3
     }
   }
   return true;
+}
+
+bool OrientedBox::intersectsBox(const Eigen::Vector3d& min, const Eigen::Vector3d& max) const {
+  return orientedBoxIntersectsBox(T_world_box_.linear(), T_world_box_.translation(),
+                                  half_extents_m_, min, max);
 }
 
 bool OrientedBox::contains(const Eigen::Vector3d& p) const {

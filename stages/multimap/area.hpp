@@ -66,6 +66,13 @@ class Sphere final : public Shape {
 
 /// A box of half extents h (m) in its own frame, placed by T_world_box; the box test is the
 /// separating axis test (15 axes).
+/// Whether the closed box at `center` with orientation R (columns: its axes in the world) and
+/// half edge lengths `half` shares a point with the closed axis-aligned box [min, max] (the
+/// separating axis test).
+[[nodiscard]] bool orientedBoxIntersectsBox(const Eigen::Matrix3d& R, const Eigen::Vector3d& center,
+                                            const Eigen::Vector3d& half, const Eigen::Vector3d& min,
+                                            const Eigen::Vector3d& max);
+
 class OrientedBox final : public Shape {
  public:
   OrientedBox(const Eigen::Isometry3d& T_world_box, const Eigen::Vector3d& half_extents_m);

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "pipeline/core/error.hpp"
+#include "stages/collision/convex_overlap.hpp"
 #include "stages/collision/fcl_reference.hpp"
 #include "stages/collision/octree_collider.hpp"
 #include "stages/multimap/area.hpp"
@@ -91,6 +92,79 @@ TEST(CubeTests, AgreeWithIndependentTests) {
   }
   EXPECT_GT(hits, 400);
   EXPECT_LT(hits, 3600);
+}
+
+// Hulls: the capsules, GJK and the separating axis test behind intersectsCube against the
+// separating axis test alone, on cubes from a tenth to ten times the hull's size around it, and
+// on cubes touching a hull vertex exactly; GJK itself is checked against the same reference and
+// must decide nearly every cube on its own.
+TEST(CubeTests, HullTestsAgreeWithSeparatingAxes) {
+  std::mt19937 rng(cellmap::test::kSeed + 7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int hits = 0, gjk_decided = 0, gjk_calls = 0;
+  for (int i = 0; i < 20000; ++i) {
+    Shape hull = test::randomShape(rng, Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.05, 0.1);
+    hull.geometry = test::randomHull(rng, 0.05 + 0.1 * std::abs(u(rng)));
+    const PreparedGeometry prepared = prepare(hull.geometry);
+    const PlacedShape p = place(prepared, hull.pose);
+    const double edge = 0.01 * std::pow(100.0, 0.5 * (u(rng) + 1));
+    Eigen::Vector3d cube_min;
+    if (i % 4 == 0) {  // a cube touching a vertex from outside along one world axis
+      const Eigen::Vector3d v = hull.pose * prepared.vertices[rng() % prepared.vertices.size()];
+      const int axis = static_cast<int>(rng() % 3);
+      cube_min = v - Eigen::Vector3d::Constant(0.5 * edge) +
+                 Eigen::Vector3d::Constant(0.2 * edge * u(rng));
+      cube_min[axis] = v[axis];
+    } else {
+      cube_min =
+          Eigen::Vector3d(u(rng), u(rng), u(rng)) * 0.12 - Eigen::Vector3d::Constant(0.5 * edge);
+    }
+    const Eigen::Vector3d cube_max = cube_min + Eigen::Vector3d::Constant(edge);
+    const bool reference =
+        intersectsCubeBySeparatingAxes(place(prepared, hull.pose), cube_min, cube_max);
+    ASSERT_EQ(intersectsCube(p, cube_min, cube_max), reference) << i;
+    hits += reference;
+
+    OrientedBoxInFrame cube;
+    cube.axes = hull.pose.linear().transpose();
+    cube.center = cube.axes * (0.5 * (cube_min + cube_max) - hull.pose.translation());
+    cube.half = Eigen::Vector3d::Constant(0.5 * edge);
+    const Overlap gjk = gjkOverlap(prepared.vertex_matrix, cube);
+    ++gjk_calls;
+    if (gjk == Overlap::Undecided) continue;
+    ++gjk_decided;
+    ASSERT_EQ(gjk == Overlap::Intersecting, reference) << i;
+  }
+  EXPECT_GT(hits, 4000);
+  EXPECT_LT(hits, 16000);
+  // Undecided only where a cube touches a vertex (a quarter of them) or nearly so.
+  EXPECT_GT(gjk_decided, gjk_calls * 7 / 10);
+}
+
+// The bounds prepare() gives a hull: the bounding capsule holds every vertex, the inscribed one
+// lies inside every face plane, and neither is trivial for a long prism.
+TEST(CubeTests, HullCapsulesBoundAndFitInside) {
+  std::mt19937 rng(cellmap::test::kSeed + 8);
+  for (int i = 0; i < 200; ++i) {
+    const ConvexHull hull = test::randomHull(rng, 0.05 + 0.2 * (i % 10) / 10.0);
+    const PreparedGeometry p = prepare(hull);
+    for (const auto& v : p.vertices)
+      EXPECT_LE(multimap::pointSegmentDistanceSquared(v, p.outer.a, p.outer.b),
+                p.outer.radius_m * p.outer.radius_m * (1 + 1e-9))
+          << i;
+    ASSERT_GT(p.inner.radius_m, 0.0) << i;
+    for (const auto& t : hull.triangles) {
+      const Eigen::Vector3d& a = hull.vertices[t[0]];
+      const Eigen::Vector3d n =
+          (hull.vertices[t[1]] - a).cross(hull.vertices[t[2]] - a).normalized();
+      for (const Eigen::Vector3d& end : {p.inner.a, p.inner.b})
+        EXPECT_LE(n.dot(end - a) + p.inner.radius_m, 1e-12) << i;
+    }
+  }
+  const PreparedGeometry prism = prepare(hullOfBox(Eigen::Vector3d(0.1, 0.1, 0.6)));
+  EXPECT_NEAR(prism.inner.radius_m, 0.05, 1e-12);
+  EXPECT_NEAR((prism.inner.b - prism.inner.a).norm(), 0.5, 1e-9);
+  EXPECT_NEAR((prism.outer.b - prism.outer.a).norm(), 0.6, 1e-6);
 }
 
 // Random trees (holes of unknown space, pruned blocks, varied log-odds) and random shapes of
