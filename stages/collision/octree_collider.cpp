@@ -376,7 +376,40 @@ OctreeCollider::OctreeCollider(const octomap::OcTree& tree)
     : tree_(tree),
       occupied_log_odds_(tree.getOccupancyThresLog()),
       free_log_odds_(0.0f),
-      root_half_m_(static_cast<double>(1u << tree.getTreeDepth()) * tree.getResolution() / 2) {}
+      root_half_m_(static_cast<double>(1u << tree.getTreeDepth()) * tree.getResolution() / 2),
+      obstacles_min_(Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
+      obstacles_max_(-obstacles_min_) {
+  // The obstacles' bounds, from the nodes a descent would reach, down to 16 voxels across (a
+  // few thousand nodes on a full map; their cubes bound what lies below them).
+  if (tree_.getRoot() != nullptr)
+    boundObstacles(tree_.getRoot(), Eigen::Vector3d::Constant(-root_half_m_),
+                   Eigen::Vector3d::Constant(root_half_m_), 0,
+                   std::max(0, static_cast<int>(tree.getTreeDepth()) - 4));
+}
+
+bool OctreeCollider::opened(const octomap::OcTreeNode* node, bool leaf) const {
+  // FCL's rules (see the header): a leaf is an obstacle iff occupied; an inner node is opened iff
+  // it is neither free nor uncertain.
+  const float log_odds = node->getLogOdds();
+  return log_odds >= occupied_log_odds_ && (leaf || log_odds > free_log_odds_);
+}
+
+void OctreeCollider::boundObstacles(const octomap::OcTreeNode* node, const Eigen::Vector3d& min,
+                                    const Eigen::Vector3d& max, int depth, int max_depth) {
+  const bool leaf = !tree_.nodeHasChildren(node);
+  if (!opened(node, leaf)) return;
+  if (leaf || depth == max_depth) {
+    obstacles_min_ = obstacles_min_.cwiseMin(min);
+    obstacles_max_ = obstacles_max_.cwiseMax(max);
+    return;
+  }
+  Eigen::Vector3d child_min, child_max;
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree_.nodeChildExists(node, i)) continue;
+    childCube(min, max, i, child_min, child_max);
+    boundObstacles(tree_.getNodeChild(node, i), child_min, child_max, depth + 1, max_depth);
+  }
+}
 
 CollisionResult OctreeCollider::collides(const Shape& shape) const {
   return collides(std::vector<PlacedShape>{place(shape)});
@@ -427,6 +460,9 @@ CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes)
   }
   // Then each shape on its own, in the order given, from that node.
   for (std::size_t k = 0; k < shapes.size(); ++k) {
+    if ((shapes[k].aabb_min.array() > obstacles_max_.array()).any() ||
+        (obstacles_min_.array() > shapes[k].aabb_max.array()).any())
+      continue;  // nowhere near an obstacle
     Descent d;
     d.shapes = &shapes[k];
     d.offset = static_cast<int>(k);
@@ -443,11 +479,8 @@ CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes)
 bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
                              const Eigen::Vector3d& min, const Eigen::Vector3d& max, int depth,
                              std::uint64_t active) const {
-  // FCL's rules (see the header): a leaf is an obstacle iff occupied; an inner node is opened iff
-  // it is neither free nor uncertain.
-  const float log_odds = node->getLogOdds();
   const bool leaf = !tree_.nodeHasChildren(node);
-  if (log_odds < occupied_log_odds_ || (!leaf && log_odds <= free_log_odds_)) return false;
+  if (!opened(node, leaf)) return false;
   std::uint64_t touching = 0;
   for (std::uint64_t bits = active; bits != 0; bits &= bits - 1) {
     const int i = __builtin_ctzll(bits);

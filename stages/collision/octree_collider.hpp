@@ -90,7 +90,8 @@ struct PlacedShape {
   /// values, and the shape's interval on each (each made when its axis is first tested).
   mutable bool axes_ready = false;
   mutable Eigen::Matrix3Xd vertices;
-  mutable Eigen::Vector3d vertex_min, vertex_max;  ///< their bounding box
+  mutable Eigen::Vector3d vertex_min = Eigen::Vector3d::Zero();  ///< their bounding box
+  mutable Eigen::Vector3d vertex_max = Eigen::Vector3d::Zero();
   mutable Eigen::Matrix3Xd axes;
   mutable Eigen::Matrix3Xd abs_axes;
   mutable Eigen::VectorXd axis_min, axis_max;
@@ -160,6 +161,9 @@ class OctreeCollider {
 
  private:
   struct Descent;
+  [[nodiscard]] bool opened(const octomap::OcTreeNode* node, bool leaf) const;
+  void boundObstacles(const octomap::OcTreeNode* node, const Eigen::Vector3d& min,
+                      const Eigen::Vector3d& max, int depth, int max_depth);
   bool descend(Descent& d, const octomap::OcTreeNode* node, const Eigen::Vector3d& min,
                const Eigen::Vector3d& max, int depth, std::uint64_t active) const;
   void nearest(ClearanceResult& r, const PlacedShape& s, const octomap::OcTreeNode* node,
@@ -170,6 +174,8 @@ class OctreeCollider {
   float occupied_log_odds_;  ///< the tree's occupancy threshold
   float free_log_odds_;      ///< FCL's free threshold (log-odds 0)
   double root_half_m_;       ///< the root cube is [-root_half, root_half]^3 (FCL's root box)
+  /// A box around every obstacle (empty when there is none): shapes outside it are free at once.
+  Eigen::Vector3d obstacles_min_, obstacles_max_;
 };
 
 }  // namespace cellmap::collision

@@ -281,6 +281,26 @@ TEST(OctreeCollider, EmptyTreeCollidesWithNothing) {
   EXPECT_FALSE(OctreeCollider(tree).clearance(s).found);
 }
 
+// Shapes whose bounding box misses the box around every obstacle (bounded by 16-voxel cubes, here
+// [0, 1.6]^3) are free without a cube test;
+// one touching the only obstacle's outer face (closed cubes) still collides, as in FCL.
+TEST(OctreeCollider, ShapesFarFromEveryObstacleTestNoCube) {
+  octomap::OcTree tree(0.1);
+  const octomap::point3d voxel(0.45f, 0.45f, 0.45f);  // the leaf [0.4, 0.5]^3
+  tree.updateNode(voxel, true);
+  tree.updateNode(octomap::point3d(-0.55f, 0.45f, 0.45f), false);  // free space elsewhere
+  tree.updateInnerOccupancy();
+  const OctreeCollider collider(tree);
+  const CollisionResult far = collider.collides(at(Capsule{0.05, 0.2}, {0.45, 0.45, 2.0}));
+  EXPECT_FALSE(far.collides);
+  EXPECT_EQ(far.boxes_tested, 0u);
+  const Shape touching = at(Sphere{0.1}, {0.45, 0.45, 0.6});  // reaches z = 0.5 exactly
+  const CollisionResult hit = collider.collides(touching);
+  EXPECT_TRUE(hit.collides);
+  EXPECT_EQ(hit.collides, FclOctree(tree).collides(FclShape(touching)));
+  EXPECT_NEAR(hit.voxel.center.z(), 0.45, 1e-9);
+}
+
 // Clearance by branch and bound against the minimum over every occupied leaf.
 TEST(OctreeCollider, ClearanceMatchesBruteForce) {
   std::mt19937 rng(cellmap::test::kSeed + 2);
