@@ -51,9 +51,6 @@ StateCheck StateChecker::check(const robot::JointVector& q) const {
   }
   if (options_.clearance) {
     for (const auto& s : placed) {
-      if (!std::holds_alternative<collision::Sphere>(s.shape.geometry) &&
-          !std::holds_alternative<collision::Capsule>(s.shape.geometry))
-        continue;
       ++r.clearance_shapes;
       const double limit = r.clearance_m ? *r.clearance_m : options_.max_clearance_m;
       const collision::ClearanceResult c = collider_.clearance(s.shape, limit);

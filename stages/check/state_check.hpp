@@ -1,10 +1,8 @@
 #pragma once
 /// One robot state against a map: every link's and the tool's shapes (RobotModel::worldShapes)
 /// against the octree with our OctreeCollider (optionally FCL alongside, which must agree), the
-/// robot against itself (SelfCollisionChecker), and the clearance of the shapes the clearance
-/// query supports (spheres and capsules: on cellmap_arm the wrist sphere of link_5 and the
-/// torch's body and neck; boxes and the cylinder prisms of the URDF links are checked for
-/// collision but have no clearance).
+/// robot against itself (SelfCollisionChecker), and the clearance: the smallest distance from any
+/// shape to the map (exact for spheres and capsules, within 1e-9 m for boxes and hulls).
 ///
 /// Unknown space is free (as for the collider): check against a Multimap built with
 /// `unknown: occupied` to treat unscanned space as an obstacle.
@@ -26,7 +24,7 @@ namespace cellmap::check {
 
 struct StateCheckOptions {
   bool self_collision = true;  ///< check the robot's link pairs
-  bool clearance = true;       ///< compute the clearance of the sphere and capsule shapes
+  bool clearance = true;       ///< compute the clearance of the robot's shapes
   /// Obstacles farther than this do not count for the clearance (it is then "> max").
   double max_clearance_m = 0.25;
   bool fcl_cross_check = false;  ///< also ask FCL; its verdict is reported beside ours
@@ -40,8 +38,8 @@ struct StateCheck {
   collision::Voxel voxel;  ///< when collides: that voxel (the first found, not the deepest)
   /// The first self-colliding link pair, if any (when self-collision is checked).
   std::optional<std::pair<std::string, std::string>> self_collision;
-  /// Min distance to the map over the sphere and capsule shapes (0 when one touches it), when an
-  /// obstacle lies within max_clearance_m of one; empty: farther, or no such shape.
+  /// Min distance to the map over the robot's shapes (0 when one touches it), when an obstacle
+  /// lies within max_clearance_m of one; empty: farther.
   std::optional<double> clearance_m;
   std::string clearance_link;        ///< the link of the shape nearest the map
   std::size_t clearance_shapes = 0;  ///< how many shapes the clearance covered

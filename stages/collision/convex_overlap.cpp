@@ -182,21 +182,36 @@ Vec closestOnTetrahedron(Simplex& s, double min_weight, bool& inside, bool& ambi
 
 }  // namespace
 
-Overlap gjkOverlap(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box,
-                   double tolerance_m) {
+namespace {
+
+struct Gjk {
+  Overlap overlap = Overlap::Undecided;
+  double lower_m = 0.0;  ///< a lower bound of the distance (0 when they may touch)
+};
+
+// GJK on the difference; with `distance`, it goes on past a separating direction until the
+// nearest point is reached within the tolerance.
+Gjk gjk(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box, double tolerance_m,
+        bool distance) {
   Simplex s;
+  Gjk result;
   Vec v = vertices.col(0) - box.center;  // a point of the difference
   for (int iteration = 0; iteration < 64; ++iteration) {
     const double v_norm = v.norm();
-    if (!(v_norm > tolerance_m)) return Overlap::Undecided;  // the origin on the simplex' border
-    // w minimizes v·m over the difference m = p - q: every m lies beyond the plane v·m = v·w.
+    if (!(v_norm > tolerance_m)) return result;  // the origin on the simplex' border
+    // w minimizes v·m over the difference m = p - q: every m lies beyond the plane v·m = v·w, so
+    // the distance is at least that plane's (the gap).
     const Vec w = supportPolytope(vertices, -v) - supportBox(box, v);
     const double gap = v.dot(w) / v_norm;
-    if (gap > tolerance_m) return Overlap::Disjoint;  // v separates them by more than that
-    // No progress towards the origin: the nearest point is reached and lies within tolerance.
-    if (v_norm - gap <= tolerance_m) return Overlap::Undecided;
+    result.lower_m = std::max(result.lower_m, gap);
+    if (gap > tolerance_m) {
+      result.overlap = Overlap::Disjoint;  // v separates them by more than that
+      if (!distance) return result;
+    }
+    // No progress towards the origin: the nearest point is reached (within tolerance).
+    if (v_norm - gap <= tolerance_m) return result;
     for (int i = 0; i < s.n; ++i)
-      if ((s.w[i] - w).squaredNorm() <= tolerance_m * tolerance_m) return Overlap::Undecided;
+      if ((s.w[i] - w).squaredNorm() <= tolerance_m * tolerance_m) return result;
     s.w[s.n++] = w;
     switch (s.n) {
       case 1:
@@ -216,13 +231,25 @@ Overlap gjkOverlap(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& b
         bool inside = false, ambiguous = false;
         // The weights' rounding is ~1e-16 of the simplex' size; 1e-9 leaves room to spare.
         v = closestOnTetrahedron(s, 1e-9, inside, ambiguous);
-        if (inside) return Overlap::Intersecting;
-        if (ambiguous) return Overlap::Undecided;
+        if (inside) return {Overlap::Intersecting, 0.0};
+        if (ambiguous) return result;
         break;
       }
     }
   }
-  return Overlap::Undecided;
+  return result;
+}
+
+}  // namespace
+
+Overlap gjkOverlap(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box,
+                   double tolerance_m) {
+  return gjk(vertices, box, tolerance_m, false).overlap;
+}
+
+double gjkDistance(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box,
+                   double tolerance_m) {
+  return gjk(vertices, box, tolerance_m, true).lower_m;
 }
 
 }  // namespace cellmap::collision

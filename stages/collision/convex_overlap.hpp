@@ -25,4 +25,10 @@ struct OrientedBoxInFrame {
 [[nodiscard]] Overlap gjkOverlap(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box,
                                  double tolerance_m = 1e-9);
 
+/// The distance between the polytope and the box, from below: within `tolerance_m` of the exact
+/// distance, never above it (the best separating plane's gap found); 0 when they touch or
+/// overlap.
+[[nodiscard]] double gjkDistance(const Eigen::Matrix3Xd& vertices, const OrientedBoxInFrame& box,
+                                 double tolerance_m = 1e-9);
+
 }  // namespace cellmap::collision

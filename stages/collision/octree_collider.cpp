@@ -169,6 +169,8 @@ PreparedGeometry prepare(const Geometry& geometry) {
       p.normals.push_back(Eigen::Vector3d::Unit(j));
       p.edges.push_back(Eigen::Vector3d::Unit(j));
     }
+    p.vertex_matrix.resize(3, 8);
+    for (int i = 0; i < 8; ++i) p.vertex_matrix.col(i) = p.vertices[static_cast<std::size_t>(i)];
   } else if (const auto* hull = std::get_if<ConvexHull>(&geometry)) {
     p.vertices = hull->vertices;
     // Each edge with the normals of its triangles: an edge between two coplanar triangles (a
@@ -210,6 +212,7 @@ PlacedShape place(const PreparedGeometry& geometry, const Eigen::Isometry3d& T) 
   s.t_world_shape = T.translation();
   if (const auto* box = std::get_if<Box>(&geometry.geometry)) {
     s.kind = PlacedShape::Kind::Box;
+    s.prepared = &geometry;
     s.half = 0.5 * box->size;
     const Eigen::Vector3d extent = s.R_world_shape.cwiseAbs() * s.half;
     s.aabb_min = s.t_world_shape - extent;
@@ -232,7 +235,7 @@ PlacedShape place(const PreparedGeometry& geometry, const Eigen::Isometry3d& T) 
 PlacedShape place(const Shape& shape) {
   auto prepared = std::make_shared<const PreparedGeometry>(prepare(shape.geometry));
   PlacedShape s = place(*prepared, shape.pose);
-  if (s.kind == PlacedShape::Kind::Polytope) s.owned = std::move(prepared);
+  if (s.kind != PlacedShape::Kind::Segment) s.owned = std::move(prepared);
   return s;
 }
 
@@ -287,10 +290,40 @@ void childCube(const Eigen::Vector3d& min, const Eigen::Vector3d& max, unsigned 
   }
 }
 
-double cubeDistance(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
-  const double d2 = s.a == s.b ? pointCubeDistanceSquared(s.a, min, max)
-                               : multimap::segmentBoxDistanceSquared(s.a, s.b, min, max);
-  return std::max(0.0, std::sqrt(d2) - s.radius_m);
+// The cube [min, max] in a placed box's or hull's own frame.
+OrientedBoxInFrame cubeInShapeFrame(const PlacedShape& s, const Eigen::Vector3d& min,
+                                    const Eigen::Vector3d& max) {
+  OrientedBoxInFrame cube;
+  cube.axes = s.R_world_shape.transpose();
+  cube.center = cube.axes * (0.5 * (min + max) - s.t_world_shape);
+  cube.half = 0.5 * (max - min);
+  return cube;
+}
+
+double segmentBallCubeDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                               const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
+  const double d2 = a == b ? pointCubeDistanceSquared(a, min, max)
+                           : multimap::segmentBoxDistanceSquared(a, b, min, max);
+  return std::max(0.0, std::sqrt(d2) - radius);
+}
+
+// The distance from the shape to the cube: exact for spheres and capsules; for boxes and hulls
+// exact (GJK, from below, within 1e-9 m) where `exact`, else a lower bound — from the bounding
+// capsule (hull) or ball (box) — that is enough to order and skip inner nodes.
+double cubeDistance(const PlacedShape& s, const Eigen::Vector3d& min, const Eigen::Vector3d& max,
+                    bool exact) {
+  switch (s.kind) {
+    case PlacedShape::Kind::Segment:
+      return segmentBallCubeDistance(s.a, s.b, s.radius_m, min, max);
+    case PlacedShape::Kind::Polytope:
+      if (!exact) return segmentBallCubeDistance(s.outer.a, s.outer.b, s.outer.radius_m, min, max);
+      break;
+    case PlacedShape::Kind::Box:
+      if (!exact)
+        return segmentBallCubeDistance(s.t_world_shape, s.t_world_shape, s.half.norm(), min, max);
+      break;
+  }
+  return gjkDistance(s.prepared->vertex_matrix, cubeInShapeFrame(s, min, max));
 }
 
 }  // namespace
@@ -335,11 +368,7 @@ bool intersectsCube(const PlacedShape& s, const Eigen::Vector3d& min, const Eige
       segmentBallMeetsCube(s.inner.a, s.inner.b, s.inner.radius_m, min, max))
     return true;
   // GJK in the hull's frame, where the cube is an oriented box.
-  OrientedBoxInFrame cube;
-  cube.axes = s.R_world_shape.transpose();
-  cube.center = cube.axes * (0.5 * (min + max) - s.t_world_shape);
-  cube.half = 0.5 * (max - min);
-  switch (gjkOverlap(s.prepared->vertex_matrix, cube)) {
+  switch (gjkOverlap(s.prepared->vertex_matrix, cubeInShapeFrame(s, min, max))) {
     case Overlap::Disjoint:
       return false;
     case Overlap::Intersecting:
@@ -506,9 +535,6 @@ bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
 }
 
 ClearanceResult OctreeCollider::clearance(const Shape& shape, double max_distance_m) const {
-  if (!std::holds_alternative<Sphere>(shape.geometry) &&
-      !std::holds_alternative<Capsule>(shape.geometry))
-    throw Error("clearance: only spheres and capsules are supported, not boxes or hulls");
   ClearanceResult r;
   r.distance_m = max_distance_m;
   const octomap::OcTreeNode* root = tree_.getRoot();
@@ -517,7 +543,7 @@ ClearanceResult OctreeCollider::clearance(const Shape& shape, double max_distanc
   const Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
   const Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
   ++r.boxes_tested;
-  const double lb = cubeDistance(s, min, max);
+  const double lb = cubeDistance(s, min, max, !tree_.nodeHasChildren(root));
   if (lb <= max_distance_m && root->getLogOdds() >= occupied_log_odds_)
     nearest(r, s, root, min, max, 0, lb);
   if (!r.found) r.distance_m = std::numeric_limits<double>::infinity();
@@ -544,12 +570,13 @@ void OctreeCollider::nearest(ClearanceResult& r, const PlacedShape& s,
   std::size_t n = 0;
   for (unsigned i = 0; i < 8; ++i) {
     if (!tree_.nodeChildExists(node, i)) continue;
-    if (tree_.getNodeChild(node, i)->getLogOdds() < occupied_log_odds_) continue;
+    const octomap::OcTreeNode* child = tree_.getNodeChild(node, i);
+    if (child->getLogOdds() < occupied_log_odds_) continue;
     Child& c = children[n++];
     c.index = i;
     childCube(min, max, i, c.min, c.max);
     ++r.boxes_tested;
-    c.lower_bound = cubeDistance(s, c.min, c.max);
+    c.lower_bound = cubeDistance(s, c.min, c.max, !tree_.nodeHasChildren(child));
   }
   for (std::size_t i = 1; i < n; ++i) {  // insertion sort of at most 8 (std::sort trips GCC 12)
     for (std::size_t j = i; j > 0 && children[j - 1].lower_bound > children[j].lower_bound; --j)

@@ -150,10 +150,10 @@ class OctreeCollider {
   /// The same for shapes placed already (place() once, query many maps).
   [[nodiscard]] CollisionResult collides(const std::vector<PlacedShape>& shapes) const;
 
-  /// Distance from a sphere or capsule to the nearest obstacle, by branch and bound (children in
-  /// order of their distance, subtrees farther than the best so far skipped). Only obstacles
-  /// within max_distance_m count; a smaller max stops earlier. Throws cellmap::Error for a box or
-  /// a hull (not supported).
+  /// Distance from the shape to the nearest obstacle, by branch and bound (children in order of
+  /// a lower bound of their distance, subtrees farther than the best so far skipped): exact for
+  /// spheres and capsules, for boxes and hulls GJK's lower bound within 1e-9 m of the exact
+  /// distance. Only obstacles within max_distance_m count; a smaller max stops earlier.
   [[nodiscard]] ClearanceResult clearance(
       const Shape& shape, double max_distance_m = std::numeric_limits<double>::infinity()) const;
 

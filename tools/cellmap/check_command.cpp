@@ -67,7 +67,7 @@ void printState(const std::string& label, const check::StateCheck& s) {
   if (s.clearance_m)
     std::printf("; clearance %.1f mm (%s)", *s.clearance_m * 1e3, s.clearance_link.c_str());
   else
-    std::printf("; clearance beyond the limit (%zu sphere/capsule shapes)", s.clearance_shapes);
+    std::printf("; clearance beyond the limit (%zu shapes)", s.clearance_shapes);
   if (s.fcl_collides) std::printf("; FCL: %s", *s.fcl_collides ? "collides" : "free");
   std::printf("\n");
 }

@@ -5,9 +5,12 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "stages/check/state_check.hpp"
 #include "stages/collision/octree_collider.hpp"
+#include "stages/multimap/area.hpp"
 #include "stages/robot/robot_yaml.hpp"
 #include "tests/stages/robot/robot_fixtures.hpp"
 
@@ -83,26 +86,37 @@ TEST(StateCheck, TheArmTurnedAwayIsFreeWithTheTorchsClearance) {
   EXPECT_TRUE(r.link.empty());
   ASSERT_TRUE(r.fcl_collides.has_value());
   EXPECT_FALSE(*r.fcl_collides);
-  // The clearance covers the spheres and capsules: on cellmap_arm the torch's body and neck and
-  // whatever of the arm the URDF gives as one.
-  std::size_t round = 0;
-  std::vector<std::string> round_links;
-  for (const auto& s : arm.worldShapes(away))
-    if (std::holds_alternative<collision::Sphere>(s.shape.geometry) ||
-        std::holds_alternative<collision::Capsule>(s.shape.geometry)) {
-      ++round;
-      round_links.push_back(s.link);
-    }
-  EXPECT_GE(round, 2u);
-  EXPECT_EQ(r.clearance_shapes, round);
+  // The clearance covers every shape (boxes and prisms too): the nearest of them, each as the
+  // collider measures it; no farther than the nearest sphere or capsule (their exact distance).
+  const auto shapes = arm.worldShapes(away);
+  EXPECT_EQ(r.clearance_shapes, shapes.size());
   ASSERT_TRUE(r.clearance_m.has_value());
-  EXPECT_NE(std::find(round_links.begin(), round_links.end(), r.clearance_link), round_links.end());
+  const collision::OctreeCollider collider(*map);
+  double nearest = std::numeric_limits<double>::infinity(), nearest_round = nearest;
+  std::string nearest_link;
+  for (const auto& s : shapes) {
+    const double d = collider.clearance(s.shape).distance_m;
+    if (d < nearest) {
+      nearest = d;
+      nearest_link = s.link;
+    }
+    const collision::PlacedShape p = collision::place(s.shape);
+    if (p.kind == collision::PlacedShape::Kind::Segment) {
+      const double h = 0.005;
+      nearest_round = std::min(nearest_round, std::sqrt(multimap::segmentBoxDistanceSquared(
+                                                  p.a, p.b, at.array() - h, at.array() + h)) -
+                                                  p.radius_m);
+    }
+  }
+  EXPECT_NEAR(*r.clearance_m, nearest, 1e-12);
+  EXPECT_EQ(r.clearance_link, nearest_link);
+  EXPECT_LE(*r.clearance_m, nearest_round + 1e-9);
   // Turned by 180 deg about the base, the torch is about twice its distance to the base axis
-  // away from the cube, minus the torch's and the cube's extent.
+  // away from the cube, minus the torch's and the cube's extent: the arm is nearer.
   const Eigen::Vector3d axis = arm.T_world_base().translation();
   const double radial = Eigen::Vector2d(at.x() - axis.x(), at.y() - axis.y()).norm();
-  EXPECT_GT(*r.clearance_m, 2.0 * radial - 0.5);
-  EXPECT_LT(*r.clearance_m, 2.0 * radial + 0.05);
+  EXPECT_GT(nearest_round, 2.0 * radial - 0.5);
+  EXPECT_GT(*r.clearance_m, 0.1);
   // With a smaller limit the same obstacle is out of range: no clearance, still free.
   StateCheckOptions near;
   near.max_clearance_m = 0.1;

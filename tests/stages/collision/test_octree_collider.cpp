@@ -350,12 +350,70 @@ TEST(OctreeCollider, ClearanceMatchesBruteForce) {
   EXPECT_GT(limited, 200);
 }
 
-TEST(OctreeCollider, ClearanceRefusesBoxesAndHulls) {
-  octomap::OcTree tree(0.1);
-  tree.updateNode(octomap::point3d(0.05f, 0.05f, 0.05f), true);
-  const OctreeCollider collider(tree);
-  EXPECT_THROW((void)collider.clearance(at(Box{Eigen::Vector3d::Ones()}, {1, 1, 1})), Error);
-  EXPECT_THROW((void)collider.clearance(at(hullOfBox(Eigen::Vector3d::Ones()), {1, 1, 1})), Error);
+// Boxes and hulls: the branch and bound against GJK's distance to every occupied leaf, against
+// points spread over the shape's faces (their nearest leaf bounds the distance from above, and
+// from below within their spacing), and zero exactly when the shape collides.
+TEST(OctreeCollider, ClearanceOfBoxesAndHullsMatchesBruteForce) {
+  std::mt19937 rng(cellmap::test::kSeed + 3);
+  int found = 0;
+  for (int t = 0; t < 4; ++t) {
+    const auto tree = multimap::test::randomTree(rng, t % 2 == 1);
+    const auto anchors = test::occupiedCenters(*tree);
+    if (anchors.empty()) continue;
+    const OctreeCollider collider(*tree);
+    const double res = tree->getResolution();
+    std::vector<Eigen::Vector3d> leaf_min, leaf_max;
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      if (!tree->isNodeOccupied(*it)) continue;
+      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+      leaf_min.push_back(c.array() - it.getSize() / 2);
+      leaf_max.push_back(c.array() + it.getSize() / 2);
+    }
+    int tested = 0;
+    for (Shape s : test::shapesNear(rng, anchors, 400, 2.0 * res, 15.0 * res)) {
+      // Every other box as a hull of its corners.
+      if (std::holds_alternative<Box>(s.geometry) && tested % 2 == 0)
+        s.geometry = hullOfBox(std::get<Box>(s.geometry).size);
+      if (std::holds_alternative<Sphere>(s.geometry) || std::holds_alternative<Capsule>(s.geometry))
+        continue;
+      if (++tested > 40) break;
+      const PreparedGeometry g = prepare(s.geometry);
+      double brute = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < leaf_min.size(); ++i) {
+        OrientedBoxInFrame cube;
+        cube.axes = s.pose.linear().transpose();
+        cube.center = cube.axes * (0.5 * (leaf_min[i] + leaf_max[i]) - s.pose.translation());
+        cube.half = 0.5 * (leaf_max[i] - leaf_min[i]);
+        brute = std::min(brute, gjkDistance(g.vertex_matrix, cube));
+      }
+      // Points on the faces, about a twelfth of the shape apart.
+      double sampled = std::numeric_limits<double>::infinity(), spacing = 0.0;
+      const auto faces = std::holds_alternative<ConvexHull>(s.geometry)
+                             ? std::get<ConvexHull>(s.geometry)
+                             : hullOfBox(std::get<Box>(s.geometry).size);
+      for (const auto& f : faces.triangles) {
+        const Eigen::Vector3d &a = faces.vertices[f[0]], &b = faces.vertices[f[1]],
+                              &c = faces.vertices[f[2]];
+        spacing =
+            std::max(spacing, std::max({(b - a).norm(), (c - a).norm(), (c - b).norm()}) / 12);
+        for (int i = 0; i <= 12; ++i)
+          for (int j = 0; i + j <= 12; ++j) {
+            const Eigen::Vector3d q = s.pose * (a + (b - a) * (i / 12.0) + (c - a) * (j / 12.0));
+            for (std::size_t k = 0; k < leaf_min.size(); ++k)
+              sampled = std::min(sampled,
+                                 (leaf_min[k] - q).cwiseMax(q - leaf_max[k]).cwiseMax(0.0).norm());
+          }
+      }
+      const ClearanceResult r = collider.clearance(s);
+      ASSERT_TRUE(r.found);
+      EXPECT_NEAR(r.distance_m, brute, 1e-9);
+      EXPECT_LE(r.distance_m, sampled + 1e-9);
+      EXPECT_GE(r.distance_m, sampled - spacing);
+      EXPECT_EQ(r.distance_m == 0.0, collider.collides(s).collides) << r.distance_m;
+      found += r.distance_m > 0.0;
+    }
+  }
+  EXPECT_GT(found, 50);
 }
 
 }  // namespace
