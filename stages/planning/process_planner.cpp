@@ -9,6 +9,7 @@
 #include <variant>
 
 #include "pipeline/core/error.hpp"
+#include "stages/collision/fcl_reference.hpp"
 
 namespace cellmap::planning {
 
@@ -18,12 +19,22 @@ struct RobotStateChecker::Part {
   Pose T_link_shape = Pose::Identity();
 };
 
-RobotStateChecker::RobotStateChecker(const robot::RobotModel& robot, const octomap::OcTree& map)
+struct RobotStateChecker::Fcl {
+  explicit Fcl(const octomap::OcTree& map) : octree(map) {}
+  collision::FclOctree octree;
+  mutable std::vector<collision::FclShape> shapes;  ///< one per part, moved per check
+};
+
+RobotStateChecker::RobotStateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
+                                     MapEngine engine)
     : robot_(robot), collider_(map), self_(robot) {
+  if (engine == MapEngine::Fcl) fcl_ = std::make_unique<Fcl>(map);
   const auto& links = robot.links();
   for (int l = static_cast<int>(links.size()) - 1; l >= 0; --l)
-    for (const auto& s : links[static_cast<std::size_t>(l)].shapes)
+    for (const auto& s : links[static_cast<std::size_t>(l)].shapes) {
       parts_.push_back({l, collision::prepare(s.geometry), s.pose});
+      if (fcl_) fcl_->shapes.emplace_back(s);
+    }
   placed_.reserve(parts_.size());
 }
 
@@ -32,6 +43,14 @@ RobotStateChecker::~RobotStateChecker() = default;
 bool RobotStateChecker::freeOfMap(const Joints& q) const {
   ++checks_;
   const std::vector<Pose> T_world_link = robot_.linkPoses(q);
+  if (fcl_) {
+    for (std::size_t k = 0; k < parts_.size(); ++k) {
+      fcl_->shapes[k].setPose(T_world_link[static_cast<std::size_t>(parts_[k].link)] *
+                              parts_[k].T_link_shape);
+      if (fcl_->octree.collides(fcl_->shapes[k])) return false;
+    }
+    return true;
+  }
   placed_.clear();
   for (const Part& p : parts_)
     placed_.push_back(collision::place(

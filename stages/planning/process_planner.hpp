@@ -22,13 +22,18 @@
 
 namespace cellmap::planning {
 
+/// Which engine answers the map part of a state check: ours (collision::OctreeCollider) or FCL
+/// (collision::FclOctree, the reference: the same verdicts, slower; for comparisons).
+enum class MapEngine { Ours, Fcl };
+
 /// Whether a joint vector is free: no self-collision and no robot shape touching an obstacle of
-/// the map (OctreeCollider: unknown space free). Shapes are prepared once; every check places
-/// them (the tool first, it is the likeliest to touch the part). Counts its checks. One thread.
+/// the map (unknown space free). Shapes are prepared once; every check places them (the tool
+/// first, it is the likeliest to touch the part). Counts its checks. One thread.
 class RobotStateChecker {
  public:
   /// The robot and the map must outlive the checker.
-  RobotStateChecker(const robot::RobotModel& robot, const octomap::OcTree& map);
+  RobotStateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
+                    MapEngine engine = MapEngine::Ours);
   ~RobotStateChecker();
   RobotStateChecker(const RobotStateChecker&) = delete;
   RobotStateChecker& operator=(const RobotStateChecker&) = delete;
@@ -36,7 +41,8 @@ class RobotStateChecker {
   [[nodiscard]] bool free(const Joints& q) const;
   /// Only the map (no self-collision).
   [[nodiscard]] bool freeOfMap(const Joints& q) const;
-  /// What the map check of q found: "free", or the link and the obstacle voxel hit first.
+  /// What the map check of q found (by our engine, whichever answers free()): "free", or the
+  /// link and the obstacle voxel hit first.
   [[nodiscard]] std::string explain(const Joints& q) const;
   [[nodiscard]] long checks() const { return checks_; }
   [[nodiscard]] StateCheck asStateCheck() const {
@@ -50,6 +56,8 @@ class RobotStateChecker {
   robot::SelfCollisionChecker self_;
   std::vector<Part> parts_;  ///< every shape, tool first
   mutable std::vector<collision::PlacedShape> placed_;
+  struct Fcl;  ///< with MapEngine::Fcl: the map and every shape as FCL objects
+  std::unique_ptr<Fcl> fcl_;
   mutable long checks_ = 0;
 };
 

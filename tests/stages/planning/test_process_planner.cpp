@@ -126,6 +126,27 @@ TEST_F(ProcessPlanner, AnObstacleOnThePathIsAFailureNotAPath) {
   EXPECT_TRUE(plan.path.empty());
 }
 
+// FCL as the map's engine gives our engine's verdict on every state (joint vectors within the
+// limits), self-collision aside.
+TEST_F(ProcessPlanner, FclAsTheMapEngineGivesTheSameVerdicts) {
+  const RobotStateChecker ours(*arm_, *map_);
+  const RobotStateChecker fcl(*arm_, *map_, MapEngine::Fcl);
+  std::mt19937 rng(test::kSeed);
+  int colliding = 0;
+  for (int i = 0; i < 4000; ++i) {
+    Joints q(6);
+    for (int j = 0; j < 6; ++j) {
+      const auto& limits = arm_->joints()[static_cast<std::size_t>(j)];
+      q[j] = std::uniform_real_distribution<double>(limits.lower, limits.upper)(rng);
+    }
+    const bool free = ours.freeOfMap(q);
+    ASSERT_EQ(fcl.freeOfMap(q), free) << i << ": " << ours.explain(q);
+    colliding += !free;
+  }
+  EXPECT_GT(colliding, 50);  // about 2 % of random states touch the box or the deck
+  EXPECT_EQ(fcl.checks(), 4000);
+}
+
 TEST_F(ProcessPlanner, MotionBoundsEveryShapePointsDisplacement) {
   const RobotMotion motion(*arm_);
   std::mt19937 rng(7);

@@ -1,6 +1,7 @@
 // bench_planning [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] [--rrt-connect-time T]
 // [--rrt-star-time T]
-//                [--step M] [--case 1|2] [--remove-outliers]
+//                [--step M] [--case 1|2] [--remove-outliers] [--checker ours|fcl]
+//                [--home Q1,...,Q6 | --home-at X,Y,Z]
 //
 // The paper's Table 2: planning the shipped cellmap_arm (datasets/robots/cellmap_arm) along the
 // box_on_pallet test cases against the full-resolution map and its Multimaps M1-M3 (the paper's
@@ -10,20 +11,24 @@
 //                  path sample to path sample (every --step, default 5 mm; the torch pointing
 //                  down at one heading), the straight joint motion where it is free and the
 //                  planner only where it collides, the TCP within the segment's tolerance
-//   validity       no self-collision (FCL) and our OctreeCollider verdict on that map
+//   validity       no self-collision (FCL) and the map's verdict on that map: our OctreeCollider,
+//                  or with --checker fcl FCL's fcl::OcTree (the same verdicts; a planner with
+//                  FCL's cost per check, as the paper's)
 //   re-check       every returned path densified so that no point of the robot moves more than
 //                  1 mm between states, each state checked on the full-resolution map; a path
 //                  colliding there is a failure
-// Home: joints (0, 0, 0, 0, 90 deg, 0), the upper arm up, the forearm level towards the pallet,
-// the torch pointing down 1.3 m above the floor. Torch headings (every 15 deg) are ranked by how
-// near home their IK chain along the path starts (kinematics and self-collision only); each map's
-// plan takes the first whose samples are all free on that map (within the planning time). OMPL is
-// seeded once (--seed); each run of the same request then draws other samples. Without --map the
-// map is built as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a
-// temporary .bt (or --write-map's) to be read back; --remove-outliers drops the recording's stray
-// returns first (a radius outlier filter, 5 mm / 3 neighbours, after the voxel grid): the default
-// map keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads of the .bt,
-// plus the Multimap build. Release build only.
+// Home (--home: joints in degrees; --home-at: the IK solution nearest the default home with the
+// TCP there, torch down at 270 deg): by default joints (0, 0, 0, 0, 90 deg, 0), the upper arm up,
+// the forearm level towards the pallet, the torch pointing down 1.3 m above the floor. Torch
+// headings (every 15 deg) are ranked by how near home their IK chain along the path starts
+// (kinematics and self-collision only); each map's plan takes the first whose samples are all free
+// on that map (within the planning time). OMPL is seeded once (--seed); each run of the same
+// request then draws other samples. Without --map the map is built as config/default.yaml builds it
+// (datasets/box_on_pallet, 3.2 mm) and written to a temporary .bt (or --write-map's) to be read
+// back; --remove-outliers drops the recording's stray returns first (a radius outlier filter, 5 mm
+// / 3 neighbours, after the voxel grid): the default map keeps them, and a few lie on the paths.
+// Preprocessing: the median of 3 reads of the .bt, plus the Multimap build, plus making the state
+// checker on that map (the collider's obstacle bounds, FCL's objects). Release build only.
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
@@ -33,6 +38,7 @@
 #include <filesystem>
 #include <memory>
 #include <numeric>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,6 +67,9 @@ struct Args {
   double step_m = 0.005;
   int only_case = 0;
   bool remove_outliers = false;
+  pl::MapEngine engine = pl::MapEngine::Ours;
+  std::vector<double> home_deg;  // empty: the default home
+  std::vector<double> home_at;   // a TCP position (m) for home, torch down at 270 deg
 };
 
 Args parseArgs(int argc, char** argv) {
@@ -74,6 +83,27 @@ Args parseArgs(int argc, char** argv) {
       a.write_map = argv[++i];
     } else if (arg == "--remove-outliers") {
       a.remove_outliers = true;
+    } else if (value && arg == "--checker") {
+      const std::string engine = argv[++i];
+      if (engine != "ours" && engine != "fcl") {
+        std::fprintf(stderr, "--checker: expected ours or fcl, got '%s'\n", engine.c_str());
+        std::exit(2);
+      }
+      a.engine = engine == "fcl" ? pl::MapEngine::Fcl : pl::MapEngine::Ours;
+    } else if (value && arg == "--home-at") {
+      std::stringstream list(argv[++i]);
+      for (std::string v; std::getline(list, v, ',');) a.home_at.push_back(std::atof(v.c_str()));
+      if (a.home_at.size() != 3) {
+        std::fprintf(stderr, "--home-at: expected x,y,z in m\n");
+        std::exit(2);
+      }
+    } else if (value && arg == "--home") {
+      std::stringstream list(argv[++i]);
+      for (std::string v; std::getline(list, v, ',');) a.home_deg.push_back(std::atof(v.c_str()));
+      if (a.home_deg.size() != 6) {
+        std::fprintf(stderr, "--home: expected 6 joint values in degrees, comma-separated\n");
+        std::exit(2);
+      }
     } else if (value && arg == "--runs") {
       a.runs = std::max(1, std::atoi(argv[++i]));
     } else if (value && arg == "--seed") {
@@ -91,7 +121,8 @@ Args parseArgs(int argc, char** argv) {
           stderr,
           "usage: bench_planning [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] "
           "[--rrt-connect-time T] [--rrt-star-time T] [--step M] [--case 1|2] "
-          "[--remove-outliers]\n");
+          "[--remove-outliers] [--checker ours|fcl] [--home Q1,...,Q6 (deg) | --home-at X,Y,Z "
+          "(m)]\n");
       std::exit(2);
     }
   }
@@ -142,6 +173,21 @@ int main(int argc, char** argv) {
       cellmap::robot::loadRobot(source_dir / "datasets/robots/cellmap_arm/robot.yaml");
   pl::Joints home = pl::Joints::Zero(6);
   home[4] = M_PI / 2;
+  if (!args.home_deg.empty())
+    for (int j = 0; j < 6; ++j) home[j] = args.home_deg[static_cast<std::size_t>(j)] * M_PI / 180;
+  if (!args.home_at.empty()) {
+    const Eigen::Vector3d at(args.home_at[0], args.home_at[1], args.home_at[2]);
+    const auto solutions = arm.inverse(pl::torchDown(at, 1.5 * M_PI));
+    if (solutions.empty()) {
+      std::fprintf(stderr, "--home-at: no IK solution with the torch down at 270 deg there\n");
+      return 2;
+    }
+    home = cellmap::robot::nearest(solutions, home);
+  }
+  std::printf("home: joints (");
+  for (int j = 0; j < 6; ++j) std::printf("%s%.1f", j ? ", " : "", home[j] * 180 / M_PI);
+  std::printf(") deg, the TCP at (%.3f, %.3f, %.3f) m\n", arm.T_world_tcp(home).translation().x(),
+              arm.T_world_tcp(home).translation().y(), arm.T_world_tcp(home).translation().z());
 
   // The map as a file, so that preprocessing includes reading it as a planner would.
   fs::path map_file = args.map;
@@ -219,7 +265,9 @@ int main(int argc, char** argv) {
     for (const auto& [planner, time_limit] : planners) {
       double full_total = 0.0;
       for (const Map& m : maps) {
-        const pl::RobotStateChecker checker(arm, *m.tree);
+        t0 = std::chrono::steady_clock::now();
+        const pl::RobotStateChecker checker(arm, *m.tree, args.engine);
+        const double preprocessing_s = m.preprocessing_s + secondsSince(t0);
         pl::ProcessPlanOptions options;
         options.planner.planner = planner;
         options.planner.time_limit_s = time_limit;
@@ -247,11 +295,11 @@ int main(int argc, char** argv) {
           row.joint_rad.push_back(pl::pathLength(p.path));
           row.tcp_m.push_back(r.tcp_length_m);
         }
-        const double total = m.preprocessing_s + mean(row.plan_s);
+        const double total = preprocessing_s + mean(row.plan_s);
         if (m.tree == full.get()) full_total = total;
         std::printf(
             "%-4s %-11s %8zu %9.3f %9.3f %9.3f %9.3f %4d/%-2d %8.3f %8.3f %8.0f %7d %8.2f %5.0f\n",
-            m.name.c_str(), planner, m.tree->size(), m.preprocessing_s, median(row.plan_s),
+            m.name.c_str(), planner, m.tree->size(), preprocessing_s, median(row.plan_s),
             mean(row.plan_s), total, row.successes, args.runs, median(row.joint_rad),
             median(row.tcp_m), median(row.checks), row.recheck_failures, full_total / total,
             row.heading_deg);
