@@ -259,6 +259,26 @@ TEST(DefaultConfig, IsValid) {
   EXPECT_EQ(plan.output, (test::sourceDir() / "out" / "default").lexically_normal());
 }
 
+// config/planning.yaml on the shipped recording: the stray returns filtered and the Multimap
+// at full resolution along the path, the shipped arm can follow case 1 (every pose reachable,
+// nothing colliding with the Multimap), which the default config's Multimap does not allow.
+TEST(PlanningConfig, FindsThePathFeasibleForTheShippedArm) {
+  Registry registry;
+  registerAllStages(registry);
+  Plan plan = loadPlan(registry, test::sourceDir() / "config" / "planning.yaml");
+  const test::TempDir dir;
+  plan.output = dir.path() / "out";
+  (void)runPlan(plan, RunOptions{false});
+  const nlohmann::json check =
+      nlohmann::json::parse(test::readFile(dir.path() / "out" / "path_check.json"));
+  EXPECT_EQ(check.at("poses").get<int>(), 341);
+  EXPECT_EQ(check.at("unreachable").get<int>(), 0);
+  EXPECT_EQ(check.at("colliding").get<int>(), 0) << check.dump(1).substr(0, 2000);
+  EXPECT_EQ(check.at("self_colliding").get<int>(), 0);
+  EXPECT_TRUE(check.at("ok").get<bool>());
+  EXPECT_GT(check.at("min_clearance_m").get<double>(), 0.0);
+}
+
 TEST(DefaultConfig, MisspeltKeyNamesFileLineAndKeyAndWritesNothing) {
   test::TempDir dir;
   std::string text = test::readFile(test::sourceDir() / "config" / "default.yaml");
