@@ -12,7 +12,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <utility>
 
 #include "pipeline/core/error.hpp"
 
@@ -22,6 +24,56 @@ namespace {
 template <typename T>
 ConfigError optionError(const std::string& key, const std::string& rule, T value) {
   return ConfigError(rule + ", got " + std::to_string(value), Location{"", std::nullopt, key});
+}
+
+/// The points (and their origins, if any) farther than `distance` from the plane (unit normal).
+std::size_t keepOffPlane(const Eigen::Vector4d& plane, double distance,
+                         std::vector<Eigen::Vector3d>& points,
+                         std::vector<Eigen::Vector3d>& origins) {
+  std::vector<Eigen::Vector3d> kept, kept_origins;
+  kept.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (std::abs(plane.head<3>().dot(points[i]) + plane.w()) > distance) {
+      kept.push_back(points[i]);
+      if (!origins.empty()) kept_origins.push_back(origins[i]);
+    }
+  const std::size_t removed = points.size() - kept.size();
+  points = std::move(kept);
+  origins = std::move(kept_origins);
+  return removed;
+}
+
+/// The dominant plane of the points by RANSAC (unit normal), if one is found.
+std::optional<Eigen::Vector4d> ransacPlane(const std::vector<Eigen::Vector3d>& points,
+                                           const ScenePrepOptions& options) {
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(points.size());
+  for (const Eigen::Vector3d& p : points)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                   static_cast<float>(p.z())));
+  pcl::SACSegmentation<pcl::PointXYZ> segmentation;
+  segmentation.setOptimizeCoefficients(true);
+  segmentation.setMethodType(pcl::SAC_RANSAC);
+  segmentation.setDistanceThreshold(options.plane_distance_m);
+  segmentation.setMaxIterations(options.plane_iterations);
+  if (options.up_axis) {
+    const Eigen::Vector3d up = options.up_axis->normalized();
+    segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
+    segmentation.setAxis(up.cast<float>());
+    segmentation.setEpsAngle(options.plane_max_angle_rad);
+  } else {
+    segmentation.setModelType(pcl::SACMODEL_PLANE);
+  }
+  segmentation.setInputCloud(cloud);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coefficients;
+  segmentation.segment(inliers, coefficients);
+  if (coefficients.values.size() != 4 || inliers.indices.empty()) return std::nullopt;
+  Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
+                        coefficients.values[3]);
+  const double norm = plane.head<3>().norm();
+  if (!(norm > 0.0 && std::isfinite(norm))) return std::nullopt;
+  return Eigen::Vector4d(plane / norm);
 }
 
 }  // namespace
@@ -53,6 +105,10 @@ void ScenePrepOptions::validate() const {
   if (!(min_plane_fraction >= 0.0 && min_plane_fraction <= 1.0))
     throw optionError("min_plane_fraction", "must be in [0, 1]", min_plane_fraction);
   if (plane_iterations < 1) throw optionError("plane_iterations", "must be >= 1", plane_iterations);
+  if (known_plane &&
+      !(known_plane->allFinite() && std::abs(known_plane->head<3>().norm() - 1.0) < 1e-6))
+    throw ConfigError("must be finite with a unit normal (a, b, c)",
+                      Location{"", std::nullopt, "known_plane"});
   if (!(std::isfinite(voxel_m) && voxel_m >= 0.0))
     throw optionError("voxel", "must be a finite size >= 0 (m; 0 = off)", voxel_m);
 }
@@ -88,51 +144,22 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
   }
   result.points_after_crop = points.size();
 
-  if (options.remove_plane && points.size() >= 3) {
-    auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    cloud->reserve(points.size());
-    for (const Eigen::Vector3d& p : points)
-      cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                     static_cast<float>(p.z())));
-    pcl::SACSegmentation<pcl::PointXYZ> segmentation;
-    segmentation.setOptimizeCoefficients(true);
-    segmentation.setMethodType(pcl::SAC_RANSAC);
-    segmentation.setDistanceThreshold(options.plane_distance_m);
-    segmentation.setMaxIterations(options.plane_iterations);
-    if (options.up_axis) {
-      const Eigen::Vector3d up = options.up_axis->normalized();
-      segmentation.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
-      segmentation.setAxis(up.cast<float>());
-      segmentation.setEpsAngle(options.plane_max_angle_rad);
-    } else {
-      segmentation.setModelType(pcl::SACMODEL_PLANE);
-    }
-    segmentation.setInputCloud(cloud);
-    pcl::PointIndices inliers;
-    pcl::ModelCoefficients coefficients;
-    segmentation.segment(inliers, coefficients);
-    if (coefficients.values.size() == 4 && !inliers.indices.empty()) {
-      Eigen::Vector4d plane(coefficients.values[0], coefficients.values[1], coefficients.values[2],
-                            coefficients.values[3]);
-      const double norm = plane.head<3>().norm();
-      if (norm > 0.0 && std::isfinite(norm)) {
-        plane /= norm;
-        // Inliers by the (double) plane: the same rule for every point.
-        std::vector<Eigen::Vector3d> kept, kept_origins;
-        kept.reserve(points.size());
-        for (std::size_t i = 0; i < points.size(); ++i)
-          if (std::abs(plane.head<3>().dot(points[i]) + plane.w()) > options.plane_distance_m) {
-            kept.push_back(points[i]);
-            if (!point_origins.empty()) kept_origins.push_back(point_origins[i]);
-          }
-        const std::size_t removed = points.size() - kept.size();
-        if (static_cast<double>(removed) >=
-            options.min_plane_fraction * static_cast<double>(points.size())) {
-          result.plane_points_removed = removed;
-          result.plane = plane;
-          points = std::move(kept);
-          point_origins = std::move(kept_origins);
-        }
+  if (options.remove_plane && options.known_plane) {
+    result.plane_points_removed =
+        keepOffPlane(*options.known_plane, options.plane_distance_m, points, point_origins);
+    result.plane = options.known_plane;
+  } else if (options.remove_plane && points.size() >= 3) {
+    if (const std::optional<Eigen::Vector4d> plane = ransacPlane(points, options)) {
+      // Inliers by the (double) plane: the same rule for every point.
+      std::vector<Eigen::Vector3d> kept = points, kept_origins = point_origins;
+      const std::size_t removed =
+          keepOffPlane(*plane, options.plane_distance_m, kept, kept_origins);
+      if (static_cast<double>(removed) >=
+          options.min_plane_fraction * static_cast<double>(points.size())) {
+        result.plane_points_removed = removed;
+        result.plane = plane;
+        points = std::move(kept);
+        point_origins = std::move(kept_origins);
       }
     }
   }

@@ -39,6 +39,11 @@ struct ScenePrepOptions {
   double min_plane_fraction = 0.2;
   /// RANSAC iterations ("plane_iterations").
   int plane_iterations = 500;
+  /// A support plane already known, (a, b, c, d) as PreparedScene::plane, e.g. found on a larger
+  /// region: when set, its points within plane_distance_m are removed instead of those of a plane
+  /// found by RANSAC, which in a crop around the part can be a large flat face of the part (it may
+  /// hold more points there than the table). min_plane_fraction does not apply ("known_plane").
+  std::optional<Eigen::Vector4d> known_plane;
 
   /// Voxel size (m) the remaining points are averaged to; 0 keeps every point ("voxel").
   double voxel_m = 0.0;

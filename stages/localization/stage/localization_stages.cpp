@@ -204,6 +204,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
                       const std::optional<Pose>& nominal, const LocalizeIcpConfig& config,
                       nlohmann::json* stats) {
   PartPose pose;
+  // With initial: global, the support plane found on the whole search region.
+  std::optional<Eigen::Vector4d> support_plane;
   if (config.initial == "global") {
     // No prior: the scan (in the search box) without its support plane, against samples of every
     // face.
@@ -234,6 +236,7 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
     global.method =
         config.global_method == "segments" ? GlobalMethod::Segments : GlobalMethod::Features;
     global.support_plane = prepared.plane;
+    support_plane = prepared.plane;
     pose.global = alignGlobal(prepared.points, sampleSurface(model, sampling), global, nominal,
                               prepared.origins);
     if (stats) {
@@ -277,6 +280,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
   prep.up_axis = Eigen::Vector3d::UnitZ();
   prep.plane_distance_m = config.plane_distance_m;
   prep.plane_max_angle_rad = config.plane_max_angle_rad;
+  // The same plane again: fitted anew in the crop, it could be a large flat face of the part.
+  prep.known_plane = support_plane;
   const PreparedScene prepared = prepareScene(scan.points, prep);
   const std::vector<Eigen::Vector3d>& scene = prepared.points;
   if (scene.size() < 100)

@@ -212,7 +212,9 @@ struct LocalizationScan {
 /// One localization. With initial: nominal, ICP starts at `nominal` (required). With initial:
 /// global, the whole scan (support plane removed) is searched first, and `nominal`, if given, picks
 /// among equally good fits. Then: the scan points within crop_margin of the model's box at the
-/// start, the model sampled (only the faces seen along the view directions, if visible_only), ICP.
+/// start without the support plane (with initial: global the one the search removed, not one
+/// fitted anew in the crop), the model sampled (only the faces seen along the view directions, if
+/// visible_only), ICP.
 /// Throws InputError when too few scan points lie near the part, or the search finds no pose.
 /// `accepted` is left false: see gateFailure().
 [[nodiscard]] PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,

@@ -113,6 +113,57 @@ TEST(ScenePrep, SmallPlaneIsKeptAndVoxelsDownsample) {
   EXPECT_GT(prepared.points_out, 3000U);  // 60 x 60 table voxels at least
 }
 
+/// A flat-topped part seen from above in a tight crop: its top face (z = 40 mm) holds more points
+/// than the table (z = 0) around it.
+struct FlatTopScene {
+  std::vector<Eigen::Vector3d> top, table;
+};
+
+FlatTopScene flatTopScene() {
+  FlatTopScene s;
+  std::mt19937 rng(test::kSeed);
+  std::uniform_real_distribution<double> x(-0.08, 0.08), y(-0.06, 0.06);
+  std::normal_distribution<double> noise(0.0, 0.0003);
+  while (s.top.size() < 3000) {
+    const Eigen::Vector3d p(x(rng), y(rng), 0.04 + noise(rng));
+    if (std::abs(p.x()) < 0.055 && std::abs(p.y()) < 0.03) s.top.push_back(p);
+  }
+  while (s.table.size() < 1500) {
+    const Eigen::Vector3d p(x(rng), y(rng), noise(rng));
+    if (std::abs(p.x()) > 0.06 || std::abs(p.y()) > 0.035) s.table.push_back(p);
+  }
+  return s;
+}
+
+TEST(ScenePrep, AKnownPlaneIsRemovedWhereTheLargestPlaneIsThePartsFace) {
+  const FlatTopScene s = flatTopScene();
+  std::vector<Eigen::Vector3d> points = s.table;
+  points.insert(points.end(), s.top.begin(), s.top.end());
+  ScenePrepOptions options;
+  options.up_axis = Eigen::Vector3d::UnitZ();
+  options.plane_distance_m = 0.005;
+  options.min_plane_fraction = 0.1;
+
+  // RANSAC alone takes the part's top for the support plane and removes it.
+  const PreparedScene fitted = prepareScene(points, options);
+  ASSERT_TRUE(fitted.plane);
+  EXPECT_NEAR(std::abs(fitted.plane->w()), 0.04, 0.002);
+  EXPECT_EQ(fitted.plane_points_removed, s.top.size());
+
+  // Given the table's plane (e.g. from a larger region), only the table goes.
+  options.known_plane = Eigen::Vector4d(0.0, 0.0, 1.0, 0.0);
+  const PreparedScene known = prepareScene(points, options);
+  ASSERT_TRUE(known.plane);
+  EXPECT_EQ(*known.plane, *options.known_plane);
+  EXPECT_EQ(known.plane_points_removed, s.table.size());
+  EXPECT_EQ(known.points_out, s.top.size());
+  for (const Eigen::Vector3d& p : known.points) EXPECT_NEAR(p.z(), 0.04, 0.002);
+
+  // remove_plane: false keeps it, known or not.
+  options.remove_plane = false;
+  EXPECT_EQ(prepareScene(points, options).points_out, points.size());
+}
+
 TEST(ScenePrep, InvalidOptionsNameTheKey) {
   const auto expectKey = [](const ScenePrepOptions& options, const std::string& key) {
     try {
@@ -137,6 +188,9 @@ TEST(ScenePrep, InvalidOptionsNameTheKey) {
   o = {};
   o.T_world_part = Pose::Identity();  // no box
   expectKey(o, "crop_box");
+  o = {};
+  o.known_plane = Eigen::Vector4d(0.0, 0.0, 2.0, 0.0);  // not a unit normal
+  expectKey(o, "known_plane");
   EXPECT_THROW((void)prepareScene({{0, 0, std::numeric_limits<double>::infinity()}}, {}),
                InputError);
 }
