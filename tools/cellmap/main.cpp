@@ -268,6 +268,13 @@ int localizeCommand(const LocalizeArgs& a) {
       throw cellmap::ConfigError("expected three numbers x y z",
                                  cellmap::Location{"--viewpoint", std::nullopt, {}});
     scan.viewpoint = scale * Eigen::Vector3d(a.viewpoint[0], a.viewpoint[1], a.viewpoint[2]);
+    // One sensor there, looking at the scene: the direction visible_only samples the faces for.
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const auto& p : scan.points) centre += p;
+    if (!scan.points.empty()) {
+      const Eigen::Vector3d d = centre / static_cast<double>(scan.points.size()) - scan.viewpoint;
+      if (d.norm() > 0.0) scan.view_directions.push_back(d.normalized());
+    }
   } else {
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (const auto& p : scan.points) centre += p;
@@ -425,8 +432,9 @@ int main(int argc, char** argv) {
   lc->add_option("--nominal", largs.nominal,
                  "with --initial global: a pose (YAML) that picks among equally good fits");
   lc->add_option("--viewpoint", largs.viewpoint,
-                 "with --initial global and a scene without vp_x vp_y vp_z fields: where the "
-                 "sensor was, x y z (default: 1 m above the scene's centroid)")
+                 "where the sensor was, x y z: the global search turns normals towards it (for "
+                 "a scene without vp_x vp_y vp_z fields; default: 1 m above the scene's "
+                 "centroid), and visible_only samples the faces seen from it")
       ->expected(3);
   lc->add_option("--config", largs.config,
                  "the keys of localize.icp (a YAML map), see `cellmap stages`");
