@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
+#include <string>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/units.hpp"
 
 namespace cellmap::check {
 
@@ -34,6 +37,47 @@ void keep(std::vector<PosePoint>& examples, const PosePoint& p, std::size_t max)
 }
 
 }  // namespace
+
+Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
+                                        const Location& where) {
+  const auto fail = [&](const std::string& why) {
+    throw ConfigError(why +
+                          "; expected a quaternion [qx, qy, qz, qw] or angles [roll, pitch, yaw] "
+                          "(degrees, or with a unit)",
+                      where);
+  };
+  if (values.size() == 4) {
+    double q[4] = {};
+    for (std::size_t i = 0; i < 4; ++i) {
+      std::size_t used = 0;
+      try {
+        q[i] = std::stod(values[i], &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || values[i].find_first_not_of(" \t", used) != std::string::npos ||
+          !std::isfinite(q[i]))
+        fail("quaternion component " + std::to_string(i + 1) + " is not a number: '" + values[i] +
+             "'");
+    }
+    const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);  // Eigen's order: w, x, y, z
+    if (!(quat.norm() > 1e-9)) fail("the quaternion is zero");
+    return quat.normalized();
+  }
+  if (values.size() == 3) {
+    double a[3] = {};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const auto v = parseQuantity(values[i], Quantity::Angle, "deg");
+      if (!v) fail("angle " + std::to_string(i + 1) + " is not an angle: '" + values[i] + "'");
+      a[i] = *v;
+    }
+    return Eigen::Quaterniond(Eigen::AngleAxisd(a[2], Eigen::Vector3d::UnitZ()) *
+                              Eigen::AngleAxisd(a[1], Eigen::Vector3d::UnitY()) *
+                              Eigen::AngleAxisd(a[0], Eigen::Vector3d::UnitX()));
+  }
+  fail("got " + std::to_string(values.size()) + " values");
+  return {};  // not reached
+}
 
 std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
                                                      const PathCheckOptions& options) {
@@ -67,34 +111,49 @@ std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
   return out;
 }
 
+std::vector<std::optional<robot::JointVector>> solveAlong(
+    const robot::RobotModel& robot, const std::vector<std::pair<std::size_t, Pose>>& poses,
+    const robot::JointVector& home) {
+  std::vector<std::optional<robot::JointVector>> out;
+  robot::JointVector previous = home;
+  for (const auto& pose : poses) {
+    const std::vector<robot::JointVector> solutions = robot.inverse(pose.second);
+    if (solutions.empty()) {
+      out.emplace_back();
+      continue;
+    }
+    previous = robot::nearest(solutions, previous);
+    out.emplace_back(previous);
+  }
+  return out;
+}
+
 PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
                     const PathCheckOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const robot::RobotModel& robot = checker.robot();
-  robot::JointVector previous =
-      options.home.size() == 0 ? robot::JointVector::Zero(static_cast<Eigen::Index>(robot.dof()))
-                               : options.home;
+  robot::JointVector previous = options.home.size() == 0 ? robot.homeOrZero() : options.home;
   if (static_cast<std::size_t>(previous.size()) != robot.dof())
     throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values, got " +
                           std::to_string(previous.size()),
                       Location{{}, std::nullopt, "home"});
-  bool have_previous = false;
   PathCheck r;
   const auto poses = samplePath(path, options);
+  const auto solved = solveAlong(robot, poses, previous);
+  bool have_previous = false;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     PosePoint p;
     p.index = i;
     p.segment = poses[i].first;
     p.T_world_tcp = poses[i].second;
-    const std::vector<robot::JointVector> solutions = robot.inverse(p.T_world_tcp);
     ++r.poses;
-    if (solutions.empty()) {
+    if (!solved[i]) {
       ++r.unreachable;
       keep(r.unreachable_examples, p, options.max_examples);
       continue;
     }
     p.reachable = true;
-    p.q = robot::nearest(solutions, previous);
+    p.q = *solved[i];
     if (have_previous) {
       p.joint_jump_rad = (p.q - previous).cwiseAbs().maxCoeff();
       r.max_joint_jump_rad = std::max(r.max_joint_jump_rad, p.joint_jump_rad);

@@ -10,8 +10,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "pipeline/core/error.hpp"
 #include "pipeline/core/process_path.hpp"
 #include "stages/check/state_check.hpp"
 
@@ -23,7 +25,8 @@ struct PathCheckOptions {
   double tilt_rad = 0.0;
   /// Replaces the torch-down default for waypoints without an orientation (T_world_tcp's).
   std::optional<Eigen::Quaterniond> tool_orientation;
-  /// The joint vector the first pose's IK solution is chosen nearest to (empty: all zeros).
+  /// The joint vector the first pose's IK solution is chosen nearest to (empty: the robot's
+  /// home from its ROBOT.yaml, else all zeros).
   robot::JointVector home;
   /// A larger change of any joint between neighbouring poses is a jump (a configuration flip).
   double max_joint_jump_rad = 30.0 * M_PI / 180.0;
@@ -59,10 +62,24 @@ struct PathCheck {
   }
 };
 
+/// A tool orientation as a user writes it: four numbers, a quaternion [qx, qy, qz, qw] (normalized;
+/// all zero refused), or three angles [roll, pitch, yaw] about world x, y, z (R = Rz(yaw) *
+/// Ry(pitch) * Rx(roll)), each in degrees or with a unit (180 deg, 3.1416 rad). The torch down
+/// is [0, 1, 0, 0] or [180, 0, 0]. Throws ConfigError at `where` otherwise.
+[[nodiscard]] Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
+                                                      const Location& where);
+
 /// The tool poses along the path (positions every step, both ends of each segment included; a
 /// single waypoint gives one pose). The path must be in the world frame (ConfigError otherwise).
 [[nodiscard]] std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
                                                                    const PathCheckOptions& options);
+
+/// IK along tool poses (samplePath()'s) as checkPath() chooses it: at each pose the solution
+/// nearest the previous reachable pose's, the first nearest `home`; nullopt where none is within
+/// the limits.
+[[nodiscard]] std::vector<std::optional<robot::JointVector>> solveAlong(
+    const robot::RobotModel& robot, const std::vector<std::pair<std::size_t, Pose>>& poses,
+    const robot::JointVector& home);
 
 /// Checks every sampled pose with `checker`.
 [[nodiscard]] PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,

@@ -36,7 +36,8 @@ RobotModel::RobotModel(RobotDescription d)
       tip_(d.tip),
       T_world_base_(d.T_world_base),
       T_tip_tcp_(d.T_tip_tcp),
-      opw_(d.opw) {
+      opw_(d.opw),
+      home_(std::move(d.home)) {
   if (links_.empty()) throw Error("a robot needs at least its base link");
   if (tip_ < 0 || tip_ >= static_cast<int>(links_.size()))
     throw Error("the tip link index is out of range");
@@ -63,6 +64,9 @@ RobotModel::RobotModel(RobotDescription d)
       throw Error("joint " + joint.name + ": lower limit above the upper one");
     joint_parent_.push_back(parent);
   }
+  if (home_ && !withinLimits(*home_))
+    throw Error("the home configuration needs " + std::to_string(joints_.size()) +
+                " joint values within the limits");
   if (opw_) {
     if (joints_.size() != 6) throw Error("OPW kinematics need 6 joints");
     for (const auto& joint : joints_)
@@ -112,6 +116,10 @@ bool RobotModel::withinLimits(const JointVector& q, double slack) const {
   for (std::size_t i = 0; i < joints_.size(); ++i)
     if (!(q[i] >= joints_[i].lower - slack && q[i] <= joints_[i].upper + slack)) return false;
   return true;
+}
+
+JointVector RobotModel::homeOrZero() const {
+  return home_ ? *home_ : JointVector::Zero(static_cast<Eigen::Index>(joints_.size()));
 }
 
 void RobotModel::checkJointVector(const JointVector& q) const {

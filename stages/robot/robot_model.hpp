@@ -57,6 +57,9 @@ struct RobotDescription {
   std::optional<OpwParameters> opw;           ///< base link to tip link
   /// Link pairs never checked against each other, on top of the adjacent ones.
   std::vector<std::pair<std::string, std::string>> ignore_pairs;
+  /// The robot's rest configuration (dof() values within the limits), if the description gives
+  /// one: where planning starts and the first IK solution along a path is chosen nearest to.
+  std::optional<JointVector> home;
 };
 
 /// A shape placed in the world, with the link it belongs to.
@@ -68,7 +71,8 @@ struct WorldShape {
 class RobotModel {
  public:
   /// Checks the description (joint parents in chain order, link names unique, ignore pairs
-  /// naming links, OPW only for six revolute joints); throws cellmap::Error otherwise.
+  /// naming links, OPW only for six revolute joints, home of dof() values within the limits);
+  /// throws cellmap::Error otherwise.
   explicit RobotModel(RobotDescription description);
 
   [[nodiscard]] const std::string& name() const { return name_; }
@@ -81,6 +85,10 @@ class RobotModel {
   [[nodiscard]] const Pose& T_world_base() const { return T_world_base_; }
   [[nodiscard]] const Pose& T_tip_tcp() const { return T_tip_tcp_; }
   [[nodiscard]] const std::optional<OpwParameters>& opw() const { return opw_; }
+  /// The description's home configuration, if it gives one.
+  [[nodiscard]] const std::optional<JointVector>& home() const { return home_; }
+  /// home() if given, else all zeros: the default start of planning and path checks.
+  [[nodiscard]] JointVector homeOrZero() const;
 
   /// True if q has dof() values, each within its joint's limits (plus `slack`).
   [[nodiscard]] bool withinLimits(const JointVector& q, double slack = 0.0) const;
@@ -122,6 +130,7 @@ class RobotModel {
   Pose T_world_base_ = Pose::Identity();
   Pose T_tip_tcp_ = Pose::Identity();
   std::optional<OpwParameters> opw_;
+  std::optional<JointVector> home_;
   std::vector<std::pair<int, int>> collision_pairs_;
 };
 

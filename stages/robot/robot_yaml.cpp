@@ -83,18 +83,43 @@ fs::path besideYaml(const YamlNode& node, const fs::path& yaml) {
   return p.is_relative() ? yaml.parent_path() / p : p;
 }
 
+/// The home vector against the URDF's movable joints: their number and limits.
+JointVector checkedHome(const std::vector<double>& values, const std::vector<Joint>& joints,
+                        const Location& at) {
+  if (values.size() != joints.size())
+    throw ConfigError("expected " + std::to_string(joints.size()) +
+                          " joint angles (the URDF chain's movable joints), got " +
+                          std::to_string(values.size()),
+                      at);
+  JointVector q(static_cast<Eigen::Index>(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const Joint& j = joints[i];
+    if (!(values[i] >= j.lower && values[i] <= j.upper)) {
+      constexpr double kDeg = 180.0 / 3.14159265358979323846;
+      std::ostringstream why;
+      why << "joint " << i + 1 << " (" << j.name << ") at " << values[i] * kDeg
+          << " deg is outside its limits [" << j.lower * kDeg << ", " << j.upper * kDeg << "] deg";
+      throw ConfigError(why.str(), at);
+    }
+    q[static_cast<Eigen::Index>(i)] = values[i];
+  }
+  return q;
+}
+
 struct Parsed {
   fs::path urdf;
   std::string base_link, tip_link;
   RobotDescription extra;  ///< base, tool, kinematics, ignore pairs
   std::optional<fs::path> tool_mesh;
-  std::optional<Location> kinematics_at, ignore_at, tool_mesh_at, base_link_at, tip_link_at;
+  std::vector<double> home;  ///< as written (rad), checked against the URDF's joints after
+  std::optional<Location> home_at, kinematics_at, ignore_at, tool_mesh_at, base_link_at,
+      tip_link_at;
 };
 
 Parsed parse(const fs::path& file) {
   const YamlNode root = YamlNode::loadFile(file);
   root.expectOnlyKeys(
-      {"urdf", "base", "base_link", "tip_link", "tool", "kinematics", "self_collision"});
+      {"urdf", "base", "base_link", "tip_link", "tool", "kinematics", "self_collision", "home"});
   Parsed out;
   out.urdf = besideYaml(root["urdf"], file);
   if (root.has("base")) out.extra.T_world_base = readPose(root["base"]);
@@ -120,6 +145,13 @@ Parsed parse(const fs::path& file) {
       out.tool_mesh = besideYaml(tool["mesh"], file);
       out.tool_mesh_at = tool["mesh"].where();
     }
+  }
+  if (root.has("home")) {
+    const YamlNode home = root["home"];
+    if (!home.isSequence() || home.size() == 0)
+      home.fail("expected a list of joint angles ([0, 0, 0, 0, 90 deg, 0]; a bare number is rad)");
+    for (std::size_t i = 0; i < home.size(); ++i) out.home.push_back(home[i].asAngle());
+    out.home_at = home.where();
   }
   if (root.has("kinematics")) {
     const YamlNode kinematics = root["kinematics"];
@@ -170,6 +202,7 @@ RobotModel loadRobot(const fs::path& robot_yaml) {
                        *parsed.tool_mesh_at);
     d.tool_shapes.push_back({readConvexMesh(*parsed.tool_mesh), Pose::Identity()});
   }
+  if (parsed.home_at) d.home = checkedHome(parsed.home, d.joints, *parsed.home_at);
   d.opw = parsed.extra.opw;
   d.ignore_pairs = parsed.extra.ignore_pairs;
   for (const auto& [a, b] : d.ignore_pairs)

@@ -89,6 +89,7 @@ class CheckPathStage final : public Stage {
     check::PathCheckOptions options;
     check::StateCheckOptions state;
     std::vector<std::string> home;
+    std::vector<std::string> tool_orientation;
     int examples = 5;
     std::string file = "path_check.json";
     std::string on_failure = "warn";
@@ -101,11 +102,17 @@ class CheckPathStage final : public Stage {
                Range::positive());
       v.textList("home", home,
                  "joint vector the first pose's IK solution is chosen nearest to, degrees or "
-                 "with a unit (default: all zeros); later poses: nearest the previous one");
+                 "with a unit (default: the ROBOT.yaml's home, else all zeros); later poses: "
+                 "nearest the previous one");
       v.angle("heading", options.heading_rad,
               "tool orientation where no waypoint gives one: the torch down (TCP z along world "
               "-z), turned by this about world z ...");
       v.angle("tilt", options.tilt_rad, "... and tilted by this about the TCP's x axis");
+      v.textList("tool_orientation", tool_orientation,
+                 "instead of heading and tilt: the TCP's world orientation where no waypoint "
+                 "gives one, [qx, qy, qz, qw] or [roll, pitch, yaw] about world x, y, z (degrees "
+                 "or with a unit); the torch down is [180, 0, 0] (default: empty, heading and "
+                 "tilt)");
       v.angle("max_joint_jump", options.max_joint_jump_rad,
               "a larger change of a joint between neighbouring poses is a jump (a configuration "
               "flip)",
@@ -132,6 +139,15 @@ class CheckPathStage final : public Stage {
       for (const auto& h : home)
         c.require(parseQuantity(h, Quantity::Angle, "deg").has_value(), "home",
                   "'" + h + "' is not an angle");
+      if (!tool_orientation.empty()) {
+        try {
+          (void)check::parseToolOrientation(tool_orientation, {});
+        } catch (const ConfigError& e) {
+          c.require(false, "tool_orientation", e.message());
+        }
+        c.require(options.heading_rad == 0.0 && options.tilt_rad == 0.0, "tool_orientation",
+                  "replaces heading and tilt: give either");
+      }
       checkOptions(c, options, [](const std::string& key) {
         return key == "step_m" ? std::string("step") : std::string("max_joint_jump");
       });
@@ -167,6 +183,9 @@ class CheckPathStage final : public Stage {
                               robot.name() + ", got " + std::to_string(options.home.size()),
                           Location{{}, std::nullopt, "home"});
     }
+    if (!config_.tool_orientation.empty())
+      options.tool_orientation = check::parseToolOrientation(
+          config_.tool_orientation, Location{{}, std::nullopt, "tool_orientation"});
     const check::StateChecker checker(robot, map, config_.state);
     const check::PathCheck result = check::checkPath(checker, path, options);
     nlohmann::json j = toJson(result);

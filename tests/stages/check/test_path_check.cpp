@@ -18,6 +18,38 @@ ProcessPath worldPath(std::initializer_list<Eigen::Vector3d> points) {
   return path;
 }
 
+TEST(PathCheck, AToolOrientationIsAQuaternionOrRollPitchYawInDegrees) {
+  const Eigen::Quaterniond down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  EXPECT_TRUE(parseToolOrientation({"0", "1", "0", "0"}, {})
+                  .toRotationMatrix()
+                  .isApprox(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix()));
+  EXPECT_TRUE(parseToolOrientation({"2", "0", "0", "0"}, {}).isApprox(down)) << "normalized";
+  EXPECT_TRUE(parseToolOrientation({"180", "0", "0"}, {})
+                  .toRotationMatrix()
+                  .isApprox(down.toRotationMatrix(), 1e-12));
+  const Eigen::Quaterniond rpy = parseToolOrientation({"10 deg", "0.2 rad", "30"}, {});
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(M_PI / 18, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  EXPECT_TRUE(rpy.toRotationMatrix().isApprox(R, 1e-12));
+  const Location where{{}, std::nullopt, "tool_orientation"};
+  for (const std::vector<std::string>& bad :
+       std::vector<std::vector<std::string>>{{"0", "0", "0", "0"},
+                                             {"0", "1"},
+                                             {"0", "1", "0", "x"},
+                                             {"nan", "0", "0"},
+                                             {"1 mm", "0", "0"}}) {
+    try {
+      (void)parseToolOrientation(bad, where);
+      ADD_FAILURE() << "accepted " << bad.size() << " values";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.where().key, "tool_orientation");
+      EXPECT_NE(std::string(e.what()).find("[qx, qy, qz, qw]"), std::string::npos) << e.what();
+    }
+  }
+}
+
 std::unique_ptr<octomap::OcTree> wallMap(const Eigen::Vector3d& min, const Eigen::Vector3d& max) {
   auto tree = std::make_unique<octomap::OcTree>(0.01);
   for (double x = min.x(); x <= max.x() + 1e-9; x += 0.01)
@@ -58,6 +90,12 @@ TEST(PathCheck, PosesEveryStepTorchDownOrSlerpedBetweenGivenOrientations) {
   EXPECT_THROW((void)samplePath(path, PathCheckOptions{}), ConfigError);
   options.step_m = 0;
   EXPECT_THROW(options.validate(), ConfigError);
+  // A configured tool orientation replaces the torch-down default where no waypoint gives one.
+  options = PathCheckOptions{};
+  options.tool_orientation = parseToolOrientation({"180", "0", "-90 deg"}, {});
+  const Pose turned = samplePath(worldPath({{0, 0, 0.4}, {0.1, 0, 0.4}}), options).front().second;
+  EXPECT_TRUE(turned.linear().col(2).isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE(turned.linear().col(0).isApprox(-Eigen::Vector3d::UnitY(), 1e-12));
 }
 
 // In front of cellmap_arm (base at (0, -1.2, 0) facing +y): the edge of case 1 at a working

@@ -23,8 +23,8 @@ tool:
     - {type: capsule, radius: 0.022, length: 0.21, pose: {position: [0, 0, 0.175]}}
     - type: capsule
       radius: 0.013
-      length: 0.12
-      pose: {position: [0.022476, 0.0, 0.355631], orientation: [0, 0.190809, 0, 0.981627]}
+      length: 0.107
+      pose: {position: [0.020041, 0.0, 0.349604], orientation: [0, 0.190809, 0, 0.981627]}
 )";
 
 Pose torchDownAt(const Eigen::Vector3d& at) {

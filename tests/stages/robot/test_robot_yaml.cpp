@@ -2,6 +2,9 @@
 // are ConfigErrors naming file:line:key; a broken URDF or mesh is an InputError.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <variant>
+
 #include "pipeline/core/error.hpp"
 #include "stages/robot/robot_yaml.hpp"
 #include "tests/stages/robot/robot_fixtures.hpp"
@@ -33,6 +36,44 @@ TEST(RobotYaml, TheShippedArmReadsAsItsFileSays) {
   EXPECT_NEAR(flange.translation().y(), -1.2 + 0.26 + 0.25 + 0.42 + 0.158, 1e-12);
   EXPECT_NEAR(flange.translation().z(), 0.675 + 0.68 - 0.035, 1e-12);
   EXPECT_GT(arm.T_world_tcp(home).translation().y(), flange.translation().y() + 0.3);
+
+  // Its rest pose: 90 deg read as rad, the flange pointing down, the wrist centre (c4 above the
+  // flange) 1.32 m above the floor, the TCP above the box's rim (0.394 m) by more than 0.3 m.
+  ASSERT_TRUE(arm.home().has_value());
+  EXPECT_TRUE(arm.homeOrZero().isApprox(*arm.home()));
+  JointVector rest = JointVector::Zero(6);
+  rest[4] = M_PI / 2;
+  EXPECT_TRUE(arm.home()->isApprox(rest, 1e-15));
+  const Pose rest_flange = arm.T_world_tip(rest);
+  EXPECT_TRUE(rest_flange.linear().col(2).isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_NEAR(rest_flange.translation().z() + 0.158, 0.675 + 0.68 - 0.035, 1e-12);
+  EXPECT_GT(arm.T_world_tcp(rest).translation().z(), 0.394 + 0.3);
+}
+
+// The wire's stick-out is not a collision shape: every tool shape keeps at least the 15 mm of
+// stick-out from the TCP (the nozzle's face is that far), so a torch whose wire touches the seam
+// is not a collision, and the nozzle's rounded end is exactly there.
+TEST(RobotYaml, TheTorchShapesEndAtTheNozzleFace15MmShortOfTheTcp) {
+  const RobotModel arm = loadRobot(test::cellmapArmYaml());
+  const Eigen::Vector3d tcp = arm.T_tip_tcp().translation();
+  double nearest = 1e9;
+  for (const collision::Shape& s : arm.links().back().shapes) {
+    const Eigen::Vector3d local = s.pose.inverse() * tcp;
+    if (const auto* c = std::get_if<collision::Capsule>(&s.geometry)) {
+      const double z = std::clamp(local.z(), -0.5 * c->length, 0.5 * c->length);
+      nearest = std::min(nearest, (local - Eigen::Vector3d(0, 0, z)).norm() - c->radius);
+    } else if (const auto* b = std::get_if<collision::Box>(&s.geometry)) {
+      const Eigen::Vector3d outside = (local.cwiseAbs() - 0.5 * b->size).cwiseMax(0.0);
+      nearest = std::min(nearest, outside.norm());
+    }
+  }
+  EXPECT_NEAR(nearest, 0.015, 2e-6);
+  // Along the TCP's z axis (the wire), 15 mm back is the neck capsule's tip.
+  const auto& neck = arm.links().back().shapes.back();
+  const auto& capsule = std::get<collision::Capsule>(neck.geometry);
+  const Eigen::Vector3d tip =
+      neck.pose * Eigen::Vector3d(0, 0, 0.5 * capsule.length + capsule.radius);
+  EXPECT_NEAR((tip - (arm.T_tip_tcp() * Eigen::Vector3d(0, 0, -0.015))).norm(), 0.0, 2e-6);
 }
 
 class RobotYamlErrors : public ::testing::Test {
@@ -85,6 +126,18 @@ TEST_F(RobotYamlErrors, BaseAndTipLinksMustBeInTheUrdf) {
   expectError<ConfigError>(write("tip_link: flange\n"), "no link named 'flange'", 2, "tip_link");
   expectError<ConfigError>(write("base_link: link_3\ntip_link: link_1\n"), "does not hang below", 3,
                            "tip_link");
+}
+
+TEST_F(RobotYamlErrors, AHomeOfTheWrongSizeOrOutsideTheLimitsNamesTheKey) {
+  expectError<ConfigError>(write("home: [0, 0, 0]\n"), "expected 6 joint angles", 2, "home");
+  expectError<ConfigError>(write("home: [0, 0, 0, 0, 140 deg, 0]\n"),
+                           "joint 5 (joint_5) at 140 deg is outside its limits", 2, "home");
+  expectError<ConfigError>(write("\nhome: [0, 0, 0, 0, ninety, 0]\n"), "expected an angle", 3,
+                           "home[4]");
+  expectError<ConfigError>(write("home: 0\n"), "expected a list of joint angles", 2, "home");
+  const RobotModel no_home = loadRobot(write(""));
+  EXPECT_FALSE(no_home.home().has_value());
+  EXPECT_TRUE(no_home.homeOrZero().isApprox(JointVector::Zero(6)));
 }
 
 TEST_F(RobotYamlErrors, IgnorePairsMustNameLinks) {
