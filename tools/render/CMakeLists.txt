@@ -2,6 +2,6 @@
 # OpenCV draws and writes the PNG; it stays out of the public header.
 cellmap_library(render
   SOURCES render.cpp
-  PUBLIC_DEPS cellmap::core octomap octomath
+  PUBLIC_DEPS cellmap::core cellmap::collision_shapes octomap octomath
   PRIVATE_DEPS cellmap::pipeline opencv_core opencv_imgproc opencv_imgcodecs)
 target_include_directories(cellmap_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -8,7 +8,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
+#include <variant>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
@@ -71,22 +73,59 @@ struct Face {
   double shade = 1.0;
 };
 
-// Faces facing the camera (all cubes show the same ones under an orthographic camera), with
-// Lambert shading from a light fixed to the camera: from above, a little left, towards the viewer.
+// The light, fixed to the camera: from above, a little left, towards the viewer.
+Eigen::Vector3d lightDirection(const Camera& cam) {
+  return (-0.3 * cam.right + 0.75 * cam.up + 0.6 * cam.towards_camera).normalized();
+}
+
+// Lambert shading of a surface with this outward normal, the same for cubes and solids.
+double shadeOf(const Eigen::Vector3d& normal, const Eigen::Vector3d& light) {
+  return 0.45 + 0.6 * std::max(0.0, normal.dot(light));
+}
+
+// Faces facing the camera (all cubes show the same ones under an orthographic camera), shaded.
 std::vector<Face> visibleFaces(const Camera& cam) {
-  const Eigen::Vector3d light =
-      (-0.3 * cam.right + 0.75 * cam.up + 0.6 * cam.towards_camera).normalized();
+  const Eigen::Vector3d light = lightDirection(cam);
   std::vector<Face> faces;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(cam.towards_camera[k]) < 1e-9) continue;
     Face f;
     f.axis = k;
     f.sign = cam.towards_camera[k] > 0 ? 1.0 : -1.0;
-    const double lambert = std::max(0.0, f.sign * light[k]);
-    f.shade = 0.45 + 0.6 * lambert;
+    f.shade = shadeOf(f.sign * Eigen::Vector3d::Unit(k), light);
     faces.push_back(f);
   }
   return faces;
+}
+
+// Depth along a viewing ray: the ray through a pixel is o + s * towards_camera, and a larger s is
+// nearer the camera. A surface hit: the s of the front-most point and the outward normal there.
+struct Hit {
+  double s = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+// The front of an axis-aligned box of half edges `half` about the origin along the ray o + s t
+// (slab method): the largest s inside, or nothing if the ray misses.
+std::optional<Hit> boxFront(const Eigen::Vector3d& o, const Eigen::Vector3d& t,
+                            const Eigen::Vector3d& half) {
+  double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+  int hi_axis = -1;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(t[k]) < 1e-12) {
+      if (std::abs(o[k]) > half[k]) return std::nullopt;
+      continue;
+    }
+    double a = (-half[k] - o[k]) / t[k], b = (half[k] - o[k]) / t[k];
+    if (a > b) std::swap(a, b);
+    lo = std::max(lo, a);
+    if (b < hi) hi = b, hi_axis = k;
+  }
+  if (hi_axis < 0 || lo > hi) return std::nullopt;
+  Hit h;
+  h.s = hi;
+  h.normal[hi_axis] = t[hi_axis] > 0 ? 1.0 : -1.0;
+  return h;
 }
 
 // The four corners of a face, as offsets (in units of the half edge) from the cube's centre.
@@ -115,6 +154,7 @@ struct CubeLook {
   bool sprite = false;
   int R = 0;
   cv::Mat pixels;
+  cv::Mat depth;  // CV_32F, per sprite pixel: the front's depth s relative to the centre's
   std::vector<int> begin, end;
 };
 
@@ -174,6 +214,19 @@ CubeLook makeLook(const Camera& cam, const std::vector<Face>& faces, const Rgb& 
     look.pixels.at<cv::Vec3b>(look.R, look.R) = cv::Vec3b(c[2], c[1], c[0]);
     mask.at<std::uint8_t>(look.R, look.R) = 255;
   }
+  // The front's depth under every pixel of the sprite, for the solids' depth test. The box is
+  // grown by the crack fill and rasterization's reach so that every drawn pixel finds it.
+  look.depth = cv::Mat(n, n, CV_32F, cv::Scalar(0));
+  const Eigen::Vector3d grown_m =
+      Eigen::Vector3d::Constant((half_px + kCrackFillPx + 1.5) / cam.pixels_per_m);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      if (!mask.at<std::uint8_t>(y, x)) continue;
+      const Eigen::Vector3d o =
+          ((x - look.R) * cam.right - (y - look.R) * cam.up) / cam.pixels_per_m;
+      if (const auto hit = boxFront(o, cam.towards_camera, grown_m))
+        look.depth.at<float>(y, x) = static_cast<float>(hit->s);
+    }
   look.begin.assign(n, 0);
   look.end.assign(n, 0);
   for (int y = 0; y < n; ++y) {
@@ -209,6 +262,38 @@ void blit(cv::Mat& image, const CubeLook& look, int cx, int cy) {
     std::memcpy(image.ptr<std::uint8_t>(y) + 3 * x0, look.pixels.ptr<std::uint8_t>(row) + 3 * b,
                 3 * static_cast<std::size_t>(x1 - x0));
   }
+}
+
+// The depth of a sprite's pixels (as blit() places them) into `depth`, the cube's centre at depth
+// `s_centre`: painted back to front, the last write is the front-most.
+void blitDepth(cv::Mat& depth, const CubeLook& look, int cx, int cy, double s_centre) {
+  const int y_lo = std::max(0, cy - look.R), y_hi = std::min(depth.rows - 1, cy + look.R);
+  for (int y = y_lo; y <= y_hi; ++y) {
+    const int row = y - cy + look.R;
+    const int b = look.begin[row], e = look.end[row];
+    const int x0 = std::max(0, cx - look.R + b), x1 = std::min(depth.cols, cx - look.R + e);
+    float* out = depth.ptr<float>(y);
+    const float* in = look.depth.ptr<float>(row);
+    for (int x = x0; x < x1; ++x) out[x] = static_cast<float>(s_centre) + in[x - cx + look.R];
+  }
+}
+
+// The same for a cube drawn polygon by polygon (too large for a sprite): its front per pixel.
+void cubeDepth(cv::Mat& depth, const Camera& cam, const Eigen::Vector3d& centre, double half_m,
+               double reach_px) {
+  const Eigen::Vector2d px = cam.project(centre);
+  const int x_lo = std::max(0, static_cast<int>(std::floor(px.x() - reach_px)));
+  const int x_hi = std::min(depth.cols - 1, static_cast<int>(std::ceil(px.x() + reach_px)));
+  const int y_lo = std::max(0, static_cast<int>(std::floor(px.y() - reach_px)));
+  const int y_hi = std::min(depth.rows - 1, static_cast<int>(std::ceil(px.y() + reach_px)));
+  const double s_centre = cam.towards_camera.dot(centre);
+  for (int y = y_lo; y <= y_hi; ++y)
+    for (int x = x_lo; x <= x_hi; ++x) {
+      const Eigen::Vector3d o =
+          ((x - px.x()) * cam.right - (y - px.y()) * cam.up) / cam.pixels_per_m;
+      if (const auto hit = boxFront(o, cam.towards_camera, Eigen::Vector3d::Constant(half_m)))
+        depth.at<float>(y, x) = static_cast<float>(s_centre + hit->s);
+    }
 }
 
 // What the first pass over the tree finds: occupied leaves per depth and the extent of their
@@ -256,30 +341,205 @@ struct Painter {
   std::array<std::optional<CubeLook>, kMaxDepth + 1> looks;
   std::array<double, kMaxDepth + 1> reach_px{};  // half extent of a node's picture, px
   cv::Mat& image;
+  cv::Mat* depth = nullptr;  // the front's depth per pixel, when solids are to be drawn
   std::size_t drawn = 0;
 
-  void paint(const octomap::OcTreeNode* node, const Eigen::Vector3d& centre, unsigned depth) {
+  void paint(const octomap::OcTreeNode* node, const Eigen::Vector3d& centre, unsigned level) {
     const Eigen::Vector2d px = cam.project(centre);
-    const double r = reach_px[depth];
+    const double r = reach_px[level];
     if (px.x() + r < 0 || px.y() + r < 0 || px.x() - r > image.cols || px.y() - r > image.rows)
       return;  // the whole subtree is outside the picture
     if (!tree.nodeHasChildren(node)) {
       if (!tree.isNodeOccupied(node)) return;
-      const CubeLook& look = *looks[depth];
-      if (look.sprite)
-        blit(image, look, static_cast<int>(std::lround(px.x())),
-             static_cast<int>(std::lround(px.y())));
-      else
+      const CubeLook& look = *looks[level];
+      if (look.sprite) {
+        const int cx = static_cast<int>(std::lround(px.x())),
+                  cy = static_cast<int>(std::lround(px.y()));
+        blit(image, look, cx, cy);
+        if (depth) blitDepth(*depth, look, cx, cy, cam.towards_camera.dot(centre));
+      } else {
         drawCube(image, look, px.x(), px.y(), nullptr);
+        if (depth) cubeDepth(*depth, cam, centre, 0.5 * tree.getNodeSize(level), r);
+      }
       ++drawn;
       return;
     }
-    const double quarter = 0.25 * tree.getNodeSize(depth);
+    const double quarter = 0.25 * tree.getNodeSize(level);
     for (unsigned i : order)
       if (tree.nodeChildExists(node, i))
-        paint(tree.getNodeChild(node, i), centre + quarter * childSign(i), depth + 1);
+        paint(tree.getNodeChild(node, i), centre + quarter * childSign(i), level + 1);
   }
 };
+
+// The front of a ball along the ray o + s t (t a unit vector).
+std::optional<Hit> sphereFront(const Eigen::Vector3d& c, double r, const Eigen::Vector3d& o,
+                               const Eigen::Vector3d& t) {
+  const Eigen::Vector3d w = o - c;
+  const double b = w.dot(t), disc = b * b - (w.squaredNorm() - r * r);
+  if (disc < 0.0) return std::nullopt;
+  Hit h;
+  h.s = -b + std::sqrt(disc);
+  h.normal = (w + h.s * t) / r;
+  return h;
+}
+
+// A solid prepared for ray casting: in the world frame, with a bounding ball for culling.
+struct PreparedSolid {
+  enum class Kind { Sphere, Capsule, Box, Hull } kind = Kind::Sphere;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();  // centre / ends
+  double radius = 0.0;
+  Eigen::Isometry3d T_shape_world = Eigen::Isometry3d::Identity();  // boxes: into its frame
+  Eigen::Vector3d half = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector4d> planes;  // hulls: n.x <= d as (n, d), n outward, world
+  Eigen::Vector3d bound_centre = Eigen::Vector3d::Zero();
+  double bound_radius = 0.0;
+  Rgb rgb{};
+
+  explicit PreparedSolid(const Solid& solid) : rgb(solid.rgb) {
+    const Eigen::Isometry3d& T = solid.shape.pose;
+    if (const auto* sphere = std::get_if<collision::Sphere>(&solid.shape.geometry)) {
+      kind = Kind::Sphere;
+      a = T.translation();
+      radius = sphere->radius;
+      bound_centre = a;
+      bound_radius = radius;
+    } else if (const auto* capsule = std::get_if<collision::Capsule>(&solid.shape.geometry)) {
+      kind = Kind::Capsule;
+      a = T * Eigen::Vector3d(0, 0, -0.5 * capsule->length);
+      b = T * Eigen::Vector3d(0, 0, 0.5 * capsule->length);
+      radius = capsule->radius;
+      bound_centre = T.translation();
+      bound_radius = 0.5 * capsule->length + radius;
+    } else if (const auto* box = std::get_if<collision::Box>(&solid.shape.geometry)) {
+      kind = Kind::Box;
+      T_shape_world = T.inverse();
+      half = 0.5 * box->size;
+      bound_centre = T.translation();
+      bound_radius = half.norm();
+    } else {
+      const auto& hull = std::get<collision::ConvexHull>(solid.shape.geometry);
+      kind = Kind::Hull;
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      std::vector<Eigen::Vector3d> v;
+      for (const auto& p : hull.vertices) v.push_back(T * p), sum += v.back();
+      bound_centre = v.empty() ? T.translation() : Eigen::Vector3d(sum / double(v.size()));
+      for (const auto& p : v) bound_radius = std::max(bound_radius, (p - bound_centre).norm());
+      for (const auto& f : hull.triangles) {
+        const Eigen::Vector3d n = (v[f[1]] - v[f[0]]).cross(v[f[2]] - v[f[0]]);
+        if (n.norm() < 1e-15) continue;  // a degenerate triangle bounds nothing
+        const Eigen::Vector3d u = n.normalized();
+        planes.emplace_back(u.x(), u.y(), u.z(), u.dot(v[f[0]]));
+      }
+    }
+  }
+
+  // The front along the ray o + s t (t unit, towards the camera).
+  [[nodiscard]] std::optional<Hit> front(const Eigen::Vector3d& o, const Eigen::Vector3d& t) const {
+    switch (kind) {
+      case Kind::Sphere:
+        return sphereFront(a, radius, o, t);
+      case Kind::Capsule: {
+        // The union of the two end balls and the side of the cylinder between them.
+        std::optional<Hit> best = sphereFront(a, radius, o, t);
+        if (const auto hb = sphereFront(b, radius, o, t); hb && (!best || hb->s > best->s))
+          best = hb;
+        const Eigen::Vector3d axis = b - a;
+        const double length = axis.norm();
+        if (length < 1e-12) return best;
+        const Eigen::Vector3d d = axis / length, w = o - a;
+        const Eigen::Vector3d wp = w - w.dot(d) * d, tp = t - t.dot(d) * d;
+        const double A = tp.squaredNorm();
+        if (A < 1e-12) return best;
+        const double B = wp.dot(tp), disc = B * B - A * (wp.squaredNorm() - radius * radius);
+        if (disc < 0.0) return best;
+        const double s = (-B + std::sqrt(disc)) / A;
+        const double h = (w + s * t).dot(d);
+        if (h >= 0.0 && h <= length && (!best || s > best->s)) {
+          Hit side;
+          side.s = s;
+          side.normal = (w + s * t - h * d) / radius;
+          best = side;
+        }
+        return best;
+      }
+      case Kind::Box: {
+        auto hit = boxFront(T_shape_world * o, T_shape_world.linear() * t, half);
+        if (hit) hit->normal = T_shape_world.linear().transpose() * hit->normal;
+        return hit;
+      }
+      case Kind::Hull: {
+        double lo = -std::numeric_limits<double>::infinity(), hi = -lo;
+        Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+        for (const auto& p : planes) {
+          const Eigen::Vector3d n = p.head<3>();
+          const double nt = n.dot(t), gap = p[3] - n.dot(o);
+          if (std::abs(nt) < 1e-12) {
+            if (gap < 0.0) return std::nullopt;
+            continue;
+          }
+          const double bound = gap / nt;
+          if (nt > 0.0 && bound < hi) hi = bound, normal = n;
+          if (nt < 0.0) lo = std::max(lo, bound);
+          if (lo > hi) return std::nullopt;
+        }
+        if (!std::isfinite(hi)) return std::nullopt;
+        Hit h;
+        h.s = hi;
+        h.normal = normal;
+        return h;
+      }
+    }
+    return std::nullopt;
+  }
+};
+
+// Draws the solids over the painted cubes: per pixel the front-most solid, where it is nearer
+// the camera than the cubes' front (`map_depth`), shaded by its normal, outlined where it meets
+// another solid, a voxel or the background. Returns the visible pixels per solid.
+std::vector<std::size_t> drawSolids(cv::Mat& image, const cv::Mat& map_depth, const Camera& cam,
+                                    const std::vector<Solid>& solids) {
+  const Eigen::Vector3d light = lightDirection(cam), t = cam.towards_camera;
+  const double s_origin = t.dot(cam.origin);
+  cv::Mat depth(image.rows, image.cols, CV_64F,
+                cv::Scalar(-std::numeric_limits<double>::infinity()));
+  cv::Mat id(image.rows, image.cols, CV_32S, cv::Scalar(-1));
+  for (std::size_t k = 0; k < solids.size(); ++k) {
+    const PreparedSolid solid(solids[k]);
+    const Eigen::Vector2d c = cam.project(solid.bound_centre);
+    const double r = solid.bound_radius * cam.pixels_per_m + 1.0;
+    const int x_lo = std::max(0, static_cast<int>(std::floor(c.x() - r)));
+    const int x_hi = std::min(image.cols - 1, static_cast<int>(std::ceil(c.x() + r)));
+    const int y_lo = std::max(0, static_cast<int>(std::floor(c.y() - r)));
+    const int y_hi = std::min(image.rows - 1, static_cast<int>(std::ceil(c.y() + r)));
+    for (int y = y_lo; y <= y_hi; ++y)
+      for (int x = x_lo; x <= x_hi; ++x) {
+        const Eigen::Vector3d o =
+            cam.origin + ((x - cam.centre_px.x()) * cam.right - (y - cam.centre_px.y()) * cam.up) /
+                             cam.pixels_per_m;
+        const auto hit = solid.front(o, t);
+        if (!hit) continue;
+        const double s = s_origin + hit->s;
+        if (s <= map_depth.at<float>(y, x) || s <= depth.at<double>(y, x)) continue;
+        depth.at<double>(y, x) = s;
+        id.at<int>(y, x) = static_cast<int>(k);
+        const Rgb c_px = scaled(solid.rgb, shadeOf(hit->normal, light));
+        image.at<cv::Vec3b>(y, x) = cv::Vec3b(c_px[2], c_px[1], c_px[0]);
+      }
+  }
+  std::vector<std::size_t> visible(solids.size(), 0);
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const int k = id.at<int>(y, x);
+      if (k < 0) continue;
+      ++visible[static_cast<std::size_t>(k)];
+      const bool edge = (x == 0 || id.at<int>(y, x - 1) != k) ||
+                        (x + 1 == image.cols || id.at<int>(y, x + 1) != k) ||
+                        (y == 0 || id.at<int>(y - 1, x) != k) ||
+                        (y + 1 == image.rows || id.at<int>(y + 1, x) != k);
+      if (edge) image.at<cv::Vec3b>(y, x) *= 0.6;
+    }
+  return visible;
+}
 
 std::string thousands(std::size_t n) {
   std::string digits = std::to_string(n), out;
@@ -407,6 +667,30 @@ void RenderOptions::validate() const {
       throw ConfigError("a point to draw is not finite", Location{"", std::nullopt, "points"});
   if (look_at && !look_at->allFinite())
     throw ConfigError("must be finite", Location{{}, {}, "look_at"});
+  for (std::size_t i = 0; i < solids.size(); ++i) {
+    const collision::Shape& shape = solids[i].shape;
+    const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+    bool ok = shape.pose.matrix().allFinite();
+    if (const auto* sphere = std::get_if<collision::Sphere>(&shape.geometry))
+      ok = ok && positive(sphere->radius);
+    else if (const auto* capsule = std::get_if<collision::Capsule>(&shape.geometry))
+      ok = ok && positive(capsule->radius) && std::isfinite(capsule->length) &&
+           capsule->length >= 0.0;
+    else if (const auto* box = std::get_if<collision::Box>(&shape.geometry))
+      ok = ok && box->size.allFinite() && box->size.minCoeff() > 0.0;
+    else {
+      const auto& hull = std::get<collision::ConvexHull>(shape.geometry);
+      ok = ok && hull.vertices.size() >= 4 && !hull.triangles.empty();
+      for (const auto& v : hull.vertices) ok = ok && v.allFinite();
+      for (const auto& f : hull.triangles)
+        for (const int j : f) ok = ok && j >= 0 && j < static_cast<int>(hull.vertices.size());
+    }
+    if (!ok)
+      throw ConfigError("solid " + std::to_string(i) +
+                            ": a shape needs a finite pose and finite, positive sizes (a hull: "
+                            "at least 4 vertices and triangles indexing them)",
+                        Location{{}, {}, "solids"});
+  }
 }
 
 std::string formatSizeMm(double size_m) {
@@ -477,6 +761,12 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
+  for (const Solid& solid : options.solids) {
+    const PreparedSolid ps(solid);
+    const Eigen::Vector2d p(cam.right.dot(ps.bound_centre), cam.up.dot(ps.bound_centre));
+    lo = lo.cwiseMin(p - Eigen::Vector2d::Constant(ps.bound_radius));
+    hi = hi.cwiseMax(p + Eigen::Vector2d::Constant(ps.bound_radius));
+  }
   const double smallest = tree.getResolution();
   const Eigen::Vector2d extent_m = (hi - lo).cwiseMax(Eigen::Vector2d::Constant(smallest));
   const std::vector<Face> faces = visibleFaces(cam);
@@ -513,8 +803,22 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     std::stable_sort(painter.order.begin(), painter.order.end(), [&](unsigned a, unsigned b) {
       return childSign(a).dot(cam.towards_camera) < childSign(b).dot(cam.towards_camera);
     });
+    cv::Mat map_depth;
+    if (!options.solids.empty()) {
+      map_depth = cv::Mat(options.height, options.width, CV_32F,
+                          cv::Scalar(-std::numeric_limits<float>::infinity()));
+      painter.depth = &map_depth;
+    }
     painter.paint(tree.getRoot(), Eigen::Vector3d::Zero(), 0);
     out.stats.leaves_drawn = painter.drawn;
+
+    // The solids among the cubes, depth-tested against their fronts.
+    out.stats.solids_drawn = out.stats.solid_pixels = 0;
+    if (!options.solids.empty())
+      for (const std::size_t n : drawSolids(image, map_depth, cam, options.solids)) {
+        out.stats.solids_drawn += n > 0;
+        out.stats.solid_pixels += n;
+      }
 
     // The points on top of the map.
     const int radius =

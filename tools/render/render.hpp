@@ -1,8 +1,9 @@
 #pragma once
 /// The picture of an octree (the paper's Fig. 3): every occupied leaf as a flat-shaded cube
-/// coloured by its voxel size, a legend of the sizes with their leaf counts, and the process path
-/// drawn on top. Orthographic camera from an azimuth and an elevation, fitted to the occupied
-/// leaves (and the path) by default. Used by `cellmap render`.
+/// coloured by its voxel size, a legend of the sizes with their leaf counts, solids (collision
+/// shapes: a robot at a joint vector) among the cubes, depth-correct, and the process path drawn
+/// on top. Orthographic camera from an azimuth and an elevation, fitted to the occupied leaves
+/// (and the path and the solids) by default. Used by `cellmap render`.
 #include <octomap/OcTree.h>
 
 #include <Eigen/Core>
@@ -15,8 +16,17 @@
 #include <vector>
 
 #include "pipeline/core/process_path.hpp"
+#include "stages/collision/shapes.hpp"
 
 namespace cellmap::render {
+
+/// A collision shape drawn into the picture (placed in the world: its pose is T_world_shape),
+/// shaded per pixel from its surface normal, hidden where a voxel or another solid lies in front
+/// of it, outlined where it meets something else.
+struct Solid {
+  collision::Shape shape;
+  std::array<std::uint8_t, 3> rgb{170, 176, 188};  ///< base colour, {R, G, B}
+};
 
 /// Where the camera looks from and what goes into the picture. The defaults give an oblique view
 /// from the front right, above, that fits the whole map.
@@ -40,6 +50,9 @@ struct RenderOptions {
   /// surface samples, to show how it sits in the scan. They do not enter the automatic fit.
   std::vector<Eigen::Vector3d> points;
   double point_px = 2.0;  ///< diameter of those dots, px (> 0)
+  /// Solids drawn among the cubes (e.g. RobotModel::worldShapes at some joint vectors), under
+  /// the points and the path. They enter the automatic fit.
+  std::vector<Solid> solids;
 
   /// Throws ConfigError naming the key and the rule.
   void validate() const;
@@ -62,6 +75,8 @@ struct RenderStats {
   std::vector<VoxelSize> sizes;     ///< finest first; the legend lists exactly these
   std::size_t waypoints_drawn = 0;  ///< waypoints of the path drawn on top
   std::size_t points_drawn = 0;     ///< RenderOptions::points that fall inside the picture
+  std::size_t solids_drawn = 0;     ///< RenderOptions::solids with at least one visible pixel
+  std::size_t solid_pixels = 0;     ///< pixels showing a solid
   /// The legend's box in the picture, {x, y, width, height} px (all 0 without a legend). It sits
   /// in the corner where it covers the fewest drawn pixels.
   std::array<int, 4> legend_px{};
@@ -110,9 +125,10 @@ inline constexpr std::array<std::uint8_t, 3> kPointsRgb{214, 0, 214};
 inline constexpr std::array<std::uint8_t, 3> kBackgroundRgb{255, 255, 255};
 
 /// Draws the occupied leaves of `tree` (painter's order from an exact back-to-front octree
-/// traversal, so no sorting) and `path` on top (may be null; its waypoints must be in the world
-/// frame). Throws InputError when the tree has no occupied leaf ("no occupied voxel to draw") or
-/// the path is in the part frame; ConfigError for bad options.
+/// traversal, so no sorting), the solids among them (ray cast per pixel against a depth buffer
+/// of the cubes' fronts, kept only when there are solids), and `path` on top (may be null; its
+/// waypoints must be in the world frame). Throws InputError when the tree has no occupied leaf ("no
+/// occupied voxel to draw") or the path is in the part frame; ConfigError for bad options.
 [[nodiscard]] RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
                                   const RenderOptions& options);
 

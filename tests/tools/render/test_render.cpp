@@ -364,6 +364,155 @@ TEST(Render, AMillionLeavesInWellUnderAMinute) {
             << " s (measured, not asserted)\n";
 }
 
+/// True if the pixel is `c` shaded (scaled by some factor): zero where c is zero, not elsewhere.
+bool shadeOf(const Rgb& px, const Rgb& c) {
+  for (int i = 0; i < 3; ++i)
+    if ((c[i] == 0) != (px[i] == 0)) return false;
+  return true;
+}
+
+/// The pixel where p projects; the background outside the picture.
+Rgb at(const RenderResult& r, const Vector3d& p) {
+  const Eigen::Vector2d px = r.camera.project(p);
+  const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+  return x >= 0 && y >= 0 && x < r.width && y < r.height ? r.rgbAt(x, y) : kBackgroundRgb;
+}
+
+std::size_t countShaded(const RenderResult& r, const Rgb& c) {
+  std::size_t n = 0;
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) n += shadeOf(r.rgbAt(x, y), c);
+  return n;
+}
+
+Solid solid(collision::Geometry g, const Vector3d& at, const Rgb& rgb,
+            const Eigen::Matrix3d& R = Eigen::Matrix3d::Identity()) {
+  Solid s;
+  s.shape.geometry = std::move(g);
+  s.shape.pose.linear() = R;
+  s.shape.pose.translation() = at;
+  s.rgb = rgb;
+  return s;
+}
+
+collision::ConvexHull cubeHull(double half) {
+  collision::ConvexHull h;
+  for (int i = 0; i < 8; ++i)
+    h.vertices.emplace_back((i & 1) ? half : -half, (i & 2) ? half : -half, (i & 4) ? half : -half);
+  // Two outward, counter-clockwise triangles per face.
+  h.triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                 {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  return h;
+}
+
+constexpr Rgb kGreen{0, 200, 0}, kBlue{0, 0, 200}, kRed{200, 0, 0}, kYellow{200, 200, 0};
+
+// Each kind of shape shows up, shaded, where it projects, about as large as it is, and joins the
+// automatic fit (they stand beside the map, outside its extent).
+TEST(Render, SolidsOfEveryKindAreDrawnWhereTheyProject) {
+  octomap::OcTree tree(kRes);
+  occupy(tree, {0.05, 0.05, 0.05});
+  tree.updateInnerOccupancy();
+  RenderOptions opt;
+  opt.width = 800;
+  opt.height = 600;
+  opt.legend = false;
+  const Eigen::Matrix3d tilted =
+      Eigen::AngleAxisd(0.6, Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  opt.solids = {solid(collision::Sphere{0.1}, {0.8, 0, 0}, kGreen),
+                solid(collision::Capsule{0.05, 0.4}, {0, 0.8, 0}, kBlue, tilted),
+                solid(collision::Box{Vector3d(0.2, 0.1, 0.3)}, {-0.8, 0, 0}, kRed, tilted),
+                solid(cubeHull(0.1), {0, -0.8, 0}, kYellow, tilted)};
+  const RenderResult r = render(tree, nullptr, opt);
+  EXPECT_EQ(r.stats.solids_drawn, 4u);
+  for (const auto& s : opt.solids) {
+    EXPECT_TRUE(shadeOf(at(r, s.shape.pose.translation()), s.rgb)) << int(s.rgb[0]);
+    EXPECT_FALSE(shadeOf(at(r, s.shape.pose.translation() + Vector3d(0, 0, 0.45)), s.rgb));
+  }
+  // The sphere's disc: pi r^2 in pixels (its outline included).
+  const double disc = M_PI * std::pow(0.1 * r.camera.pixels_per_m, 2);
+  EXPECT_NEAR(static_cast<double>(countShaded(r, kGreen)), disc, 0.05 * disc);
+  // The hull and the box of the same pose and size cover the same pixels.
+  opt.solids = {solid(collision::Box{Vector3d::Constant(0.2)}, {0, -0.8, 0}, kRed, tilted),
+                solid(cubeHull(0.1), {0.8, 0, 0}, kYellow, tilted)};
+  const RenderResult same = render(tree, nullptr, opt);
+  const double box_px = static_cast<double>(countShaded(same, kRed));
+  EXPECT_GT(box_px, 1000.0);
+  EXPECT_NEAR(static_cast<double>(countShaded(same, kYellow)), box_px, 0.02 * box_px);
+  // Lit from above: a sphere's top is brighter than its bottom.
+  const RenderResult one = [&] {
+    opt.solids = {solid(collision::Sphere{0.1}, {0.8, 0, 0}, kGreen)};
+    return render(tree, nullptr, opt);
+  }();
+  EXPECT_GT(at(one, {0.8, 0, 0.08})[1], at(one, {0.8, 0, -0.08})[1]);
+}
+
+// Depth-correct against the cubes: a ball behind a voxel (seen from the camera) is hidden, in
+// front of it covers it, and one through it shows only its near half.
+TEST(Render, SolidsAreHiddenByAVoxelInFrontAndHideOnesBehind) {
+  octomap::OcTree tree(kRes);
+  occupyBlock(tree, Vector3d::Zero());  // one 200 mm voxel about (0.1, 0.1, 0.1)
+  tree.updateInnerOccupancy();
+  tree.prune();
+  const Vector3d centre(0.1, 0.1, 0.1);
+  RenderOptions opt;
+  opt.width = 600;
+  opt.height = 450;
+  opt.legend = false;
+  opt.look_at = centre;
+  opt.zoom = 0.5;
+  const auto towards = [&] {
+    const double az = opt.azimuth_deg * M_PI / 180, el = opt.elevation_deg * M_PI / 180;
+    return Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  }();
+  opt.solids = {solid(collision::Sphere{0.05}, centre - 0.4 * towards, kGreen)};
+  const RenderResult behind = render(tree, nullptr, opt);
+  EXPECT_EQ(behind.stats.solids_drawn, 0u);
+  EXPECT_EQ(behind.stats.solid_pixels, 0u);
+  EXPECT_EQ(countShaded(behind, kGreen), 0u);
+
+  opt.solids = {solid(collision::Sphere{0.05}, centre + 0.4 * towards, kGreen)};
+  const RenderResult before = render(tree, nullptr, opt);
+  EXPECT_EQ(before.stats.solids_drawn, 1u);
+  EXPECT_TRUE(shadeOf(at(before, centre), kGreen));
+  const double disc = M_PI * std::pow(0.05 * before.camera.pixels_per_m, 2);
+  EXPECT_NEAR(static_cast<double>(before.stats.solid_pixels), disc, 0.05 * disc);
+
+  // A ball of 150 mm radius about the cube's centre pokes out through the middle of its faces
+  // (100 mm away) but not at its corners (173 mm): the corners' tips hide some of it (the front
+  // one where the centre projects), the bump
+  // above the top face shows.
+  opt.solids = {solid(collision::Sphere{0.15}, centre, kGreen)};
+  const RenderResult through = render(tree, nullptr, opt);
+  const double whole = M_PI * std::pow(0.15 * through.camera.pixels_per_m, 2);
+  EXPECT_GT(static_cast<double>(through.stats.solid_pixels), 0.05 * whole);
+  EXPECT_LT(static_cast<double>(through.stats.solid_pixels), 0.97 * whole);
+  EXPECT_FALSE(shadeOf(at(through, centre + 0.1 * towards.cwiseSign()), kGreen));
+  EXPECT_TRUE(shadeOf(at(through, centre + Vector3d(0, 0, 0.13)), kGreen));
+
+  // Two solids: the nearer one wins where they overlap.
+  opt.solids = {solid(collision::Sphere{0.05}, centre + 0.4 * towards, kGreen),
+                solid(collision::Sphere{0.05}, centre + 0.6 * towards, kBlue)};
+  EXPECT_TRUE(shadeOf(at(render(tree, nullptr, opt), centre), kBlue));
+}
+
+TEST(Render, BadSolidsNameTheKey) {
+  octomap::OcTree tree(kRes);
+  occupy(tree, {0.05, 0.05, 0.05});
+  tree.updateInnerOccupancy();
+  RenderOptions opt;
+  for (const Solid& bad :
+       {solid(collision::Sphere{0.0}, Vector3d::Zero(), kGreen),
+        solid(collision::Capsule{0.1, std::nan("")}, Vector3d::Zero(), kGreen),
+        solid(collision::Box{Vector3d(0.1, -0.1, 0.1)}, Vector3d::Zero(), kGreen),
+        solid(collision::Sphere{0.1}, Vector3d(0, std::nan(""), 0), kGreen),
+        solid(collision::ConvexHull{}, Vector3d::Zero(), kGreen)}) {
+    opt.solids = {bad};
+    const std::string e = errorOf([&] { (void)render(tree, nullptr, opt); });
+    EXPECT_NE(e.find("solids"), std::string::npos) << e;
+  }
+}
+
 TEST(Render, EmptyTreeIsAnError) {
   octomap::OcTree none(kRes);
   EXPECT_NE(errorOf([&] { (void)render(none, nullptr, {}); }).find("no occupied voxel to draw"),
