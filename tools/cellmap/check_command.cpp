@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 struct CheckCommand::Args {
   std::string map, robot, joints, states, path, step = "1 mm", home, heading = "0", tilt = "0",
-                                                max_jump = "30";
+                                                max_jump = "30", tool_orientation;
   bool json = false, fcl = false;
 };
 
@@ -35,16 +35,6 @@ std::vector<std::string> splitValues(const std::string& text) {
   while (commas ? static_cast<bool>(std::getline(in, item, ',')) : static_cast<bool>(in >> item))
     if (item.find_first_not_of(" \t\r") != std::string::npos) out.push_back(item);
   return out;
-}
-
-robot::JointVector joints(const std::string& text, const robot::RobotModel& robot,
-                          const Location& where) {
-  const robot::JointVector q = check::parseJointVector(splitValues(text), where);
-  if (static_cast<std::size_t>(q.size()) != robot.dof())
-    throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values for " +
-                          robot.name() + ", got " + std::to_string(q.size()),
-                      where);
-  return q;
 }
 
 double angleOption(const std::string& text, const char* option) {
@@ -92,6 +82,16 @@ void printPoses(const char* what, const std::vector<check::PosePoint>& poses) {
 
 }  // namespace
 
+robot::JointVector joints(const std::string& text, const robot::RobotModel& robot,
+                          const Location& where) {
+  const robot::JointVector q = check::parseJointVector(splitValues(text), where);
+  if (static_cast<std::size_t>(q.size()) != robot.dof())
+    throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values for " +
+                          robot.name() + ", got " + std::to_string(q.size()),
+                      where);
+  return q;
+}
+
 CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   Args& a = *args_;
   sub_ = app.add_subcommand(
@@ -115,13 +115,17 @@ CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       ->capture_default_str();
   sub_->add_option("--home", a.home,
                    "with --path: the joint vector (degrees) the first IK solution is chosen "
-                   "nearest to (default all zeros)");
+                   "nearest to (default: the ROBOT.yaml's home, else all zeros)");
   sub_->add_option("--heading", a.heading,
                    "with --path, where a waypoint gives no orientation: the torch points down "
                    "(TCP z along world -z), turned by this about world z (degrees)")
       ->capture_default_str();
   sub_->add_option("--tilt", a.tilt, "... and tilted by this about the TCP's x axis (degrees)")
       ->capture_default_str();
+  sub_->add_option("--tool-orientation", a.tool_orientation,
+                   "with --path, instead of --heading and --tilt: the TCP's world orientation "
+                   "where a waypoint gives none, qx,qy,qz,qw or roll,pitch,yaw about world x, y, "
+                   "z (degrees); the torch down is 180,0,0");
   sub_->add_option("--max-jump", a.max_jump,
                    "with --path: a larger joint change between neighbouring poses is a "
                    "configuration flip (degrees)")
@@ -158,6 +162,12 @@ int CheckCommand::run() const {
       po.tilt_rad = angleOption(a.tilt, "tilt");
       po.max_joint_jump_rad = angleOption(a.max_jump, "max-jump");
       if (!a.home.empty()) po.home = joints(a.home, robot, Location{"--home", std::nullopt, {}});
+      if (!a.tool_orientation.empty()) {
+        const Location where{"--tool-orientation", std::nullopt, {}};
+        if (po.heading_rad != 0.0 || po.tilt_rad != 0.0)
+          throw ConfigError("replaces --heading and --tilt: give either", where);
+        po.tool_orientation = check::parseToolOrientation(splitValues(a.tool_orientation), where);
+      }
       const ProcessPath path = readProcessPath(a.path);
       if (path.frame != ProcessPath::Frame::World)
         throw InputError(

@@ -4,8 +4,17 @@
 /// (stages/check/state_check.hpp, path_check.hpp).
 #include <CLI/CLI.hpp>
 #include <memory>
+#include <string>
+
+#include "pipeline/core/error.hpp"
+#include "stages/robot/robot_model.hpp"
 
 namespace cellmap::cli {
+
+/// Joint values as the command line takes them ("0, 90 deg,-1.2 rad" or "0 90 -45": degrees, or
+/// each with a unit), as many as the robot has joints. Throws ConfigError at `where`.
+[[nodiscard]] robot::JointVector joints(const std::string& text, const robot::RobotModel& robot,
+                                        const Location& where);
 
 /// The `check` subcommand: its options live here until run().
 class CheckCommand {

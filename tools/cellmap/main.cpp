@@ -25,6 +25,7 @@
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/check_command.hpp"
 #include "tools/cellmap/import_command.hpp"
+#include "tools/cellmap/render_robot.hpp"
 #include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
 
@@ -197,6 +198,7 @@ struct RenderArgs {
   std::string map, path, out, model, pose, units = "m";
   cellmap::render::RenderOptions options;
   std::vector<double> look_at;
+  cellmap::cli::RenderRobotArgs robot;
 };
 
 int renderCommand(RenderArgs a) {
@@ -226,9 +228,13 @@ int renderCommand(RenderArgs a) {
     for (const auto& p : cellmap::sampleSurface(cellmap::loadModel(a.model, scale), seen).points)
       a.options.points.push_back(T * p);
   }
+  a.options.solids = cellmap::cli::robotSolids(a.robot, path ? &*path : nullptr);
   const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);
   spdlog::info("drew {} of {} occupied leaves in {} voxel sizes in {:.2f} s -> {}",
                stats.leaves_drawn, stats.leaves_occupied, stats.sizes.size(), stats.seconds, a.out);
+  if (!a.options.solids.empty())
+    spdlog::info("drew {} of {} robot shapes ({} pixels visible)", stats.solids_drawn,
+                 a.options.solids.size(), stats.solid_pixels);
   return 0;
 }
 
@@ -414,6 +420,7 @@ int main(int argc, char** argv) {
   rd->add_option("--model-units", rargs.units, "units of the mesh's vertices")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
+  cellmap::cli::addRenderRobotOptions(*rd, rargs.robot);
 
   auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");
   LocalizeArgs largs;

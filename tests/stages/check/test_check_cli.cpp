@@ -96,6 +96,19 @@ TEST_F(CheckCli, APathThroughTheObstacleAndOneOutOfReach) {
   EXPECT_NE(through.out.find("171 tool poses every 2.00 mm: 0 unreachable, 0 colliding"),
             std::string::npos)
       << through.out;
+  // The torch down given as a tool orientation is the default; with --heading it is refused.
+  const std::string case1 =
+      (test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml").string();
+  const CliRun down =
+      cellmap(base_ + " --path " + case1 + " --step 2mm --tool-orientation 0,1,0,0");
+  EXPECT_EQ(down.code, 0) << down.out;
+  EXPECT_NE(down.out.find("171 tool poses every 2.00 mm: 0 unreachable, 0 colliding"),
+            std::string::npos)
+      << down.out;
+  const CliRun both =
+      cellmap(base_ + " --path " + case1 + " --tool-orientation 180,0,0 --heading 10");
+  EXPECT_EQ(both.code, 2) << both.out;
+  EXPECT_NE(both.out.find("--tool-orientation"), std::string::npos) << both.out;
   test::writeFile(dir_ / "far.yaml",
                   "frame: world\nwaypoints:\n  - {position: [0, 1.5, 0.4]}\n"
                   "  - {position: [0.1, 1.5, 0.4]}\n");

@@ -14,16 +14,16 @@
 //   re-check       every returned path densified so that no point of the robot moves more than
 //                  1 mm between states, each state checked on the full-resolution map; a path
 //                  colliding there is a failure
-// Home: joints (0, 0, 0, 0, 90 deg, 0), the upper arm up, the forearm level towards the pallet,
-// the torch pointing down 1.3 m above the floor. Torch headings (every 15 deg) are ranked by how
-// near home their IK chain along the path starts (kinematics and self-collision only); each map's
-// plan takes the first whose samples are all free on that map (within the planning time). OMPL is
-// seeded once (--seed); each run of the same request then draws other samples. Without --map the
-// map is built as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a
-// temporary .bt (or --write-map's) to be read back; --remove-outliers drops the recording's stray
-// returns first (a radius outlier filter, 5 mm / 3 neighbours, after the voxel grid): the default
-// map keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads of the .bt,
-// plus the Multimap build. Release build only.
+// Home: robot.yaml's home, joints (0, 0, 0, 0, 90 deg, 0): the upper arm up, the forearm level
+// towards the pallet, the torch pointing down 1.3 m above the floor. Torch headings (every 15 deg)
+// are ranked by how near home their IK chain along the path starts (kinematics and self-collision
+// only); each map's plan takes the first whose samples are all free on that map (within the
+// planning time). OMPL is seeded once (--seed); each run of the same request then draws other
+// samples. Without --map the map is built as config/default.yaml builds it
+// (datasets/box_on_pallet, 3.2 mm) and written to a temporary .bt (or --write-map's) to be read
+// back; --remove-outliers drops the recording's stray returns first (a radius outlier filter, 5 mm
+// / 3 neighbours, after the voxel grid): the default map keeps them, and a few lie on the paths.
+// Preprocessing: the median of 3 reads of the .bt, plus the Multimap build. Release build only.
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
@@ -140,8 +140,11 @@ int main(int argc, char** argv) {
   const fs::path source_dir = CELLMAP_SOURCE_DIR;
   const cellmap::robot::RobotModel arm =
       cellmap::robot::loadRobot(source_dir / "datasets/robots/cellmap_arm/robot.yaml");
-  pl::Joints home = pl::Joints::Zero(6);
-  home[4] = M_PI / 2;
+  if (!arm.home()) {
+    std::fprintf(stderr, "cellmap_arm's robot.yaml gives no home\n");
+    return 2;
+  }
+  const pl::Joints home = *arm.home();
 
   // The map as a file, so that preprocessing includes reading it as a planner would.
   fs::path map_file = args.map;

@@ -1,0 +1,141 @@
+// `cellmap render ... --robot` as a user runs it: cellmap_arm drawn at a joint vector or along a
+// path over a small map, and bad input (a missing robot file, a wrong joint count, a value that
+// is not an angle, options that need each other) refused with a message naming the option.
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
+
+struct CliRun {
+  int code = -1;
+  std::string out;
+};
+
+CliRun cellmap(const std::string& args) {
+  CliRun r;
+  const std::string command = std::string(CELLMAP_EXE) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  char buffer[4096];
+  while (pipe && std::fgets(buffer, sizeof buffer, pipe)) r.out += buffer;
+  const int status = pipe ? pclose(pipe) : -1;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+/// Pixels that are neither the white background nor a pure grey: the voxels' palette colours.
+/// The robot's link and tool colours are bluish greys; counted apart.
+struct Ink {
+  std::size_t any = 0, robot = 0;
+};
+Ink inkOf(const fs::path& png) {
+  const cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
+  Ink ink;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x) {
+      const cv::Vec3b bgr = image.at<cv::Vec3b>(y, x);
+      if (bgr == cv::Vec3b(255, 255, 255)) continue;
+      ++ink.any;
+      // Shaded link grey {176, 182, 194} or tool {82, 86, 98}: blue > green > red, close.
+      const int b = bgr[0], g = bgr[1], r = bgr[2];
+      ink.robot += b > g && g > r && b - r <= 24 && b - r >= 4;
+    }
+  return ink;
+}
+
+class RenderCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // A slab of 2 cm voxels on the floor in front of the robot, like a table top.
+    octomap::OcTree tree(0.02);
+    for (double x = -0.4; x <= 0.4; x += 0.02)
+      for (double y = -0.5; y <= 0.3; y += 0.02)
+        tree.updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), 0.3f), true);
+    tree.updateInnerOccupancy();
+    map_ = (dir_ / "map.bt").string();
+    ASSERT_TRUE(tree.writeBinary(map_));
+    png_ = dir_ / "out.png";
+    base_ = "render " + map_ + " -o " + png_.string() + " --width 400 --height 300";
+  }
+  test::TempDir dir_;
+  std::string map_, base_;
+  fs::path png_;
+};
+
+TEST_F(RenderCli, TheRobotAtAStateIsDrawnOverTheMap) {
+  const CliRun without = cellmap(base_);
+  ASSERT_EQ(without.code, 0) << without.out;
+  const Ink map_only = inkOf(png_);
+  EXPECT_EQ(map_only.robot, 0u);
+  const CliRun with = cellmap(base_ + " --robot " + kArm.string() + " --joints 0,0,0,0,90,0");
+  ASSERT_EQ(with.code, 0) << with.out;
+  EXPECT_NE(with.out.find("robot shapes"), std::string::npos) << with.out;
+  const Ink robot = inkOf(png_);
+  EXPECT_GT(robot.robot, 1000u);
+  EXPECT_GT(robot.any - robot.robot, 1000u) << "the map is still drawn (smaller: the robot joins "
+                                               "the fit)";
+}
+
+TEST_F(RenderCli, AlongAPathSomePosesAndTheUnreachableOnesAreNamed) {
+  const fs::path case1 = test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml";
+  const CliRun along = cellmap(base_ + " --robot " + kArm.string() + " --path " + case1.string() +
+                               " --robot-poses 3");
+  ASSERT_EQ(along.code, 0) << along.out;
+  EXPECT_NE(along.out.find("robot pose 3 of 3 (tool pose 340 of 341"), std::string::npos)
+      << along.out;
+  EXPECT_NE(along.out.find("drawn at 3 of 3 poses along the path (0 out of reach)"),
+            std::string::npos)
+      << along.out;
+  EXPECT_GT(inkOf(png_).robot, 1000u);
+
+  test::writeFile(dir_ / "far.yaml",
+                  "frame: world\nwaypoints:\n  - {position: [0, -0.8, 0.5]}\n"
+                  "  - {position: [0, 1.5, 0.5]}\n");
+  const CliRun far = cellmap(base_ + " --robot " + kArm.string() + " --path " +
+                             (dir_ / "far.yaml").string() + " --robot-poses 2");
+  EXPECT_EQ(far.code, 0) << far.out;
+  EXPECT_NE(far.out.find("robot pose 2 of 2"), std::string::npos) << far.out;
+  EXPECT_NE(far.out.find("out of cellmap_arm's reach, not drawn"), std::string::npos) << far.out;
+  EXPECT_NE(far.out.find("drawn at 1 of 2 poses along the path (1 out of reach)"),
+            std::string::npos)
+      << far.out;
+}
+
+TEST_F(RenderCli, BadInputIsOneMessageNamingTheOptionOrFile) {
+  const auto expectError = [&](const std::string& args, const std::string& text) {
+    fs::remove(png_);
+    const CliRun r = cellmap(base_ + " " + args);
+    EXPECT_NE(r.code, 0) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find(text), std::string::npos) << args << "\n" << r.out;
+    EXPECT_FALSE(fs::exists(png_)) << args << ": no picture";
+  };
+  expectError("--robot " + (dir_ / "none.yaml").string() + " --joints 0,0,0,0,0,0", "none.yaml");
+  expectError("--robot " + kArm.string() + " --joints 0,0,0", "expected 6 joint values");
+  expectError("--robot " + kArm.string() + " --joints 0,0,0", "--joints");
+  expectError("--robot " + kArm.string() + " --joints 0,0,nan,0,0,0", "joint 3: expected an angle");
+  expectError("--robot " + kArm.string() + " --joints 0,0,0,0,x,0", "'x'");
+  expectError("--joints 0,0,0,0,0,0", "--joints needs --robot");
+  expectError("--robot " + kArm.string(), "--robot needs --joints");
+  expectError(
+      "--robot " + kArm.string() + " --joints 0,0,0,0,0,0 --path " +
+          (test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml").string(),
+      "not both");
+  expectError(
+      "--robot " + kArm.string() + " --robot-poses 0 --path " +
+          (test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml").string(),
+      "--robot-poses");
+}
+
+}  // namespace
+}  // namespace cellmap
