@@ -3,13 +3,13 @@
 // with what it prints.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "stages/robot/robot_yaml.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -19,21 +19,9 @@ namespace fs = std::filesystem;
 
 const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
+using test::CliRun;
 
-CliRun cellmap(const std::string& args) {
-  CliRun r;
-  const std::string command = std::string(CELLMAP_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && std::fgets(buffer, sizeof buffer, pipe)) r.out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun cellmap(const std::string& args) { return test::runCli(CELLMAP_EXE, args); }
 
 class CheckCli : public ::testing::Test {
  protected:

@@ -59,11 +59,8 @@ class ProcessPlanner : public ::testing::Test {
     delete arm_;
     delete map_;
   }
-  static Joints home() {
-    Joints q = Joints::Zero(6);
-    q[4] = M_PI / 2;
-    return q;
-  }
+  // robot.yaml's home: (0, 0, 0, 0, 90 deg, 0), the torch down above the pallet.
+  static Joints home() { return arm_->home().value(); }
   static inline robot::RobotModel* arm_ = nullptr;
   static inline octomap::OcTree* map_ = nullptr;
 };
@@ -110,20 +107,29 @@ TEST_F(ProcessPlanner, Case1OnTheMultimapIsFreeOnTheFullMapAndFollowsThePath) {
     ASSERT_LE(motion(plan.path[i - 1], plan.path[i]), 0.2) << "state " << i;
 }
 
-TEST_F(ProcessPlanner, AnObstacleOnThePathIsAFailureNotAPath) {
+// An obstacle where the torch's nozzle passes (25 mm above the path: the torch points down, the
+// nozzle's face is 15 mm above the wire tip) stops the plan; one at the wire tip does not — the
+// wire touches the seam by design, it is no collision shape.
+TEST_F(ProcessPlanner, AnObstacleAtTheNozzleIsAFailureNotAPathOneAtTheWireTipIsNot) {
   const ProcessPath path =
       readProcessPath(kSource / "datasets/box_on_pallet/paths/case1_edge_world.yaml");
-  octomap::OcTree blocked(*map_);
   const Eigen::Vector3d middle = 0.5 * (path.waypoints[0].position + path.waypoints[1].position);
-  blocked.updateNode(octomap::point3d(middle.x(), middle.y(), middle.z()), true);
-  blocked.updateInnerOccupancy();
-  const RobotStateChecker checker(*arm_, blocked);
-  ProcessPlanOptions options;
-  options.headings_rad = rankHeadings(*arm_, path, home(), options.sample_step_m, {0.0, M_PI});
-  const ProcessPlan plan = planProcessPath(*arm_, checker, home(), path, options);
-  EXPECT_FALSE(plan.solved);
-  EXPECT_NE(plan.failure.find("collides with the map"), std::string::npos) << plan.failure;
-  EXPECT_TRUE(plan.path.empty());
+  const auto planWithVoxelAt = [&](const Eigen::Vector3d& p) {
+    octomap::OcTree blocked(*map_);
+    blocked.updateNode(octomap::point3d(p.x(), p.y(), p.z()), true);
+    blocked.updateInnerOccupancy();
+    const RobotStateChecker checker(*arm_, blocked);
+    ProcessPlanOptions options;
+    options.headings_rad = rankHeadings(*arm_, path, home(), options.sample_step_m, {0.0, M_PI});
+    return planProcessPath(*arm_, checker, home(), path, options);
+  };
+  const ProcessPlan nozzle = planWithVoxelAt(middle + Eigen::Vector3d(0, 0, 0.025));
+  EXPECT_FALSE(nozzle.solved);
+  EXPECT_NE(nozzle.failure.find("collides with the map (tool"), std::string::npos)
+      << nozzle.failure;
+  EXPECT_TRUE(nozzle.path.empty());
+  const ProcessPlan wire = planWithVoxelAt(middle);
+  EXPECT_TRUE(wire.solved) << wire.failure;
 }
 
 TEST_F(ProcessPlanner, MotionBoundsEveryShapePointsDisplacement) {

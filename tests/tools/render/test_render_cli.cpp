@@ -3,12 +3,12 @@
 // is not an angle, options that need each other) refused with a message naming the option.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "tests/support/cli_run.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -18,21 +18,9 @@ namespace fs = std::filesystem;
 
 const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
+using test::CliRun;
 
-CliRun cellmap(const std::string& args) {
-  CliRun r;
-  const std::string command = std::string(CELLMAP_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && std::fgets(buffer, sizeof buffer, pipe)) r.out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun cellmap(const std::string& args) { return test::runCli(CELLMAP_EXE, args); }
 
 /// Pixels that are neither the white background nor a pure grey: the voxels' palette colours.
 /// The robot's link and tool colours are bluish greys; counted apart.

@@ -15,11 +15,11 @@
 //                  1 mm between states, each state checked on the full-resolution map; a path
 //                  colliding there is a failure
 // Home: robot.yaml's home, joints (0, 0, 0, 0, 90 deg, 0): the upper arm up, the forearm level
-// towards the pallet, the torch pointing down 1.3 m above the floor. Torch headings (every 15 deg)
-// are ranked by how near home their IK chain along the path starts (kinematics and self-collision
-// only); each map's plan takes the first whose samples are all free on that map (within the
-// planning time). OMPL is seeded once (--seed); each run of the same request then draws other
-// samples. Without --map the map is built as config/default.yaml builds it
+// towards the pallet, the torch pointing down, the wrist 1.32 m above the floor. Torch headings
+// (every 15 deg) are ranked by how near home their IK chain along the path starts (kinematics and
+// self-collision only); each map's plan takes the first whose samples are all free on that map
+// (within the planning time). OMPL is seeded once (--seed); each run of the same request then draws
+// other samples. Without --map the map is built as config/default.yaml builds it
 // (datasets/box_on_pallet, 3.2 mm) and written to a temporary .bt (or --write-map's) to be read
 // back; --remove-outliers drops the recording's stray returns first (a radius outlier filter, 5 mm
 // / 3 neighbours, after the voxel grid): the default map keeps them, and a few lie on the paths.
