@@ -3,13 +3,13 @@
 // with what it prints.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 
 #include "stages/robot/robot_yaml.hpp"
+#include "tests/support/cli_run.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -19,21 +19,9 @@ namespace fs = std::filesystem;
 
 const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
 
-struct CliRun {
-  int code = -1;
-  std::string out;
-};
+using test::CliRun;
 
-CliRun cellmap(const std::string& args) {
-  CliRun r;
-  const std::string command = std::string(CELLMAP_EXE) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  char buffer[4096];
-  while (pipe && std::fgets(buffer, sizeof buffer, pipe)) r.out += buffer;
-  const int status = pipe ? pclose(pipe) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+CliRun cellmap(const std::string& args) { return test::runCli(CELLMAP_EXE, args); }
 
 class CheckCli : public ::testing::Test {
  protected:
@@ -96,6 +84,19 @@ TEST_F(CheckCli, APathThroughTheObstacleAndOneOutOfReach) {
   EXPECT_NE(through.out.find("171 tool poses every 2.00 mm: 0 unreachable, 0 colliding"),
             std::string::npos)
       << through.out;
+  // The torch down given as a tool orientation is the default; with --heading it is refused.
+  const std::string case1 =
+      (test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml").string();
+  const CliRun down =
+      cellmap(base_ + " --path " + case1 + " --step 2mm --tool-orientation 0,1,0,0");
+  EXPECT_EQ(down.code, 0) << down.out;
+  EXPECT_NE(down.out.find("171 tool poses every 2.00 mm: 0 unreachable, 0 colliding"),
+            std::string::npos)
+      << down.out;
+  const CliRun both =
+      cellmap(base_ + " --path " + case1 + " --tool-orientation 180,0,0 --heading 10");
+  EXPECT_EQ(both.code, 2) << both.out;
+  EXPECT_NE(both.out.find("--tool-orientation"), std::string::npos) << both.out;
   test::writeFile(dir_ / "far.yaml",
                   "frame: world\nwaypoints:\n  - {position: [0, 1.5, 0.4]}\n"
                   "  - {position: [0.1, 1.5, 0.4]}\n");
