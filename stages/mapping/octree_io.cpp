@@ -99,8 +99,17 @@ std::string checkNodes(const std::string& bytes, const Header& h, bool binary, u
 
 }  // namespace
 
-std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
-  const Location at{path.string(), std::nullopt, {}};
+namespace {
+
+/// The file's bytes and header, checked as far as possible without building a tree.
+struct CheckedFile {
+  std::string bytes;
+  Header header;
+  bool binary = false;
+  std::string kind;
+};
+
+CheckedFile readChecked(const fs::path& path, const Location& at) {
   const std::string ext = lowerExtension(path);
   if (ext != ".bt" && ext != ".ot")
     throw InputError("unknown OctoMap file extension '" + path.extension().string() +
@@ -110,28 +119,54 @@ std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
   if (!fs::exists(path, ec)) throw InputError("file does not exist", at);
   if (!fs::is_regular_file(path, ec)) throw InputError("is not a regular file", at);
 
-  std::string bytes;
+  CheckedFile f;
   {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw InputError("cannot open the file", at);
     std::ostringstream s;
     s << in.rdbuf();
-    bytes = s.str();
+    f.bytes = s.str();
   }
-  const bool binary = ext == ".bt";
-  const std::string kind = binary ? "OctoMap binary file (.bt)" : "OctoMap file (.ot)";
-  Header header;
-  const std::string bad_header =
-      parseHeader(bytes, binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file", header);
-  if (!bad_header.empty()) throw InputError("not a valid " + kind + ": " + bad_header, at);
-  if (header.id == "1") header.id = "OcTree";  // OctoMap's deprecated id, as OctoMap reads it
-  if (!binary && header.id != "OcTree")
-    throw InputError("holds a " + header.id + ", not an OcTree", at);
+  f.binary = ext == ".bt";
+  f.kind = f.binary ? "OctoMap binary file (.bt)" : "OctoMap file (.ot)";
+  const std::string bad_header = parseHeader(
+      f.bytes, f.binary ? "# Octomap OcTree binary file" : "# Octomap OcTree file", f.header);
+  if (!bad_header.empty()) throw InputError("not a valid " + f.kind + ": " + bad_header, at);
+  if (f.header.id == "1") f.header.id = "OcTree";  // OctoMap's deprecated id, as OctoMap reads it
+  if (!f.binary && f.header.id != "OcTree")
+    throw InputError("holds a " + f.header.id + ", not an OcTree", at);
+  if (f.header.size == 0) return f;  // OctoMap's .ot reader would read a root past the end
+  const std::string bad_data =
+      checkNodes(f.bytes, f.header, f.binary, octomap::OcTree(f.header.resolution).getTreeDepth());
+  if (!bad_data.empty()) throw InputError(f.kind + " is " + bad_data, at);
+  return f;
+}
 
+}  // namespace
+
+BinaryOctree readBinaryOctree(const fs::path& path) {
+  const Location at{path.string(), std::nullopt, {}};
+  if (lowerExtension(path) != ".bt")
+    throw InputError(
+        "expected an OctoMap binary file (.bt), got '" + path.extension().string() + "'", at);
+  CheckedFile f = readChecked(path, at);
+  BinaryOctree out;
+  out.resolution_m = f.header.resolution;
+  out.nodes = f.header.size;
+  out.data_offset = f.header.size == 0 ? f.bytes.size() : f.header.data_offset;
+  out.bytes = std::move(f.bytes);
+  return out;
+}
+
+std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
+  const Location at{path.string(), std::nullopt, {}};
+  CheckedFile f = readChecked(path, at);
+  const Header& header = f.header;
+  const bool binary = f.binary;
+  const std::string& kind = f.kind;
+  std::string bytes = std::move(f.bytes);
   auto tree = std::make_unique<octomap::OcTree>(header.resolution);
-  if (header.size == 0) return tree;  // OctoMap's .ot reader would read a root past the end
-  const std::string bad_data = checkNodes(bytes, header, binary, tree->getTreeDepth());
-  if (!bad_data.empty()) throw InputError(kind + " is " + bad_data, at);
+  if (header.size == 0) return tree;
 
   // The structure is sound: let OctoMap read it.
   std::istringstream in(std::move(bytes));

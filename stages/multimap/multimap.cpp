@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string_view>
 
 #include "pipeline/core/error.hpp"
 #include "stages/multimap/octree_node.hpp"
@@ -22,33 +23,65 @@ bool boxesOverlap(const AlignedBox& a, const NodeBox& b) {
   return (a.min().array() <= b.max.array()).all() && (b.min.array() <= a.max().array()).all();
 }
 
-// The recursive descent over kept nodes. Candidates of a node: the areas that ask for more depth
-// than the node's and whose bounding box overlaps the node's cube; each depth has one reusable
-// buffer (a child's buffer is refilled for every sibling, its own children use the next depth).
-class Builder {
- public:
-  Builder(const OcTree& source, OcTree& out, const std::vector<Area>& areas, int d_out,
-          AreaTest test, UnknownPolicy unknown, MultimapStats& stats)
-      : source_(source),
-        out_(out),
-        areas_(areas),
-        d_out_(d_out),
-        test_(test),
-        unknown_(unknown),
-        res_(source.getResolution()),
-        stats_(stats) {
+// What both builders share: the areas, their bounding boxes, and per depth the candidate areas of
+// the node being visited (those asking for more depth whose box overlaps its cube; each depth has
+// one reusable buffer: a child's is refilled for every sibling, its own children use the next).
+class AreaDescent {
+ protected:
+  AreaDescent(const std::vector<Area>& areas, int d_out, AreaTest test)
+      : areas_(areas), d_out_(d_out), test_(test) {
     for (const auto& a : areas) aabbs_.push_back(a.shape->aabb());
   }
-
-  void run(const OcTreeNode* src_root) {
-    OcTreeNode* root = detail::RootAccess::createRoot(out_);
-    NodeId id;
-    const NodeBox box = nodeBox(id, res_);
+  void rootCandidates(const NodeBox& box) {
     auto& cand = candidates_[0];
     cand.clear();
     for (std::size_t i = 0; i < areas_.size(); ++i) {
       if (areas_[i].depth > 0 && boxesOverlap(aabbs_[i], box)) cand.push_back(i);
     }
+  }
+  // Whether the node is kept with its children: above the outside depth, or an area accepts it.
+  [[nodiscard]] bool expands(const NodeId& id, const NodeBox& box) const {
+    const auto& cand = candidates_[static_cast<std::size_t>(id.depth)];
+    bool expand = id.depth < d_out_;
+    for (std::size_t k = 0; !expand && k < cand.size(); ++k) {
+      expand = accepts(areas_[cand[k]], test_, box.min, box.max);
+    }
+    return expand;
+  }
+  // The child's candidates, from its parent's.
+  void childCandidates(const NodeId& cid, const NodeBox& cbox) {
+    const auto& cand = candidates_[static_cast<std::size_t>(cid.depth) - 1];
+    auto& child_cand = candidates_[static_cast<std::size_t>(cid.depth)];
+    child_cand.clear();
+    for (const std::size_t a : cand) {
+      if (areas_[a].depth > cid.depth && boxesOverlap(aabbs_[a], cbox)) child_cand.push_back(a);
+    }
+  }
+
+  const std::vector<Area>& areas_;
+  std::vector<AlignedBox> aabbs_;
+  int d_out_;
+  AreaTest test_;
+  std::array<std::vector<std::size_t>, kTreeDepth + 1> candidates_;
+};
+
+// The recursive descent over kept nodes of a tree.
+class Builder : AreaDescent {
+ public:
+  Builder(const OcTree& source, OcTree& out, const std::vector<Area>& areas, int d_out,
+          AreaTest test, UnknownPolicy unknown, MultimapStats& stats)
+      : AreaDescent(areas, d_out, test),
+        source_(source),
+        out_(out),
+        unknown_(unknown),
+        res_(source.getResolution()),
+        stats_(stats) {}
+
+  void run(const OcTreeNode* src_root) {
+    OcTreeNode* root = detail::RootAccess::createRoot(out_);
+    NodeId id;
+    const NodeBox box = nodeBox(id, res_);
+    rootCandidates(box);
     visit(src_root, root, id, box);
   }
 
@@ -61,17 +94,11 @@ class Builder {
       m->setLogOdds(s->getLogOdds());
       return;
     }
-    const auto& cand = candidates_[static_cast<std::size_t>(id.depth)];
-    bool expand = id.depth < d_out_;
-    for (std::size_t k = 0; !expand && k < cand.size(); ++k) {
-      expand = accepts(areas_[cand[k]], test_, box.min, box.max);
-    }
-    if (!expand) {
+    if (!expands(id, box)) {
       ++row.multimap_leaves;
       m->setLogOdds(cutValue(s));
       return;
     }
-    auto& child_cand = candidates_[static_cast<std::size_t>(id.depth) + 1];
     auto& child_row = stats_.per_depth[static_cast<std::size_t>(id.depth) + 1];
     float max_child = -std::numeric_limits<float>::infinity();
     for (unsigned i = 0; i < 8; ++i) {
@@ -87,10 +114,7 @@ class Builder {
       }
       const NodeId cid = id.child(i);
       const NodeBox cbox = nodeBox(cid, res_);
-      child_cand.clear();
-      for (const std::size_t a : cand) {
-        if (areas_[a].depth > cid.depth && boxesOverlap(aabbs_[a], cbox)) child_cand.push_back(a);
-      }
+      childCandidates(cid, cbox);
       visit(sc, mc, cid, cbox);
       max_child = std::max(max_child, mc->getLogOdds());
     }
@@ -118,14 +142,168 @@ class Builder {
 
   const OcTree& source_;
   OcTree& out_;
-  const std::vector<Area>& areas_;
-  std::vector<AlignedBox> aabbs_;
-  int d_out_;
-  AreaTest test_;
   UnknownPolicy unknown_;
   double res_;
   MultimapStats& stats_;
-  std::array<std::vector<std::size_t>, kTreeDepth + 1> candidates_;
+};
+
+void initStats(MultimapStats& stats, double resolution_m) {
+  stats.resolution_m = resolution_m;
+  stats.per_depth.resize(kTreeDepth + 1);
+  for (int d = 0; d <= kTreeDepth; ++d) {
+    stats.per_depth[static_cast<std::size_t>(d)].depth = d;
+    stats.per_depth[static_cast<std::size_t>(d)].voxel_size_m = voxelSizeAtDepth(resolution_m, d);
+  }
+}
+
+void sumStats(MultimapStats& stats) {
+  for (const auto& row : stats.per_depth) {
+    stats.multimap_nodes += row.multimap_nodes;
+    stats.multimap_leaves += row.multimap_leaves;
+  }
+}
+
+// The Builder's descent over a .bt file's node records instead of a tree: a record (2 bytes, 2
+// bits per child: 0 none, 1 free leaf, 2 occupied leaf, 3 inner) is read where the Builder would
+// open a node, and a cut node's records are skipped, keeping only what its value needs (any
+// occupied leaf below, every child present). Leaves are the clamping thresholds, inner values the
+// maximum below: what OctoMap's reader makes of the file. Also bounds the known space (every
+// leaf's cube) for the path-outside check.
+class StreamBuilder : AreaDescent {
+ public:
+  StreamBuilder(std::string_view data, OcTree& out, const std::vector<Area>& areas, int d_out,
+                AreaTest test, UnknownPolicy unknown, MultimapStats& stats)
+      : AreaDescent(areas, d_out, test),
+        data_(data),
+        out_(out),
+        unknown_(unknown),
+        res_(out.getResolution()),
+        occupied_(out.getClampingThresMaxLog()),
+        free_(out.getClampingThresMinLog()),
+        stats_(stats) {}
+
+  void run() {
+    OcTreeNode* root = detail::RootAccess::createRoot(out_);
+    NodeId id;
+    const NodeBox box = nodeBox(id, res_);
+    rootCandidates(box);
+    // OctoMap's reader gives the root a record even without children; it is then a leaf at the
+    // clamping maximum.
+    if (peekEmpty()) {
+      pos_ += 2;
+      ++stats_.per_depth[0].multimap_nodes;
+      ++stats_.per_depth[0].multimap_leaves;
+      root->setLogOdds(occupied_);
+      return;
+    }
+    visit(root, id, box);
+  }
+
+  /// The cubes of the file's leaves, bounded (empty when it has none).
+  [[nodiscard]] AlignedBox known() const {
+    if (!any_leaf_) return {};
+    Eigen::Vector3d lo, hi;
+    for (int j = 0; j < 3; ++j) {
+      lo[j] = (static_cast<double>(key_lo_[j]) - 32768.0) * res_;
+      hi[j] = (static_cast<double>(key_hi_[j]) - 32768.0) * res_;
+    }
+    return {lo, hi};
+  }
+
+ private:
+  using Codes = std::array<unsigned, 8>;
+
+  bool peekEmpty() const {
+    return data_.size() - pos_ >= 2 && data_[pos_] == 0 && data_[pos_ + 1] == 0;
+  }
+
+  Codes record() {
+    if (data_.size() - pos_ < 2) throw InputError("the .bt data ends inside a node record");
+    const auto b0 = static_cast<unsigned char>(data_[pos_]);
+    const auto b1 = static_cast<unsigned char>(data_[pos_ + 1]);
+    pos_ += 2;
+    Codes c;
+    for (unsigned i = 0; i < 8; ++i) c[i] = ((i < 4 ? b0 : b1) >> (2 * (i % 4))) & 3u;
+    return c;
+  }
+
+  void leafSeen(const NodeId& id) {
+    const std::uint32_t size = 1u << (kTreeDepth - id.depth);
+    for (int j = 0; j < 3; ++j) {
+      key_lo_[j] = std::min<std::uint32_t>(key_lo_[j], id.key[j]);
+      key_hi_[j] = std::max<std::uint32_t>(key_hi_[j], id.key[j] + size);
+    }
+    any_leaf_ = true;
+  }
+
+  // An inner node (code 3) whose record is next.
+  void visit(OcTreeNode* m, const NodeId& id, const NodeBox& box) {
+    auto& row = stats_.per_depth[static_cast<std::size_t>(id.depth)];
+    ++row.multimap_nodes;
+    if (!expands(id, box)) {
+      ++row.multimap_leaves;
+      ++stats_.cut_leaves;
+      bool occupied = false, known = true;
+      skip(id, occupied, known);
+      float value = occupied ? occupied_ : free_;
+      if (unknown_ == UnknownPolicy::Occupied && !known) {
+        ++stats_.unknown_occupied_leaves;
+        value = occupiedLogOdds(out_, value);
+      }
+      m->setLogOdds(value);
+      return;
+    }
+    const Codes codes = record();
+    auto& child_row = stats_.per_depth[static_cast<std::size_t>(id.depth) + 1];
+    float max_child = -std::numeric_limits<float>::infinity();
+    for (unsigned i = 0; i < 8; ++i) {
+      if (codes[i] == 0) continue;
+      OcTreeNode* mc = out_.createNodeChild(m, i);
+      const NodeId cid = id.child(i);
+      if (codes[i] != 3) {  // a leaf: no cube, no area test needed
+        ++child_row.multimap_nodes;
+        ++child_row.multimap_leaves;
+        mc->setLogOdds(codes[i] == 2 ? occupied_ : free_);
+        max_child = std::max(max_child, mc->getLogOdds());
+        leafSeen(cid);
+        continue;
+      }
+      const NodeBox cbox = nodeBox(cid, res_);
+      childCandidates(cid, cbox);
+      visit(mc, cid, cbox);
+      max_child = std::max(max_child, mc->getLogOdds());
+    }
+    m->setLogOdds(max_child);
+  }
+
+  // Reads past an inner node's records: whether a leaf below is occupied, whether every child is
+  // present all the way down.
+  void skip(const NodeId& id, bool& occupied, bool& known) {
+    const Codes codes = record();
+    for (unsigned i = 0; i < 8; ++i) {
+      if (codes[i] == 0) {
+        known = false;
+        continue;
+      }
+      const NodeId cid = id.child(i);
+      if (codes[i] == 3) {
+        skip(cid, occupied, known);
+      } else {
+        occupied = occupied || codes[i] == 2;
+        leafSeen(cid);
+      }
+    }
+  }
+
+  std::string_view data_;
+  std::size_t pos_ = 0;
+  OcTree& out_;
+  UnknownPolicy unknown_;
+  double res_;
+  float occupied_, free_;
+  MultimapStats& stats_;
+  std::array<std::uint32_t, 3> key_lo_{~0u, ~0u, ~0u}, key_hi_{0, 0, 0};
+  bool any_leaf_ = false;
 };
 
 std::string str(const Eigen::Vector3d& v) {
@@ -227,93 +405,139 @@ Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, 
     result.plan.d_min = std::max(result.plan.d_min, a.depth);
   }
   auto& stats = result.stats;
-  stats.resolution_m = source.getResolution();
-  stats.per_depth.resize(kTreeDepth + 1);
-  for (int d = 0; d <= kTreeDepth; ++d) {
-    stats.per_depth[static_cast<std::size_t>(d)].depth = d;
-    stats.per_depth[static_cast<std::size_t>(d)].voxel_size_m =
-        voxelSizeAtDepth(source.getResolution(), d);
-  }
+  initStats(stats, source.getResolution());
   result.tree = detail::emptyLike(source);
   if (source.getRoot()) {
     Builder(source, *result.tree, areas, d_out, test, unknown, stats).run(source.getRoot());
   }
-  for (const auto& row : stats.per_depth) {
-    stats.multimap_nodes += row.multimap_nodes;
-    stats.multimap_leaves += row.multimap_leaves;
-  }
+  sumStats(stats);
   stats.build_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 
-Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config) {
-  const auto t0 = std::chrono::steady_clock::now();
+namespace {
+
+// A request's plan and areas, after validating the config and the path (ConfigError naming
+// "path"); warnings for voxel sizes finer than the map's resolution.
+struct Request {
+  DepthPlan plan;
+  std::vector<Area> areas;
+  std::vector<std::string> warnings;
+};
+
+[[noreturn]] void pathError(const std::string& message) {
+  throw ConfigError(message, Location{{}, {}, "path"});
+}
+
+Request prepareRequest(double res, const ProcessPath& path, const MultimapConfig& config) {
   config.validate();
-  auto path_error = [](const std::string& message) {
-    throw ConfigError(message, Location{{}, {}, "path"});
-  };
-  if (path.waypoints.empty()) path_error("is empty: a Multimap needs at least one waypoint");
+  if (path.waypoints.empty()) pathError("is empty: a Multimap needs at least one waypoint");
   for (std::size_t i = 0; i < path.waypoints.size(); ++i) {
     if (!path.waypoints[i].position.allFinite())
-      path_error("waypoint " + std::to_string(i) + " has a non-finite coordinate " +
-                 str(path.waypoints[i].position));
+      pathError("waypoint " + std::to_string(i) + " has a non-finite coordinate " +
+                str(path.waypoints[i].position));
   }
-
-  std::vector<std::string> warnings;
-  const double res = source.getResolution();
+  Request r;
   if (config.min_voxel_m < res) {
     std::ostringstream s;
     s << "min_voxel " << config.min_voxel_m << " m is finer than the map's resolution " << res
       << " m; clamped to " << res << " m";
-    warnings.push_back(s.str());
+    r.warnings.push_back(s.str());
   }
   if (config.max_voxel_m < res) {
     std::ostringstream s;
     s << "max_voxel " << config.max_voxel_m << " m is finer than the map's resolution " << res
       << " m; clamped to " << res << " m";
-    warnings.push_back(s.str());
+    r.warnings.push_back(s.str());
   }
-  const DepthPlan plan = planDepths(res, config.min_voxel_m, config.max_voxel_m,
-                                    config.radii_m.size(), config.voxel_m);
-  std::vector<Area> areas = pathAreas(path, config.radii_m, plan);
+  r.plan = planDepths(res, config.min_voxel_m, config.max_voxel_m, config.radii_m.size(),
+                      config.voxel_m);
+  r.areas = pathAreas(path, config.radii_m, r.plan);
+  return r;
+}
+
+// Whether some of the path (radius 0) touches the box.
+bool pathTouches(const ProcessPath& path, const AlignedBox& box) {
+  if (box.isEmpty()) return false;
+  const auto& w = path.waypoints;
+  for (std::size_t s = 0; s < w.size(); ++s) {
+    const Eigen::Vector3d& a = w[s == 0 ? 0 : s - 1].position;
+    if (segmentBoxDistanceSquared(a, w[s].position, box.min(), box.max()) == 0.0) return true;
+  }
+  return false;
+}
+
+// A path outside the map's known space: an error, or (allow_path_outside_map) a warning and no
+// areas.
+void pathOutside(Request& r, const AlignedBox& known, const MultimapConfig& config) {
+  const std::string where = known.isEmpty() ? std::string("the map is empty")
+                                            : "the map's known space spans " + str(known.min()) +
+                                                  " to " + str(known.max()) + " m";
+  if (!config.allow_path_outside_map)
+    pathError("lies entirely outside the map (" + where +
+              "); set allow_path_outside_map to build the map at the outside depth");
+  r.warnings.push_back("the path lies entirely outside the map (" + where +
+                       "); the Multimap is the map at depth " + std::to_string(r.plan.d_out));
+  r.areas.clear();
+}
+
+}  // namespace
+
+Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const double res = source.getResolution();
+  Request request = prepareRequest(res, path, config);
 
   // A path is outside the map when none of it (radius 0) touches the known bounding box. The
   // exact box can cost a descent over a whole face of the tree; a box known to a tolerance decides
   // unless the path passes within the tolerance outside the map.
-  auto touches = [&](const AlignedBox& box) {
-    if (box.isEmpty()) return false;
-    const auto& w = path.waypoints;
-    for (std::size_t s = 0; s < w.size(); ++s) {
-      const Eigen::Vector3d& a = w[s == 0 ? 0 : s - 1].position;
-      if (segmentBoxDistanceSquared(a, w[s].position, box.min(), box.max()) == 0.0) return true;
-    }
-    return false;
-  };
   const double tolerance = voxelSizeAtDepth(res, kTreeDepth - 4);
   AlignedBox known = knownBoundingBox(source, tolerance);
-  bool inside = touches(known);
+  bool inside = pathTouches(path, known);
   if (!inside && !known.isEmpty()) {
     const Eigen::Vector3d grow = Eigen::Vector3d::Constant(tolerance);
-    if (touches(AlignedBox(known.min() - grow, known.max() + grow))) {
+    if (pathTouches(path, AlignedBox(known.min() - grow, known.max() + grow))) {
       known = knownBoundingBox(source);
-      inside = touches(known);
+      inside = pathTouches(path, known);
     }
   }
-  if (!inside) {
-    const std::string where = known.isEmpty() ? std::string("the map is empty")
-                                              : "the map's known space spans " + str(known.min()) +
-                                                    " to " + str(known.max()) + " m";
-    if (!config.allow_path_outside_map)
-      path_error("lies entirely outside the map (" + where +
-                 "); set allow_path_outside_map to build the map at the outside depth");
-    warnings.push_back("the path lies entirely outside the map (" + where +
-                       "); the Multimap is the map at depth " + std::to_string(plan.d_out));
-    areas.clear();
-  }
+  if (!inside) pathOutside(request, known, config);
 
-  Multimap result = build(source, areas, plan.d_out, config.area_test, config.unknown);
-  result.plan = plan;
-  result.warnings = std::move(warnings);
+  Multimap result =
+      build(source, request.areas, request.plan.d_out, config.area_test, config.unknown);
+  result.plan = request.plan;
+  result.warnings = std::move(request.warnings);
+  result.stats.build_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return result;
+}
+
+Multimap buildFromBinary(std::string_view data, double resolution_m, const ProcessPath& path,
+                         const MultimapConfig& config) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Request request = prepareRequest(resolution_m, path, config);
+  const auto pass = [&](const std::vector<Area>& areas, AlignedBox& known) {
+    Multimap result;
+    result.areas = areas;
+    result.plan = request.plan;
+    initStats(result.stats, resolution_m);
+    result.tree = std::make_unique<OcTree>(resolution_m);
+    if (!data.empty()) {
+      StreamBuilder builder(data, *result.tree, areas, request.plan.d_out, config.area_test,
+                            config.unknown, result.stats);
+      builder.run();
+      known = builder.known();
+    }
+    sumStats(result.stats);
+    return result;
+  };
+  AlignedBox known;
+  Multimap result = pass(request.areas, known);
+  if (!pathTouches(path, known)) {  // the exact known box: no second look needed
+    pathOutside(request, known, config);
+    result = pass(request.areas, known);
+  }
+  result.warnings = std::move(request.warnings);
   result.stats.build_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pipeline/core/process_path.hpp"
@@ -47,6 +48,17 @@ struct Multimap {
 /// frame (world).
 [[nodiscard]] Multimap build(const octomap::OcTree& source, const ProcessPath& path,
                              const MultimapConfig& config);
+
+/// The same request built straight from an OctoMap binary file's node records (`data`: from the
+/// root's record on, validated, e.g. by readBinaryOctree(); `resolution_m` from its header),
+/// without the full tree in memory: node for node and value for value the Multimap that
+/// build(the tree OctoMap reads from that file, path, config) gives — the file's leaves are
+/// occupied or free at the clamping thresholds, its inner nodes the maximum below. Reads the
+/// records once (twice when the path lies outside the map and allow_path_outside_map is set);
+/// empty `data` is an empty map. Throws ConfigError as build() does, InputError on records that
+/// end early.
+[[nodiscard]] Multimap buildFromBinary(std::string_view data, double resolution_m,
+                                       const ProcessPath& path, const MultimapConfig& config);
 
 /// The builder itself, for any list of areas. The root is kept; a kept node at depth d with
 /// children in the source is expanded iff d < d_out or an area of depth > d accepts it; a kept,

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
+#include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/multimap/guarantees.hpp"
 #include "stages/multimap/multimap.hpp"
@@ -315,6 +316,74 @@ TEST(Multimap, TableListsEveryDepthWithNodes) {
   EXPECT_NE(table.find("100.0 %"), std::string::npos);  // depths below the cut are gone
   EXPECT_EQ(mm.stats.per_depth[11].multimap_nodes, 0u);
   EXPECT_GT(mm.stats.source_memory_bytes, mm.stats.multimap_memory_bytes);
+}
+
+// Built straight from a .bt file's records, the Multimap is node for node and value for value the
+// build of the tree OctoMap reads from that file: random trees (holes, pruned blocks), random
+// paths, one to three radii, both area tests and both unknown policies; a path outside the map is
+// refused the same way, and with allow_path_outside_map built the same way.
+TEST(Multimap, FromTheBinaryFileIsTheBuildOfTheTreeItHolds) {
+  std::mt19937 rng(cellmap::test::kSeed + 11);
+  const cellmap::test::TempDir dir;
+  std::size_t cut = 0, unknown_occupied = 0;
+  for (int t = 0; t < 16; ++t) {
+    const auto tree = randomTree(rng, t % 2 == 0);
+    const auto file = dir.path() / ("tree" + std::to_string(t) + ".bt");
+    ASSERT_TRUE(tree->writeBinaryConst(file.string()));
+    const auto read = readOctree(file);
+    const BinaryOctree binary = readBinaryOctree(file);
+    ASSERT_EQ(binary.resolution_m, read->getResolution());
+    for (int k = 0; k < 4; ++k) {
+      MultimapConfig config;
+      const double res = read->getResolution();
+      config.radii_m.clear();
+      for (int r = 0; r <= k % 3; ++r) config.radii_m.push_back(res * (3 + 4 * r));
+      config.min_voxel_m = res * (k % 2 ? 1 : 2);
+      config.max_voxel_m = res * 16;
+      config.area_test = k % 2 ? AreaTest::Center : AreaTest::Intersects;
+      config.unknown = (t + k) % 2 ? UnknownPolicy::Occupied : UnknownPolicy::Keep;
+      config.allow_path_outside_map = true;  // a random path may miss the map: warned, no areas
+      const ProcessPath path = randomPath(rng, *read);
+      const Multimap expected = build(*read, path, config);
+      const Multimap got = buildFromBinary(binary.data(), binary.resolution_m, path, config);
+      ASSERT_EQ(firstDifference(*expected.tree, *got.tree), "") << "tree " << t << ", " << k;
+      EXPECT_EQ(got.stats.multimap_nodes, expected.stats.multimap_nodes);
+      EXPECT_EQ(got.stats.cut_leaves, expected.stats.cut_leaves);
+      EXPECT_EQ(got.stats.unknown_occupied_leaves, expected.stats.unknown_occupied_leaves);
+      for (std::size_t d = 0; d < expected.stats.per_depth.size(); ++d) {
+        EXPECT_EQ(got.stats.per_depth[d].multimap_nodes,
+                  expected.stats.per_depth[d].multimap_nodes);
+        EXPECT_EQ(got.stats.per_depth[d].multimap_leaves,
+                  expected.stats.per_depth[d].multimap_leaves);
+      }
+      EXPECT_EQ(got.plan.area_depths, expected.plan.area_depths);
+      EXPECT_EQ(got.warnings, expected.warnings);
+      cut += got.stats.cut_leaves;
+      unknown_occupied += got.stats.unknown_occupied_leaves;
+    }
+    // A path far outside: refused by both; allowed, the same map at the outside depth.
+    MultimapConfig config;
+    const ProcessPath far = pathOf({{1e3, 1e3, 1e3}, {1e3 + 1, 1e3, 1e3}});
+    EXPECT_THROW((void)buildFromBinary(binary.data(), binary.resolution_m, far, config),
+                 ConfigError);
+    config.allow_path_outside_map = true;
+    const Multimap expected = build(*read, far, config);
+    const Multimap got = buildFromBinary(binary.data(), binary.resolution_m, far, config);
+    EXPECT_EQ(firstDifference(*expected.tree, *got.tree), "");
+    // (The warning's extent of known space is exact here, build()'s to a tolerance.)
+    ASSERT_EQ(got.warnings.size(), expected.warnings.size());
+    EXPECT_NE(got.warnings.back().find("lies entirely outside the map"), std::string::npos);
+  }
+  EXPECT_GT(cut, 100u);
+  EXPECT_GT(unknown_occupied, 10u);
+  // Records that end early are an input error, not a crash.
+  const BinaryOctree whole = readBinaryOctree(dir.path() / "tree0.bt");
+  const std::string_view cut_short = whole.data().substr(0, whole.data().size() / 2);
+  MultimapConfig allow;
+  allow.allow_path_outside_map = true;
+  EXPECT_THROW((void)buildFromBinary(cut_short, whole.resolution_m,
+                                     randomPath(rng, *readOctree(dir.path() / "tree0.bt")), allow),
+               InputError);
 }
 
 }  // namespace

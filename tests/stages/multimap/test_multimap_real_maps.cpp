@@ -73,6 +73,18 @@ TEST_P(RealMap, GuaranteesHoldAndTheBuilderMatchesTheReference) {
   const auto* read_tree = dynamic_cast<const octomap::OcTree*>(read.get());
   ASSERT_TRUE(read_tree);
   EXPECT_EQ(multimap::test::firstDifference(*center.tree, *read_tree), "");
+
+  // Built straight from the file's records: the same Multimaps, without the tree in memory.
+  const BinaryOctree binary = readBinaryOctree(dir / GetParam());
+  EXPECT_EQ(
+      multimap::test::firstDifference(
+          *center.tree, *buildFromBinary(binary.data(), binary.resolution_m, path, config).tree),
+      "");
+  config.area_test = AreaTest::Intersects;
+  config.unknown = UnknownPolicy::Keep;
+  EXPECT_EQ(multimap::test::firstDifference(
+                *mm.tree, *buildFromBinary(binary.data(), binary.resolution_m, path, config).tree),
+            "");
 }
 
 INSTANTIATE_TEST_SUITE_P(Octomaps, RealMap, ::testing::Values("geb079.bt", "fr_078_tidyup.bt"),

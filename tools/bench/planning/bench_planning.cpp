@@ -1,12 +1,15 @@
 // bench_planning [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] [--rrt-connect-time T]
 // [--rrt-star-time T]
 //                [--step M] [--case 1|2] [--remove-outliers] [--checker ours|fcl]
-//                [--home Q1,...,Q6 | --home-at X,Y,Z]
+//                [--home Q1,...,Q6 | --home-at X,Y,Z] [--from-tree]
 //
 // The paper's Table 2: planning the shipped cellmap_arm (datasets/robots/cellmap_arm) along the
 // box_on_pallet test cases against the full-resolution map and its Multimaps M1-M3 (the paper's
 // parametrizations, built for that case's path), in one run.
-//   preprocessing  the map read from a .bt file, plus for a Multimap its build from that map
+//   preprocessing  the map read from a .bt file; for a Multimap the file read (checked, not made
+//                  into a tree) and the Multimap built straight from its records
+//                  (multimap::buildFromBinary), or with --from-tree the map read and the Multimap
+//                  built from it
 //   planning       home -> the first path pose with the planner (OMPL RRTConnect or RRT*); then
 //                  path sample to path sample (every --step, default 5 mm; the torch pointing
 //                  down at one heading), the straight joint motion where it is free and the
@@ -27,9 +30,9 @@
 // as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a temporary
 // .bt (or --write-map's) to be read back; --remove-outliers drops the recording's stray returns
 // first (a radius outlier filter, 5 mm / 3 neighbours, after the voxel grid): the default map
-// keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads of the .bt, plus
-// the Multimap build, plus making the state checker on that map (the collider's obstacle bounds,
-// FCL's objects). Release build only.
+// keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads, plus the Multimap
+// build, plus making the state checker on that map (the collider's obstacle bounds, FCL's
+// objects). Release build only.
 #include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
@@ -71,6 +74,7 @@ struct Args {
   pl::MapEngine engine = pl::MapEngine::Ours;
   std::vector<double> home_deg;  // empty: the default home
   std::vector<double> home_at;   // a TCP position (m) for home, torch down at 270 deg
+  bool from_tree = false;        // Multimaps from the read map, not straight from the file
 };
 
 Args parseArgs(int argc, char** argv) {
@@ -84,6 +88,8 @@ Args parseArgs(int argc, char** argv) {
       a.write_map = argv[++i];
     } else if (arg == "--remove-outliers") {
       a.remove_outliers = true;
+    } else if (arg == "--from-tree") {
+      a.from_tree = true;
     } else if (value && arg == "--checker") {
       const std::string engine = argv[++i];
       if (engine != "ours" && engine != "fcl") {
@@ -123,7 +129,7 @@ Args parseArgs(int argc, char** argv) {
           "usage: bench_planning [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] "
           "[--rrt-connect-time T] [--rrt-star-time T] [--step M] [--case 1|2] "
           "[--remove-outliers] [--checker ours|fcl] [--home Q1,...,Q6 (deg) | --home-at X,Y,Z "
-          "(m)]\n");
+          "(m)] [--from-tree]\n");
       std::exit(2);
     }
   }
@@ -249,11 +255,26 @@ int main(int argc, char** argv) {
       double preprocessing_s;
     };
     std::vector<Map> maps{{"full", full.get(), load_s}};
+    // A Multimap is built straight from the file's records (multimap::buildFromBinary: the same
+    // tree as built from the read map, without the full tree in memory): the file's checked
+    // read (median of 3) plus the build. --from-tree: from the read map instead (its read plus
+    // the build).
+    std::vector<double> file_reads;
+    cellmap::BinaryOctree file;
+    for (int i = 0; i < 3 && !args.from_tree; ++i) {
+      t0 = std::chrono::steady_clock::now();
+      file = cellmap::readBinaryOctree(map_file);
+      file_reads.push_back(secondsSince(t0));
+    }
+    const double file_s = median(file_reads);
     std::vector<std::unique_ptr<octomap::OcTree>> owned;
     for (const auto& [name, config] : params) {
       t0 = std::chrono::steady_clock::now();
-      owned.push_back(std::move(mm::build(*full, path, config).tree));
-      maps.push_back({name, owned.back().get(), load_s + secondsSince(t0)});
+      owned.push_back(std::move(
+          args.from_tree ? mm::build(*full, path, config).tree
+                         : mm::buildFromBinary(file.data(), file.resolution_m, path, config).tree));
+      maps.push_back(
+          {name, owned.back().get(), (args.from_tree ? load_s : file_s) + secondsSince(t0)});
     }
     const pl::RobotStateChecker full_checker(arm, *full);
 
