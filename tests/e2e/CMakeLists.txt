@@ -29,3 +29,8 @@ add_test(NAME cli.render_model_needs_pose COMMAND ${cellmap_exe} render
   -o ${PROJECT_BINARY_DIR}/picture.png)
 set_tests_properties(cli.render_model_needs_pose PROPERTIES PASS_REGULAR_EXPRESSION
   "--model and --pose go together")
+
+# `cellmap localize` as a user runs it (the viewpoint and the model faces sampled).
+cellmap_test(test_localize_cli SOURCES test_localize_cli.cpp)
+target_compile_definitions(test_localize_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_localize_cli cellmap)

@@ -1,0 +1,70 @@
+// `cellmap localize` run as a user runs it: --viewpoint makes visible_only sample only the model
+// faces seen from there (a cube seen from above: its top), without it every face is sampled.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include "tests/support/cli_run.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+// The 0.1 m cube [-0.05, 0.05]^3 as an ASCII PLY, triangles counter-clockwise seen from outside.
+void writeCube(const std::filesystem::path& file) {
+  std::ofstream out(file);
+  out << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 12\nproperty list uchar int vertex_index\nend_header\n";
+  for (int i = 0; i < 8; ++i)
+    out << (i & 1 ? 0.05 : -0.05) << " " << (i & 2 ? 0.05 : -0.05) << " " << (i & 4 ? 0.05 : -0.05)
+        << "\n";
+  for (const char* f : {"0 2 3", "0 3 1", "4 5 7", "4 7 6", "0 1 5", "0 5 4", "2 6 7", "2 7 3",
+                        "0 4 6", "0 6 2", "1 3 7", "1 7 5"})
+    out << "3 " << f << "\n";
+}
+
+// The scan: the cube's top face every 2.5 mm.
+void writeTopScan(const std::filesystem::path& file) {
+  std::ofstream out(file);
+  out << "ply\nformat ascii 1.0\nelement vertex 1681\nproperty float x\nproperty float y\n"
+         "property float z\nend_header\n";
+  for (int i = 0; i <= 40; ++i)
+    for (int j = 0; j <= 40; ++j)
+      out << -0.05 + 0.0025 * i << " " << -0.05 + 0.0025 * j << " 0.05\n";
+}
+
+long modelSamples(const std::string& out) {
+  std::smatch m;
+  if (!std::regex_search(out, m, std::regex("\"model_samples\": ([0-9]+)"))) return -1;
+  return std::stol(m[1]);
+}
+
+TEST(LocalizeCli, AViewpointLimitsTheModelToTheFacesSeenFromIt) {
+  const test::TempDir dir;
+  writeCube(dir.path() / "cube.ply");
+  writeTopScan(dir.path() / "scan.ply");
+  test::writeFile(dir.path() / "start.yaml",
+                  "T_world_part: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n");
+  test::writeFile(dir.path() / "config.yaml", "on_failure: warn\nremove_plane: false\n");
+  const std::string common = (dir.path() / "scan.ply").string() + " " +
+                             (dir.path() / "cube.ply").string() + " --initial " +
+                             (dir.path() / "start.yaml").string() + " --config " +
+                             (dir.path() / "config.yaml").string() + " --json -o ";
+  const test::CliRun all =
+      test::runCli(CELLMAP_EXE, "localize " + common + (dir.path() / "a.yaml").string());
+  const test::CliRun above = test::runCli(
+      CELLMAP_EXE, "localize " + common + (dir.path() / "b.yaml").string() + " --viewpoint 0 0 1");
+  ASSERT_EQ(all.code, 0) << all.out;
+  ASSERT_EQ(above.code, 0) << above.out;
+  const long n_all = modelSamples(all.out), n_above = modelSamples(above.out);
+  ASSERT_GT(n_all, 0) << all.out;
+  ASSERT_GT(n_above, 0) << above.out;
+  // One face of six seen (sampling is random: about a sixth, well under a third).
+  EXPECT_LT(n_above * 3, n_all) << n_above << " of " << n_all;
+  EXPECT_GT(n_above * 12, n_all) << n_above << " of " << n_all;
+}
+
+}  // namespace
+}  // namespace cellmap
