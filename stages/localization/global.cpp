@@ -532,6 +532,26 @@ void GlobalOptions::validate() const {
     throw optionError("ambiguity_tolerance", "must be in [0, 1)", ambiguity_tolerance);
 }
 
+std::size_t chooseNearBest(const std::vector<double>& scores, const std::vector<Pose>& poses,
+                           const GlobalOptions& options, const std::optional<Pose>& nominal,
+                           bool& ambiguous) {
+  if (scores.empty() || scores.size() != poses.size())
+    throw Error("chooseNearBest needs one pose per score, and at least one");
+  const std::size_t best =
+      static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  const double bar = (1.0 - options.ambiguity_tolerance) * scores[best];
+  std::size_t chosen = best;
+  ambiguous = false;
+  for (std::size_t i = 0; i < scores.size(); ++i) {
+    if (i == best || scores[i] < bar) continue;
+    ambiguous = true;
+    if (nominal &&
+        poseDistance(poses[i], *nominal, options) < poseDistance(poses[chosen], *nominal, options))
+      chosen = i;
+  }
+  return chosen;
+}
+
 GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
                          const GlobalOptions& options, std::optional<Pose> nominal,
                          const std::vector<Eigen::Vector3d>& scene_origins) {
@@ -595,18 +615,17 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
             [](const Hypothesis& a, const Hypothesis& b) { return a.score > b.score; });
   if (!result.hypotheses.empty()) {
     result.found = true;
-    const double bar = (1.0 - options.ambiguity_tolerance) * result.hypotheses.front().score;
-    const Hypothesis* chosen = &result.hypotheses.front();
+    std::vector<double> scores;
+    std::vector<Pose> poses;
     for (const Hypothesis& h : result.hypotheses) {
-      if (h.score < bar) break;
-      if (&h != &result.hypotheses.front()) result.ambiguous = true;
-      if (nominal && poseDistance(h.T_world_part, *nominal, options) <
-                         poseDistance(chosen->T_world_part, *nominal, options))
-        chosen = &h;
+      scores.push_back(h.score);
+      poses.push_back(h.T_world_part);
     }
-    result.T_world_part = chosen->T_world_part;
-    result.fitness = chosen->fitness;
-    result.coverage = chosen->coverage;
+    const Hypothesis& chosen =
+        result.hypotheses[chooseNearBest(scores, poses, options, nominal, result.ambiguous)];
+    result.T_world_part = chosen.T_world_part;
+    result.fitness = chosen.fitness;
+    result.coverage = chosen.coverage;
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

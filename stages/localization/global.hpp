@@ -94,6 +94,9 @@ struct Hypothesis {
   /// Segments, where a small piece inside the model, or the model over a small piece, would
   /// otherwise fit perfectly.
   double score = 0.0;
+  /// The fine stage's fitness from this pose, where the caller refined the near-best hypotheses
+  /// to choose among them (localizePart does when the search is ambiguous).
+  std::optional<double> fine_fitness;
 };
 
 struct GlobalResult {
@@ -112,6 +115,16 @@ struct GlobalResult {
   /// Wall time of alignGlobal() (s).
   double seconds = 0.0;
 };
+
+/// Which of several candidate poses to take: the near-best are those whose score is at least
+/// (1 - options.ambiguity_tolerance) times the highest; among them the one nearest the nominal
+/// pose (translation and rotation in units of distinct_translation_m and distinct_rotation_rad),
+/// or the highest without one. `ambiguous` says whether more than one is near-best. Scores and
+/// poses are parallel and not empty.
+[[nodiscard]] std::size_t chooseNearBest(const std::vector<double>& scores,
+                                         const std::vector<Pose>& poses,
+                                         const GlobalOptions& options,
+                                         const std::optional<Pose>& nominal, bool& ambiguous);
 
 /// Finds the part (model, part frame) in the scene (world frame, m) without a prior. Scene normals
 /// are turned towards each point's sensor origin when `scene_origins` gives one per scene point

@@ -3,13 +3,22 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <embree3/rtcore.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/surface/convex_hull.h>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 
+#include "pipeline/core/embree_ray.hpp"
 #include "pipeline/core/error.hpp"
 
 namespace cellmap {
@@ -46,6 +55,163 @@ TriangleModel loadModel(const std::filesystem::path& path, double scale) {
   }
   if (model.triangles.empty()) throw InputError("mesh holds no triangles", where);
   return model;
+}
+
+namespace {
+
+/// Edges used by exactly one triangle, with vertices welded where they coincide to within
+/// `weld_m` (an STL stores every triangle's corners apart).
+std::size_t openEdges(const TriangleModel& model, double weld_m) {
+  std::map<std::tuple<long long, long long, long long>, int> ids;
+  std::vector<int> welded;
+  welded.reserve(model.vertices.size());
+  for (const Eigen::Vector3d& v : model.vertices) {
+    const auto key = std::make_tuple(std::llround(v.x() / weld_m), std::llround(v.y() / weld_m),
+                                     std::llround(v.z() / weld_m));
+    welded.push_back(ids.emplace(key, static_cast<int>(ids.size())).first->second);
+  }
+  std::map<std::pair<int, int>, int> uses;
+  for (const Eigen::Vector3i& t : model.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = welded[t[k]], b = welded[t[(k + 1) % 3]];
+      if (a != b) ++uses[std::minmax(a, b)];
+    }
+  return static_cast<std::size_t>(
+      std::count_if(uses.begin(), uses.end(), [](const auto& e) { return e.second == 1; }));
+}
+
+struct DeviceDeleter {
+  void operator()(RTCDevice d) const { rtcReleaseDevice(d); }
+};
+struct SceneDeleter {
+  void operator()(RTCScene s) const { rtcReleaseScene(s); }
+};
+
+/// The model's triangles in one Embree scene, to find the first triangle a ray meets.
+class FirstHit {
+ public:
+  explicit FirstHit(const TriangleModel& model) : device_(rtcNewDevice(nullptr)) {
+    if (!device_) throw Error("Embree: cannot create a device");
+    scene_.reset(rtcNewScene(device_.get()));
+    RTCGeometry geometry = rtcNewGeometry(device_.get(), RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                3 * sizeof(float), model.vertices.size()));
+    auto* indices = static_cast<unsigned*>(
+        rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                3 * sizeof(unsigned), model.triangles.size()));
+    if (vertices == nullptr || indices == nullptr) {
+      rtcReleaseGeometry(geometry);
+      throw Error("Embree: cannot allocate the mesh's buffers");
+    }
+    for (std::size_t i = 0; i < model.vertices.size(); ++i)
+      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = static_cast<float>(model.vertices[i][k]);
+    for (std::size_t i = 0; i < model.triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k) indices[3 * i + k] = static_cast<unsigned>(model.triangles[i][k]);
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(scene_.get(), geometry);
+    rtcReleaseGeometry(geometry);
+    rtcCommitScene(scene_.get());
+    if (rtcGetDeviceError(device_.get()) != RTC_ERROR_NONE)
+      throw Error("Embree: cannot build the mesh's BVH");
+  }
+
+  /// The index of the first triangle on origin + t * direction, t in (0, tmax], or -1.
+  [[nodiscard]] long long operator()(const Eigen::Vector3d& origin,
+                                     const Eigen::Vector3d& direction, double tmax) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh = embreeRay(origin, direction, 0.0, tmax);
+    rtcIntersect1(scene_.get(), &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return -1;
+    return rh.hit.primID;
+  }
+
+ private:
+  std::unique_ptr<RTCDeviceTy, DeviceDeleter> device_;
+  std::unique_ptr<RTCSceneTy, SceneDeleter> scene_;
+};
+
+Eigen::Vector3d unitNormal(const TriangleModel& model, const Eigen::Vector3i& t) {
+  const Eigen::Vector3d n = (model.vertices[t[1]] - model.vertices[t[0]])
+                                .cross(model.vertices[t[2]] - model.vertices[t[0]]);
+  const double length = n.norm();
+  return length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();
+}
+
+}  // namespace
+
+TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFill* report) {
+  if (!(std::isfinite(cell_m) && cell_m > 0.0))
+    throw ConfigError("must be > 0, got " + std::to_string(cell_m),
+                      Location{"", std::nullopt, "fill_openings cell"});
+  OpeningFill fill;
+  TriangleModel closed = model;
+  Eigen::AlignedBox3d box;
+  for (const Eigen::Vector3d& v : model.vertices) box.extend(v);
+  const double diameter = box.isEmpty() ? 0.0 : box.diagonal().norm();
+  fill.open_edges = openEdges(model, 1e-7 * diameter + std::numeric_limits<double>::min());
+  if (fill.open_edges == 0 || !(box.sizes().minCoeff() > 1e-9 * diameter)) {
+    if (report) *report = fill;
+    return closed;  // closed, or flat: nothing has an inside
+  }
+
+  pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const Eigen::Vector3d& v : model.vertices)
+    points->push_back(pcl::PointXYZ(static_cast<float>(v.x()), static_cast<float>(v.y()),
+                                    static_cast<float>(v.z())));
+  pcl::ConvexHull<pcl::PointXYZ> qhull;
+  qhull.setDimension(3);
+  qhull.setInputCloud(points);
+  pcl::PointCloud<pcl::PointXYZ> hull_points;
+  std::vector<pcl::Vertices> facets;
+  qhull.reconstruct(hull_points, facets);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& p : hull_points) centre += p.getVector3fMap().cast<double>();
+  if (!hull_points.empty()) centre /= static_cast<double>(hull_points.size());
+
+  const FirstHit first_hit(model);
+  const double offset = 1e-5 * diameter;
+  for (const pcl::Vertices& facet : facets) {
+    if (facet.vertices.size() != 3) continue;
+    Eigen::Vector3d a = hull_points[facet.vertices[0]].getVector3fMap().cast<double>();
+    Eigen::Vector3d b = hull_points[facet.vertices[1]].getVector3fMap().cast<double>();
+    Eigen::Vector3d c = hull_points[facet.vertices[2]].getVector3fMap().cast<double>();
+    Eigen::Vector3d normal = (b - a).cross(c - a);
+    if (!(normal.norm() > 0.0)) continue;
+    normal.normalize();
+    if (normal.dot((a + b + c) / 3.0 - centre) < 0.0) {
+      std::swap(b, c);
+      normal = -normal;
+    }
+    // The facet cut into n^2 triangles with edges of at most cell_m, wound like the facet.
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int n = std::max(1, static_cast<int>(std::ceil(longest / cell_m)));
+    const auto at = [&](int i, int j) -> Eigen::Vector3d {
+      return a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
+    };
+    const auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                         const Eigen::Vector3d& r) {
+      const Eigen::Vector3d mid = (p + q + r) / 3.0;
+      const long long hit = first_hit(mid + offset * normal, -normal, 2.0 * diameter + offset);
+      if (hit < 0) return;  // the ray leaves the model without meeting it: no inside here
+      // Seen from behind: the ray, going in, meets a face whose outside points further in.
+      if (unitNormal(model, model.triangles[static_cast<std::size_t>(hit)]).dot(-normal) <= 0.0)
+        return;
+      const int base = static_cast<int>(closed.vertices.size());
+      closed.vertices.insert(closed.vertices.end(), {p, q, r});
+      closed.triangles.emplace_back(base, base + 1, base + 2);
+      ++fill.added_triangles;
+      fill.added_area_m2 += 0.5 * (q - p).cross(r - p).norm();
+    };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j) {
+        add(at(i, j), at(i + 1, j), at(i, j + 1));
+        if (i + j < n - 1) add(at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+      }
+  }
+  if (report) *report = fill;
+  return closed;
 }
 
 void SamplingOptions::validate() const {

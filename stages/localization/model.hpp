@@ -20,6 +20,24 @@ struct TriangleModel {
 /// holds no triangles, and ConfigError if scale is not a positive finite number.
 [[nodiscard]] TriangleModel loadModel(const std::filesystem::path& path, double scale = 1.0);
 
+/// What fillOpenings() added to a mesh.
+struct OpeningFill {
+  std::size_t open_edges = 0;       ///< edges used by one triangle only (after welding vertices)
+  std::size_t added_triangles = 0;  ///< pieces of convex-hull facets added
+  double added_area_m2 = 0.0;
+};
+
+/// Closes the openings of an open mesh, such as a CAD export of only the faces seen from one
+/// side: the model's convex hull is cut into pieces about `cell_m` across, and a piece is added
+/// where a ray from it into the model first meets a face from behind, i.e. where one looks through
+/// the hull into the inside of the mesh. Where the ray meets a face from outside (the mesh's own
+/// surface, or a concave pocket of a closed mesh) or nothing, the mesh has a surface there and
+/// nothing is added, so a closed mesh comes back unchanged. The pieces lie on the hull, so an
+/// opening is closed by the plane spanned by its rim, not by whatever surface the CAD part has.
+/// Throws ConfigError if cell_m is not positive.
+[[nodiscard]] TriangleModel fillOpenings(const TriangleModel& model, double cell_m,
+                                         OpeningFill* report = nullptr);
+
 struct SamplingOptions {
   /// Mean distance between samples (m): a face of area A gets A / spacing_m^2 samples on average.
   double spacing_m = 0.001;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pipeline/core/embree_ray.hpp"
 #include "pipeline/core/error.hpp"
 
 namespace cellmap::sim {
@@ -88,19 +89,7 @@ std::optional<Hit> Scene::intersect(const Eigen::Vector3d& origin, const Eigen::
   const Eigen::Vector3d dir = direction.normalized();
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRayHit rh{};
-  rh.ray.org_x = static_cast<float>(origin.x());
-  rh.ray.org_y = static_cast<float>(origin.y());
-  rh.ray.org_z = static_cast<float>(origin.z());
-  rh.ray.dir_x = static_cast<float>(dir.x());
-  rh.ray.dir_y = static_cast<float>(dir.y());
-  rh.ray.dir_z = static_cast<float>(dir.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = static_cast<float>(tmax);
-  rh.ray.mask = std::numeric_limits<unsigned>::max();
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = embreeRay(origin, dir, 0.0, tmax);
   rtcIntersect1(impl_->scene.get(), &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
   Hit hit;
@@ -118,17 +107,7 @@ bool Scene::occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direc
   const Eigen::Vector3d dir = direction.normalized();
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRay ray{};
-  ray.org_x = static_cast<float>(origin.x());
-  ray.org_y = static_cast<float>(origin.y());
-  ray.org_z = static_cast<float>(origin.z());
-  ray.dir_x = static_cast<float>(dir.x());
-  ray.dir_y = static_cast<float>(dir.y());
-  ray.dir_z = static_cast<float>(dir.z());
-  ray.tnear = static_cast<float>(tmin);
-  ray.tfar = static_cast<float>(tmax);
-  ray.mask = std::numeric_limits<unsigned>::max();
-  ray.flags = 0;
+  RTCRay ray = embreeRay(origin, dir, tmin, tmax).ray;
   rtcOccluded1(impl_->scene.get(), &context, &ray);
   // Embree marks an occluded ray by setting tfar to -inf.
   return ray.tfar < 0.0f;

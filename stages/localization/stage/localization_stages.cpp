@@ -44,6 +44,9 @@ nlohmann::json toJson(const PartPose& pose) {
                             {"fitness", h.fitness},
                             {"coverage", h.coverage},
                             {"score", h.score}});
+    for (std::size_t i = 0; i < pose.global->hypotheses.size(); ++i)
+      if (pose.global->hypotheses[i].fine_fitness)
+        hypotheses[i]["fine_fitness"] = *pose.global->hypotheses[i].fine_fitness;
     j["global"] = {{"fitness", pose.global->fitness},
                    {"coverage", pose.global->coverage},
                    {"segments", pose.global->segments},
@@ -200,10 +203,23 @@ std::optional<std::string> gateFailure(const Localization& r, const LocalizeIcpC
   return why.str();
 }
 
-PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
+PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
                       const std::optional<Pose>& nominal, const LocalizeIcpConfig& config,
                       nlohmann::json* stats) {
   PartPose pose;
+  OpeningFill fill;
+  const TriangleModel model =
+      config.fill_openings
+          // Pieces twice the sample spacing, but no more than about 10^5 rays on a large part.
+          ? fillOpenings(
+                mesh,
+                std::max(2.0 * config.sampling.spacing_m, partBox(mesh).diagonal().norm() / 256.0),
+                &fill)
+          : mesh;
+  if (stats && config.fill_openings) {
+    (*stats)["model_open_edges"] = fill.open_edges;
+    (*stats)["model_fill_area_m2"] = fill.added_area_m2;
+  }
   // With initial: global, the support plane found on the whole search region.
   std::optional<Eigen::Vector4d> support_plane;
   if (config.initial == "global") {
@@ -263,38 +279,14 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
     if (!nominal) throw InputError("initial: nominal needs a nominal pose");
     pose.T_world_part_initial = *nominal;
   }
-  const Pose& T_start = pose.T_world_part_initial;
 
-  SamplingOptions sampling = config.sampling;
-  if (config.visible_only && !scan.view_directions.empty()) {
-    std::vector<Eigen::Vector3d> views;
-    for (const auto& d : scan.view_directions) views.push_back(T_start.rotation().transpose() * d);
-    sampling.view_directions = views;
-  }
-  const SampledModel samples = sampleSurface(model, sampling);
-  ScenePrepOptions prep;
-  prep.T_world_part = T_start;
-  prep.part_box = partBox(model);
-  prep.margin_m = config.crop_margin_m;
-  prep.remove_plane = config.remove_plane;
-  prep.up_axis = Eigen::Vector3d::UnitZ();
-  prep.plane_distance_m = config.plane_distance_m;
-  prep.plane_max_angle_rad = config.plane_max_angle_rad;
-  // The same plane again: fitted anew in the crop, it could be a large flat face of the part.
-  prep.known_plane = support_plane;
-  const PreparedScene prepared = prepareScene(scan.points, prep);
-  const std::vector<Eigen::Vector3d>& scene = prepared.points;
-  if (scene.size() < 100)
-    throw InputError("only " + std::to_string(scene.size()) +
-                     " scan points lie within crop_margin of the part at its start pose: is the "
-                     "start pose right, and "
-                     "did the scan see the part?");
-  if (stats) {
-    (*stats)["scene_points"] = scene.size();
-    (*stats)["scene_points_after_crop"] = prepared.points_after_crop;
-    (*stats)["support_plane_points_removed"] = prepared.plane_points_removed;
-    (*stats)["model_samples"] = samples.points.size();
-  }
+  // The fine stage from a start pose: the model's faces seen from there sampled, the scan cropped
+  // around the part, ICP (not run when fewer than 100 scan points lie in the crop).
+  struct FineRun {
+    std::optional<Localization> result;
+    PreparedScene prepared;
+    std::size_t samples = 0;
+  };
   // After the global search the part is already about as close as its inlier distance: the
   // coarse levels, made for starts centimetres off, would only blur thin walls.
   IcpOptions icp = config.icp;
@@ -303,16 +295,79 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
     while (icp.schedule.size() > 1 && icp.schedule.front().max_correspondence_m > near)
       icp.schedule.erase(icp.schedule.begin());
   }
-  if (config.method == "gicp") {
-    GicpOptions gicp;
-    gicp.max_correspondence_m = icp.max_correspondence_m;
-    gicp.max_iterations = icp.max_iterations;
-    gicp.huber_delta_m = icp.huber_delta_m;
-    gicp.schedule = icp.schedule;
-    pose.result = alignGicp(scene, samples, T_start, gicp);
+  const auto fine = [&](const Pose& T_start) {
+    SamplingOptions sampling = config.sampling;
+    if (config.visible_only && !scan.view_directions.empty()) {
+      std::vector<Eigen::Vector3d> views;
+      for (const auto& d : scan.view_directions)
+        views.push_back(T_start.rotation().transpose() * d);
+      sampling.view_directions = views;
+    }
+    const SampledModel samples = sampleSurface(model, sampling);
+    ScenePrepOptions prep;
+    prep.T_world_part = T_start;
+    prep.part_box = partBox(model);
+    prep.margin_m = config.crop_margin_m;
+    prep.remove_plane = config.remove_plane;
+    prep.up_axis = Eigen::Vector3d::UnitZ();
+    prep.plane_distance_m = config.plane_distance_m;
+    prep.plane_max_angle_rad = config.plane_max_angle_rad;
+    // The same plane again: fitted anew in the crop, it could be a large flat face of the part.
+    prep.known_plane = support_plane;
+    FineRun run{std::nullopt, prepareScene(scan.points, prep), samples.points.size()};
+    if (run.prepared.points.size() < 100) return run;
+    if (config.method == "gicp") {
+      GicpOptions gicp;
+      gicp.max_correspondence_m = icp.max_correspondence_m;
+      gicp.max_iterations = icp.max_iterations;
+      gicp.huber_delta_m = icp.huber_delta_m;
+      gicp.convergence_translation_m = icp.convergence_translation_m;
+      gicp.convergence_rotation_rad = icp.convergence_rotation_rad;
+      gicp.schedule = icp.schedule;
+      run.result = alignGicp(run.prepared.points, samples, T_start, gicp);
+    } else {
+      run.result = align(run.prepared.points, samples, T_start, icp);
+    }
+    return run;
+  };
+
+  FineRun run;
+  if (pose.global && pose.global->ambiguous) {
+    // The search's scores are close: refine each near-best pose and choose by the fine fitness,
+    // which tells apart what the coarse voxels could not (a part lying on one end or the other).
+    GlobalResult& g = *pose.global;
+    const double bar = (1.0 - config.global.ambiguity_tolerance) * g.hypotheses.front().score;
+    std::vector<double> fitness;
+    std::vector<Pose> starts;
+    std::vector<FineRun> runs;
+    for (Hypothesis& h : g.hypotheses) {
+      if (h.score < bar) break;
+      runs.push_back(fine(h.T_world_part));
+      h.fine_fitness = runs.back().result ? runs.back().result->fitness : 0.0;
+      fitness.push_back(*h.fine_fitness);
+      starts.push_back(h.T_world_part);
+    }
+    const std::size_t chosen = chooseNearBest(fitness, starts, config.global, nominal, g.ambiguous);
+    const Hypothesis& h = g.hypotheses[chosen];
+    g.T_world_part = h.T_world_part;
+    g.fitness = h.fitness;
+    g.coverage = h.coverage;
+    pose.T_world_part_initial = h.T_world_part;
+    run = std::move(runs[chosen]);
   } else {
-    pose.result = align(scene, samples, T_start, icp);
+    run = fine(pose.T_world_part_initial);
   }
+  if (!run.result)
+    throw InputError("only " + std::to_string(run.prepared.points.size()) +
+                     " scan points lie within crop_margin of the part at its start pose: is the "
+                     "start pose right, and did the scan see the part?");
+  if (stats) {
+    (*stats)["scene_points"] = run.prepared.points.size();
+    (*stats)["scene_points_after_crop"] = run.prepared.points_after_crop;
+    (*stats)["support_plane_points_removed"] = run.prepared.plane_points_removed;
+    (*stats)["model_samples"] = run.samples;
+  }
+  pose.result = *run.result;
   return pose;
 }
 

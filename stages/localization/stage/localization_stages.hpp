@@ -25,6 +25,7 @@ struct LocalizeIcpConfig {
   std::vector<double> global_search_box;
   SamplingOptions sampling;
   bool visible_only = true;
+  bool fill_openings = false;
   double crop_margin_m = 0.05;
   bool remove_plane = true;
   double plane_distance_m = 0.002;
@@ -97,6 +98,10 @@ struct LocalizeIcpConfig {
     v.length("sample_spacing", sampling.spacing_m, "mean distance between model surface samples",
              Range::positive());
     v.flag("visible_only", visible_only, "sample only the model faces the passes' sensors can see");
+    v.flag("fill_openings", fill_openings,
+           "close an open mesh (e.g. a CAD export of the front faces only) with the pieces of its "
+           "convex hull through which one sees the mesh's inside, so that a side of the part the "
+           "mesh lacks is matched too");
     v.length("crop_margin", crop_margin_m,
              "scan points farther than this outside the part's box at the start pose are ignored",
              Range::positive());
@@ -107,6 +112,11 @@ struct LocalizeIcpConfig {
                  "coarse to fine: the matching distance per level", Range::positive());
     v.integer("max_iterations", icp.max_iterations, "Gauss-Newton iterations per level at most",
               Range::atLeast(1));
+    v.length("convergence_translation", icp.convergence_translation_m,
+             "a level has converged when an update moves the part by less than this ...",
+             Range::positive());
+    v.angle("convergence_rotation", icp.convergence_rotation_rad,
+            "... and turns it by less than this", Range::positive());
     v.length("inlier_distance", icp.max_correspondence_m,
              "inlier distance for fitness, RMSE and overlap", Range::positive());
     v.number("min_normal_cos", icp.min_normal_cos,

@@ -101,5 +101,83 @@ TEST(Sampling, BadOptionsNameTheKey) {
   }
 }
 
+/// The L-shape's triangles as a model (every triangle with its own corners, as an STL has them),
+/// without the triangles `drop` says.
+template <typename Drop>
+TriangleModel lShapeModel(Drop drop) {
+  TriangleModel model;
+  for (const Eigen::Matrix3d& t : test::lShapeTriangles()) {
+    if (drop(t)) continue;
+    const int base = static_cast<int>(model.vertices.size());
+    for (int k = 0; k < 3; ++k) model.vertices.emplace_back(t.col(k));
+    model.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  return model;
+}
+
+bool onTop(const Eigen::Matrix3d& t) { return (t.row(2).array() > 0.03 - 1e-12).all(); }
+
+TEST(FillOpenings, AClosedConcaveMeshComesBackUnchanged) {
+  const TriangleModel model = lShapeModel([](const Eigen::Matrix3d&) { return false; });
+  OpeningFill fill;
+  // Closed, though its edges do not all pair up: the top's two rectangles meet the long side's
+  // edge in a T. Every ray from the hull meets the L from outside, in the notch too.
+  const TriangleModel filled = fillOpenings(model, 0.002, &fill);
+  EXPECT_EQ(fill.added_triangles, 0U);
+  EXPECT_EQ(filled.triangles.size(), model.triangles.size());
+  EXPECT_EQ(filled.vertices.size(), model.vertices.size());
+}
+
+TEST(FillOpenings, AMissingFaceIsClosedInItsPlaneAndNotOverTheNotch) {
+  // The L without its top: seen from above, a scan meets the inside of the bottom.
+  const TriangleModel open = lShapeModel(onTop);
+  const double cell = 0.002;
+  OpeningFill fill;
+  const TriangleModel filled = fillOpenings(open, cell, &fill);
+  EXPECT_GT(fill.open_edges, 0U);
+  ASSERT_GT(fill.added_triangles, 0U);
+  EXPECT_EQ(filled.triangles.size(), open.triangles.size() + fill.added_triangles);
+  // The convex hull's top covers the L's top (2200 mm^2) and the notch's triangle beside it
+  // (0.5 x 60 x 30 mm^2 = 900 mm^2); only the L's top is open. Pieces on the notch's edge go
+  // either way: at most a cell's width along its 67 mm.
+  EXPECT_NEAR(fill.added_area_m2, 0.0022, 0.067 * cell);
+  for (std::size_t i = open.triangles.size(); i < filled.triangles.size(); ++i) {
+    const Eigen::Vector3i& t = filled.triangles[i];
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(filled.vertices[t[k]].z(), 0.03, 1e-6);
+      centre += filled.vertices[t[k]] / 3.0;
+    }
+    // Not over the notch (x > 20 mm and y > 20 mm), but for pieces on its edge.
+    EXPECT_FALSE(centre.x() > 0.02 + cell && centre.y() > 0.02 + cell) << centre.transpose();
+  }
+  // Wound outwards: seen from above, the filled top is sampled, with normals up.
+  const SampledModel top =
+      sampleSurface(filled, {0.001, test::kSeed, std::vector<Eigen::Vector3d>{{0, 0, -1}}});
+  EXPECT_NEAR(static_cast<double>(top.points.size()), 2200.0, 0.067 * cell / 1e-6);
+  for (const Eigen::Vector3d& n : top.normals) EXPECT_GT(n.z(), 0.99);
+  EXPECT_TRUE(sampleSurface(open, {0.001, test::kSeed, std::vector<Eigen::Vector3d>{{0, 0, -1}}})
+                  .points.empty());
+}
+
+TEST(FillOpenings, AnOpenMeshFromAFileIsClosedLikeTheSameMeshInMemory) {
+  // The same open L through Assimp: its STL corners are separate vertices, welded here.
+  const test::TempDir dir;
+  std::vector<Eigen::Matrix3d> triangles;
+  for (const Eigen::Matrix3d& t : test::lShapeTriangles())
+    if (!onTop(t)) triangles.push_back(t);
+  test::writeAsciiStl(dir / "open.stl", triangles, 1e3);
+  OpeningFill from_file, in_memory;
+  (void)fillOpenings(loadModel(dir / "open.stl", 1e-3), 0.002, &from_file);
+  (void)fillOpenings(lShapeModel(onTop), 0.002, &in_memory);
+  EXPECT_EQ(from_file.open_edges, in_memory.open_edges);
+  EXPECT_EQ(from_file.added_triangles, in_memory.added_triangles);
+  EXPECT_NEAR(from_file.added_area_m2, in_memory.added_area_m2, 1e-9);
+}
+
+TEST(FillOpenings, BadCellNamesTheKey) {
+  EXPECT_THROW((void)fillOpenings(lShapeModel(onTop), 0.0), ConfigError);
+}
+
 }  // namespace
 }  // namespace cellmap
