@@ -300,11 +300,27 @@ int localizeCommand(const LocalizeArgs& a) {
     std::cout << j.dump(2) << "\n";
   } else {
     const cellmap::Pose& T_start = pose.T_world_part_initial;
-    if (pose.global)
+    if (pose.global) {
+      std::string refined;  // the near-best poses' fine fitness, where the fine stage chose
+      for (const cellmap::Hypothesis& h : pose.global->hypotheses)
+        if (h.fine_fitness) {
+          char value[32];
+          std::snprintf(value, sizeof value, "%s%.3f", refined.empty() ? "" : ", ",
+                        *h.fine_fitness);
+          refined += value;
+        }
+      std::string verdict;
+      if (pose.global->ambiguous && refined.empty())
+        verdict = ", AMBIGUOUS (the nominal pose, if given, picked)";
+      else if (pose.global->ambiguous)
+        verdict = ", AMBIGUOUS even after the fine stage (its fitness from the near-best poses: " +
+                  refined + "; the nominal pose, if given, picked)";
+      else if (!refined.empty())
+        verdict = ", the near-best refined (fine fitness " + refined + ") and the best taken";
       std::printf("global search: fitness %.4f, %zu distinct poses%s, %.2f s\n",
-                  pose.global->fitness, pose.global->hypotheses.size(),
-                  pose.global->ambiguous ? ", AMBIGUOUS (the nominal pose, if given, picked)" : "",
+                  pose.global->fitness, pose.global->hypotheses.size(), verdict.c_str(),
                   pose.global->seconds);
+    }
     const Eigen::Vector3d p = r.T_world_part.translation();
     const Eigen::Vector4d q = cellmap::quaternionXYZW(r.T_world_part);
     std::printf(
