@@ -1,5 +1,6 @@
 // `cellmap localize` run as a user runs it: --viewpoint makes visible_only sample only the model
-// faces seen from there (a cube seen from above: its top), without it every face is sampled.
+// faces seen from there (a cube seen from above: its top), without it every face is sampled;
+// `cellmap render` of a scan with the part on top.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -64,6 +65,30 @@ TEST(LocalizeCli, AViewpointLimitsTheModelToTheFacesSeenFromIt) {
   // One face of six seen (sampling is random: about a sixth, well under a third).
   EXPECT_LT(n_above * 3, n_all) << n_above << " of " << n_all;
   EXPECT_GT(n_above * 12, n_all) << n_above << " of " << n_all;
+}
+
+TEST(RenderCli, AScanIsDrawnAsTheVoxelsItsPointsHitWithTheModelOnTop) {
+  const test::TempDir dir;
+  writeCube(dir.path() / "cube.ply");
+  writeTopScan(dir.path() / "scan.ply");
+  test::writeFile(dir.path() / "pose.yaml",
+                  "T_world_part: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n");
+  const std::string args = "render " + (dir.path() / "scan.ply").string() + " --model " +
+                           (dir.path() / "cube.ply").string() + " --pose " +
+                           (dir.path() / "pose.yaml").string() + " --fill-openings -o ";
+  const auto picture = dir.path() / "scan.png";
+  const test::CliRun run = test::runCli(CELLMAP_EXE, args + picture.string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  // 41 x 41 points 2.5 mm apart: one 2 mm voxel each.
+  EXPECT_NE(run.out.find("drew 1681 of 1681 occupied leaves"), std::string::npos) << run.out;
+  EXPECT_GT(std::filesystem::file_size(picture), 1000U);
+
+  const auto not_written = dir.path() / "bad.png";
+  const test::CliRun bad =
+      test::runCli(CELLMAP_EXE, args + not_written.string() + " --cloud-voxel 0");
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.out.find("--cloud-voxel"), std::string::npos) << bad.out;
+  EXPECT_FALSE(std::filesystem::exists(not_written));
 }
 
 }  // namespace

@@ -4,8 +4,12 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "pipeline/atomic_file.hpp"
@@ -195,7 +199,10 @@ int multimapCommand(const MultimapArgs& a) {
 }
 
 struct RenderArgs {
-  std::string map, path, out, model, pose, units = "m";
+  std::string map, path, out, model, pose, units = "m", cloud_units = "m";
+  double cloud_voxel_m = 0.002;
+  double model_spacing_m = 0.012;
+  bool fill_openings = false;
   cellmap::render::RenderOptions options;
   std::vector<double> look_at;
   cellmap::cli::RenderRobotArgs robot;
@@ -206,7 +213,26 @@ int renderCommand(RenderArgs a) {
     throw cellmap::ConfigError(
         "--model and --pose go together: the mesh and where it sits",
         cellmap::Location{a.model.empty() ? "--pose" : "--model", std::nullopt, {}});
-  const auto tree = cellmap::readOctree(a.map);
+  std::unique_ptr<octomap::OcTree> tree;
+  std::string ext = fs::path(a.map).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".pcd" || ext == ".ply") {
+    // A scan: every voxel holding a point drawn as occupied (no rays: nothing is carved free).
+    if (!(std::isfinite(a.cloud_voxel_m) && a.cloud_voxel_m > 0.0))
+      throw cellmap::ConfigError("must be a positive length in m",
+                                 cellmap::Location{"--cloud-voxel", std::nullopt, {}});
+    const cellmap::PointFile cloud =
+        cellmap::readPointFile(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0);
+    tree = std::make_unique<octomap::OcTree>(a.cloud_voxel_m);
+    for (const Eigen::Vector3d& p : cloud.points)
+      tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                        static_cast<float>(p.z())),
+                       true, true);
+    tree->updateInnerOccupancy();
+  } else {
+    tree = cellmap::readOctree(a.map);
+  }
   std::optional<cellmap::ProcessPath> path;
   if (!a.path.empty()) path = cellmap::readProcessPath(a.path);
   if (!a.look_at.empty()) {
@@ -224,8 +250,10 @@ int renderCommand(RenderArgs a) {
     const Eigen::Vector3d ray_world(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
                                     -std::sin(el));
     const cellmap::SamplingOptions seen{
-        0.012, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
-    for (const auto& p : cellmap::sampleSurface(cellmap::loadModel(a.model, scale), seen).points)
+        a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
+    cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
+    if (a.fill_openings) mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
+    for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
       a.options.points.push_back(T * p);
   }
   a.options.solids = cellmap::cli::robotSolids(a.robot, path ? &*path : nullptr);
@@ -422,7 +450,14 @@ int main(int argc, char** argv) {
       "render",
       "a picture of a map: occupied voxels as cubes coloured by size (the paper's Fig. 3)");
   RenderArgs rargs;
-  rd->add_option("MAP", rargs.map, "an OctoMap (.bt or .ot)")->required();
+  rd->add_option("MAP", rargs.map,
+                 "an OctoMap (.bt or .ot), or a scan (.pcd or .ply) drawn as the voxels it hits")
+      ->required();
+  rd->add_option("--cloud-voxel", rargs.cloud_voxel_m, "a scan's voxel size (m)")
+      ->capture_default_str();
+  rd->add_option("--cloud-units", rargs.cloud_units, "units of a scan's points")
+      ->check(CLI::IsMember({"m", "mm"}))
+      ->capture_default_str();
   rd->add_option("--path", rargs.path, "a process path to draw on top (frame: world)");
   rd->add_option("-o,--output", rargs.out, "the picture (.png)")->required();
   rd->add_option("--width", rargs.options.width, "px")->capture_default_str();
@@ -443,6 +478,11 @@ int main(int argc, char** argv) {
   rd->add_option("--model-units", rargs.units, "units of the mesh's vertices")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
+  rd->add_option("--model-spacing", rargs.model_spacing_m, "mean distance of the mesh's dots (m)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  rd->add_flag("--fill-openings", rargs.fill_openings,
+               "close an open mesh first, as localization's fill_openings does");
   cellmap::cli::addRenderRobotOptions(*rd, rargs.robot);
 
   auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");
