@@ -119,7 +119,7 @@ struct Convergence {
 /// `term(i, T_part_world, max_squared, H, g)` adds scene point i's weighted terms to the upper
 /// triangle (at least) of H and to g and says whether it was matched, over `threads` workers.
 /// A step needs 6 matches; a little Levenberg-Marquardt damping keeps directions the surface
-/// leaves free bounded. Adds to result.iterations and sets result.converged; returns the pose.
+/// leaves free bounded, and more of it stops a step that turns back on the last one. Adds to result.iterations and sets result.converged; returns the pose.
 template <typename Prepare, typename Term>
 Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<IcpLevel>& schedule,
                   const Convergence& stop, int threads, Pose T_part_world, Prepare&& prepare,
@@ -132,6 +132,8 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
     prepare(points);
     const double max_squared = level.max_correspondence_m * level.max_correspondence_m;
     result.converged = false;
+    double damping = 0.0;
+    Vector6 previous = Vector6::Zero();
     for (int iteration = 0; iteration < stop.max_iterations; ++iteration) {
       ++result.iterations;
       // parallelFor may run fewer workers than threads (few points): unused parts stay zero.
@@ -159,8 +161,25 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
       H.triangularView<Eigen::StrictlyLower>() = H.transpose();
       if (matches < 6) break;  // too few to fix six degrees of freedom: not converged
       H.diagonal().array() += 1e-9 * H.trace();
-      const Vector6 delta = H.ldlt().solve(-g);
+      // A step that turns back on the last one (Gauss-Newton overshooting where matches switch
+      // between faces, e.g. on a sparse scan) raises the Marquardt damping, which halves the
+      // step along that direction; steps that go on lower it again. The iterates then close in
+      // on the minimum they bracket instead of swinging about it.
+      const auto solve = [&] {
+        Matrix6 damped = H;
+        damped.diagonal() += damping * H.diagonal();
+        return Vector6(damped.ldlt().solve(-g));
+      };
+      Vector6 delta = solve();
       if (!delta.allFinite()) break;
+      if (previous.dot(delta) < -0.5 * previous.norm() * delta.norm()) {
+        damping = std::min(std::max(2.0 * damping, 1.0), 1e3);
+        delta = solve();
+        if (!delta.allFinite()) break;
+      } else {
+        damping = damping < 1e-3 ? 0.0 : 0.5 * damping;
+      }
+      previous = delta;
       T_part_world = exponential(delta) * T_part_world;
       if (delta.head<3>().norm() < stop.rotation_rad &&
           delta.tail<3>().norm() < stop.translation_m) {

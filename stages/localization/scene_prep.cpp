@@ -43,14 +43,20 @@ std::size_t keepOffPlane(const Eigen::Vector4d& plane, double distance,
   return removed;
 }
 
-/// The dominant plane of the points by RANSAC (unit normal), if one is found.
+/// The dominant plane of the points by RANSAC (unit normal), if one is found. A plane is found
+/// as well among every k-th of a million points as among all of them, in a fraction of the
+/// time: at most 50 000 evenly strided points are searched (the caller removes its inliers
+/// among all).
 std::optional<Eigen::Vector4d> ransacPlane(const std::vector<Eigen::Vector3d>& points,
                                            const ScenePrepOptions& options) {
+  constexpr std::size_t kMaxSearched = 50000;
+  const std::size_t stride = (points.size() + kMaxSearched - 1) / kMaxSearched;
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  cloud->reserve(points.size());
-  for (const Eigen::Vector3d& p : points)
-    cloud->push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                   static_cast<float>(p.z())));
+  cloud->reserve(points.size() / stride + 1);
+  for (std::size_t i = 0; i < points.size(); i += stride)
+    cloud->push_back(pcl::PointXYZ(static_cast<float>(points[i].x()),
+                                   static_cast<float>(points[i].y()),
+                                   static_cast<float>(points[i].z())));
   pcl::SACSegmentation<pcl::PointXYZ> segmentation;
   segmentation.setOptimizeCoefficients(true);
   segmentation.setMethodType(pcl::SAC_RANSAC);
@@ -105,6 +111,7 @@ void ScenePrepOptions::validate() const {
   if (!(min_plane_fraction >= 0.0 && min_plane_fraction <= 1.0))
     throw optionError("min_plane_fraction", "must be in [0, 1]", min_plane_fraction);
   if (plane_iterations < 1) throw optionError("plane_iterations", "must be >= 1", plane_iterations);
+  if (plane_candidates < 1) throw optionError("plane_candidates", "must be >= 1", plane_candidates);
   if (known_plane &&
       !(known_plane->allFinite() && std::abs(known_plane->head<3>().norm() - 1.0) < 1e-6))
     throw ConfigError("must be finite with a unit normal (a, b, c)",
@@ -133,6 +140,9 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
     const Pose T_part_world = options.T_world_part->inverse();
     const Eigen::Vector3d grow = Eigen::Vector3d::Constant(options.margin_m);
     const Eigen::AlignedBox3d box(options.part_box.min() - grow, options.part_box.max() + grow);
+    // One allocation: fresh memory is slow to touch, and a million points are 24 MB.
+    points.reserve(scene.size());
+    if (!origins.empty()) point_origins.reserve(scene.size());
     for (std::size_t i = 0; i < scene.size(); ++i)
       if (box.contains(T_part_world * scene[i])) {
         points.push_back(scene[i]);
@@ -149,22 +159,40 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
         keepOffPlane(*options.known_plane, options.plane_distance_m, points, point_origins);
     result.plane = options.known_plane;
   } else if (options.remove_plane && points.size() >= 3) {
-    if (const std::optional<Eigen::Vector4d> plane = ransacPlane(points, options)) {
+    const int tries = options.up_axis ? options.plane_candidates : 1;
+    const double min_removed = options.min_plane_fraction * static_cast<double>(points.size());
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : points) centre += p / static_cast<double>(points.size());
+    std::optional<Eigen::Vector4d> support;
+    double support_below_centre = 0.0;
+    std::vector<Eigen::Vector3d> rest = points, rest_origins;
+    for (int k = 0; k < tries && rest.size() >= 3; ++k) {
+      std::optional<Eigen::Vector4d> plane = ransacPlane(rest, options);
+      if (!plane) break;
       // Inliers by the (double) plane: the same rule for every point.
-      std::vector<Eigen::Vector3d> kept = points, kept_origins = point_origins;
-      const std::size_t removed =
-          keepOffPlane(*plane, options.plane_distance_m, kept, kept_origins);
-      if (static_cast<double>(removed) >=
-          options.min_plane_fraction * static_cast<double>(points.size())) {
-        result.plane_points_removed = removed;
-        result.plane = plane;
-        points = std::move(kept);
-        point_origins = std::move(kept_origins);
+      if (static_cast<double>(keepOffPlane(*plane, options.plane_distance_m, rest, rest_origins)) <
+          min_removed)
+        break;
+      if (options.up_axis && plane->head<3>().dot(*options.up_axis) < 0.0) *plane = -*plane;
+      const double below_centre = plane->head<3>().dot(centre) + plane->w();
+      if (!support || below_centre > support_below_centre) {
+        support = plane;
+        support_below_centre = below_centre;
       }
+    }
+    if (support) {
+      result.plane_points_removed =
+          keepOffPlane(*support, options.plane_distance_m, points, point_origins);
+      result.plane = support;
     }
   }
 
-  result.points = alignment::voxelAverage(points, options.voxel_m, point_origins, result.origins);
+  if (options.voxel_m > 0.0) {
+    result.points = alignment::voxelAverage(points, options.voxel_m, point_origins, result.origins);
+  } else {
+    result.points = std::move(points);
+    result.origins = std::move(point_origins);
+  }
   result.points_out = result.points.size();
   return result;
 }

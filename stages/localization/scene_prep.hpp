@@ -39,6 +39,11 @@ struct ScenePrepOptions {
   double min_plane_fraction = 0.2;
   /// RANSAC iterations ("plane_iterations").
   int plane_iterations = 500;
+  /// With up_axis set: planes found one after the other (each among the points the earlier ones
+  /// left, each holding min_plane_fraction of the cropped points), of which the lowest along
+  /// up_axis is the support and removed. In a crop around the part a large face of the part can
+  /// hold more points than the table it rests on, but it lies above it. 1: the largest plane.
+  int plane_candidates = 1;
   /// A support plane already known, (a, b, c, d) as PreparedScene::plane, e.g. found on a larger
   /// region: when set, its points within plane_distance_m are removed instead of those of a plane
   /// found by RANSAC, which in a crop around the part can be a large flat face of the part (it may

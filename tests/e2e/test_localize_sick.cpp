@@ -13,6 +13,7 @@
 
 #include "pipeline/config.hpp"
 #include "pipeline/yaml_io.hpp"
+#include "stages/localization/scene_prep.hpp"
 #include "stages/localization/stage/localization_stages.hpp"
 #include "stages/profiles/point_file.hpp"
 #include "tests/support/test_support.hpp"
@@ -80,6 +81,50 @@ TEST(LocalizeSick, FindsTheHousingLyingLensDownOnThePlate) {
   ASSERT_TRUE(a.fine_fitness && b.fine_fitness);
   EXPECT_LT(a.T_world_part.rotation().col(2).dot(b.T_world_part.rotation().col(2)), -0.9);
   EXPECT_NEAR(*a.fine_fitness, *b.fine_fitness, 0.1 * std::max(*a.fine_fitness, *b.fine_fitness));
+}
+
+// The placement the scan shows, as a cell layout would give it: lens down, the long side along
+// the plate, the box's centre over the plate's with the top 44 mm above the table.
+Pose plateStart(const TriangleModel& mesh) {
+  const double a = 28.8 * M_PI / 180.0;
+  Eigen::Matrix3d R;
+  R.col(0) = Eigen::Vector3d(0, 0, -1);
+  R.col(2) = Eigen::Vector3d(std::cos(a), std::sin(a), 0);
+  R.col(1) = R.col(2).cross(R.col(0));
+  Pose T = Pose::Identity();
+  T.linear() = R;
+  T.translation() = Eigen::Vector3d(0.0447, 0.0146, 0.3979) - R * partBox(mesh).center();
+  return T;
+}
+
+TEST(LocalizeSick, FromTheLayoutsStartWithAnyCropMargin) {
+  CELLMAP_REQUIRE_SHARED_DATA(folder, "sick_pointcloud_matching");
+  const TriangleModel mesh = loadModel(folder / "V2D63xModel.ply", 1e-3);
+  const LocalizationScan scan = sickScan(folder);
+  // With a tight crop the housing's flat back holds more points than the table left in it; the
+  // support plane is the lowest of the crop's large planes, so the back is kept.
+  for (const double margin : {0.005, 0.015, 0.03}) {
+    LocalizeIcpConfig config = shippedConfig();
+    config.initial = "nominal";
+    config.crop_margin_m = margin;
+    config.icp.max_iterations = 100;
+    nlohmann::json stats;
+    const PartPose pose = localizePart(scan, mesh, plateStart(mesh), config, &stats);
+    const Localization& r = pose.result;
+    std::cout << "crop margin " << margin * 1e3 << " mm: fitness " << r.fitness << ", RMSE "
+              << r.inlier_rmse_m * 1e3 << " mm, " << r.iterations << " iterations, moved "
+              << translationDistance(r.T_world_part, pose.T_world_part_initial) * 1e3 << " mm / "
+              << rotationAngle(r.T_world_part, pose.T_world_part_initial) * 180.0 / M_PI << " deg, "
+              << stats["support_plane_points_removed"] << " table points removed; box centre "
+              << (r.T_world_part * partBox(mesh).center()).transpose() * 1e3 << " mm, long axis "
+              << std::atan2(r.T_world_part.rotation()(1, 2), r.T_world_part.rotation()(0, 2)) *
+                     180.0 / M_PI
+              << " deg\n";
+    EXPECT_FALSE(gateFailure(r, config)) << margin << ": " << *gateFailure(r, config);
+    EXPECT_LT(r.T_world_part.rotation().col(0).z(), -0.98) << margin;
+    const Eigen::Vector3d centre = r.T_world_part * partBox(mesh).center();
+    EXPECT_LT((centre.head<2>() - Eigen::Vector2d(0.0447, 0.0146)).norm(), 0.008) << margin;
+  }
 }
 
 TEST(LocalizeSick, WithoutFillingTheOpeningTheHousingIsNotFound) {

@@ -314,6 +314,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
     prep.plane_max_angle_rad = config.plane_max_angle_rad;
     // The same plane again: fitted anew in the crop, it could be a large flat face of the part.
     prep.known_plane = support_plane;
+    // Without one, the lowest of the crop's large horizontal planes, for the same reason.
+    prep.plane_candidates = 3;
     FineRun run{std::nullopt, prepareScene(scan.points, prep), samples.points.size()};
     if (run.prepared.points.size() < 100) return run;
     if (config.method == "gicp") {

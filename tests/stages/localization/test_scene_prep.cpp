@@ -164,6 +164,29 @@ TEST(ScenePrep, AKnownPlaneIsRemovedWhereTheLargestPlaneIsThePartsFace) {
   EXPECT_EQ(prepareScene(points, options).points_out, points.size());
 }
 
+TEST(ScenePrep, OfSeveralPlaneCandidatesTheLowestIsTheSupport) {
+  const FlatTopScene s = flatTopScene();
+  ASSERT_GT(s.top.size(), s.table.size());  // the part's top is the largest plane
+  std::vector<Eigen::Vector3d> points = s.table;
+  points.insert(points.end(), s.top.begin(), s.top.end());
+  ScenePrepOptions options;
+  options.up_axis = Eigen::Vector3d::UnitZ();
+  options.plane_distance_m = 0.005;
+  options.min_plane_fraction = 0.1;
+  options.plane_candidates = 3;
+  const PreparedScene prepared = prepareScene(points, options);
+  ASSERT_TRUE(prepared.plane);
+  EXPECT_NEAR(prepared.plane->w(), 0.0, 0.002);  // z = 0, the normal turned up
+  EXPECT_GT(prepared.plane->z(), 0.99);
+  EXPECT_EQ(prepared.plane_points_removed, s.table.size());
+  EXPECT_EQ(prepared.points_out, s.top.size());
+  for (const Eigen::Vector3d& p : prepared.points) EXPECT_NEAR(p.z(), 0.04, 0.002);
+
+  // The table alone: the one candidate there is, taken.
+  const PreparedScene table_only = prepareScene(s.table, options);
+  EXPECT_EQ(table_only.plane_points_removed, s.table.size());
+}
+
 TEST(ScenePrep, InvalidOptionsNameTheKey) {
   const auto expectKey = [](const ScenePrepOptions& options, const std::string& key) {
     try {
@@ -185,6 +208,9 @@ TEST(ScenePrep, InvalidOptionsNameTheKey) {
   o = {};
   o.voxel_m = std::numeric_limits<double>::quiet_NaN();
   expectKey(o, "voxel");
+  o = {};
+  o.plane_candidates = 0;
+  expectKey(o, "plane_candidates");
   o = {};
   o.T_world_part = Pose::Identity();  // no box
   expectKey(o, "crop_box");
