@@ -117,6 +117,11 @@ TEST(ScenePrep, SmallPlaneIsKeptAndVoxelsDownsample) {
 /// than the table (z = 0) around it.
 struct FlatTopScene {
   std::vector<Eigen::Vector3d> top, table;
+  [[nodiscard]] std::vector<Eigen::Vector3d> all() const {
+    std::vector<Eigen::Vector3d> points = table;
+    points.insert(points.end(), top.begin(), top.end());
+    return points;
+  }
 };
 
 FlatTopScene flatTopScene() {
@@ -135,14 +140,19 @@ FlatTopScene flatTopScene() {
   return s;
 }
 
-TEST(ScenePrep, AKnownPlaneIsRemovedWhereTheLargestPlaneIsThePartsFace) {
-  const FlatTopScene s = flatTopScene();
-  std::vector<Eigen::Vector3d> points = s.table;
-  points.insert(points.end(), s.top.begin(), s.top.end());
+// Planes within 5 mm and 10 deg of horizontal holding a tenth of the points.
+ScenePrepOptions flatTopOptions() {
   ScenePrepOptions options;
   options.up_axis = Eigen::Vector3d::UnitZ();
   options.plane_distance_m = 0.005;
   options.min_plane_fraction = 0.1;
+  return options;
+}
+
+TEST(ScenePrep, AKnownPlaneIsRemovedWhereTheLargestPlaneIsThePartsFace) {
+  const FlatTopScene s = flatTopScene();
+  const std::vector<Eigen::Vector3d> points = s.all();
+  ScenePrepOptions options = flatTopOptions();
 
   // RANSAC alone takes the part's top for the support plane and removes it.
   const PreparedScene fitted = prepareScene(points, options);
@@ -167,12 +177,8 @@ TEST(ScenePrep, AKnownPlaneIsRemovedWhereTheLargestPlaneIsThePartsFace) {
 TEST(ScenePrep, OfSeveralPlaneCandidatesTheLowestIsTheSupport) {
   const FlatTopScene s = flatTopScene();
   ASSERT_GT(s.top.size(), s.table.size());  // the part's top is the largest plane
-  std::vector<Eigen::Vector3d> points = s.table;
-  points.insert(points.end(), s.top.begin(), s.top.end());
-  ScenePrepOptions options;
-  options.up_axis = Eigen::Vector3d::UnitZ();
-  options.plane_distance_m = 0.005;
-  options.min_plane_fraction = 0.1;
+  const std::vector<Eigen::Vector3d> points = s.all();
+  ScenePrepOptions options = flatTopOptions();
   options.plane_candidates = 3;
   const PreparedScene prepared = prepareScene(points, options);
   ASSERT_TRUE(prepared.plane);
