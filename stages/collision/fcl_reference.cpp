@@ -35,7 +35,29 @@ FclShape::FclShape(const Shape& shape)
 
 void FclShape::setPose(const Eigen::Isometry3d& T_world_shape) {
   object_->setTransform(T_world_shape);
-  object_->computeAABB();
+}
+
+FclShapeSet::FclShapeSet(const std::vector<Shape>& shapes)
+    : manager_(std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>()) {
+  shapes_.reserve(shapes.size());
+  std::vector<fcl::CollisionObjectd*> objects;
+  for (const Shape& s : shapes) objects.push_back(&shapes_.emplace_back(s).object());
+  // Walk the octree's nodes against the AABB tree (FCL's default treats the whole octree as one
+  // geometry and calls back once per shape whose AABB meets the octree's: the per-shape descent).
+  manager_->octree_as_geometry_collide = false;
+  manager_->registerObjects(objects);
+  manager_->setup();
+}
+
+FclShapeSet::~FclShapeSet() = default;
+
+void FclShapeSet::setPoses(const std::vector<Eigen::Isometry3d>& T_world_shape) {
+  for (std::size_t k = 0; k < shapes_.size(); ++k) {
+    fcl::CollisionObjectd& object = shapes_[k].object();
+    object.setTransform(T_world_shape[k]);
+    object.computeAABB();
+  }
+  manager_->update();
 }
 
 FclOctree::FclOctree(const octomap::OcTree& tree)
@@ -47,6 +69,34 @@ bool FclOctree::collides(const FclShape& shape) const {
   const fcl::CollisionRequestd request;  // one contact, no cost sources, libccd
   fcl::CollisionResultd result;
   return fcl::collide(object_.get(), &shape.object(), request, result) > 0;
+}
+
+namespace {
+
+struct FirstContact {
+  fcl::CollisionRequestd request;  // one contact, no cost sources, libccd
+  fcl::CollisionResultd result;
+  bool collides = false;
+};
+
+// FCL's broadphase calls this with a shape and an octree cell (a box) whose AABBs overlap; true
+// stops the walk. Cells that are not occupied (unknown space, leaves below the occupancy
+// threshold) are free, as in the per-shape descent (fcl::collide would drop them too: its shape
+// leaf test asks both geometries isOccupied(); checking first skips the call); the narrow phase
+// is the one the per-shape descent runs, the cell's box first.
+bool firstContact(fcl::CollisionObjectd* shape, fcl::CollisionObjectd* cell, void* data) {
+  auto& d = *static_cast<FirstContact*>(data);
+  if (!cell->collisionGeometry()->isOccupied()) return false;
+  d.collides = fcl::collide(cell, shape, d.request, d.result) > 0;
+  return d.collides;
+}
+
+}  // namespace
+
+bool FclOctree::collides(const FclShapeSet& shapes) const {
+  FirstContact data;
+  shapes.manager().collide(object_.get(), &data, firstContact);
+  return data.collides;
 }
 
 }  // namespace cellmap::collision

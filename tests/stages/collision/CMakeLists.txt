@@ -12,6 +12,7 @@ cellmap_test(test_collision
 cellmap_test(test_collision_maps
   SOURCES
     test_collision_maps.cpp
+    test_fcl_broadphase.cpp
     collision_test_maps.cpp
     collision_test_shapes.cpp
     collision_verdicts.cpp
