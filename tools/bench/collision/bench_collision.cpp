@@ -5,7 +5,12 @@
 // engine and map:
 //   FCL   fcl::collide() of each link's and the tool's fcl geometry against fcl::OcTree over the
 //         map (geometries made once per robot, moved per state, as a planner does; one contact,
-//         libccd), stopping at the first colliding shape
+//         libccd), stopping at the first colliding shape: one descent from the root per shape
+//   FCLb  FCL's broadphase: the state's shapes in an fcl::DynamicAABBTreeCollisionManagerd (made
+//         once per robot; per state setTransform + computeAABB per shape, manager.update()) and
+//         one manager.collide() of the fcl::OcTree against it, the octree walked node by node
+//         against the manager's AABB tree (octree_as_geometry_collide = false), stopping at the
+//         first contact (collision::FclShapeSet)
 //   ours  OctreeCollider::collides() of the state's shapes (prepared once per robot, placed per
 //         state; a robot state in one descent)
 // on the full-resolution map and, per test case, on its Multimaps: the paper's three
@@ -20,10 +25,12 @@
 //               nearest to the previous state (self-colliding solutions dropped)
 // Every query runs R times (default 3) and keeps its fastest time. Per engine and map: queries/s
 // (from the sum of those times), median and p99 per query, boxes tested (ours), agreement with
-// FCL on the same map, misses and false collisions against the full map, the false collisions of
-// ours split by where the obstacle it found lies (inside / outside the innermost area), and the
-// ratio FCL-full / this row (total time). Without --map the map is built as config/default.yaml
-// builds it (datasets/box_on_pallet, 3.2 mm). Release build only.
+// FCL (per shape) on the same map, misses and false collisions against the full map, the false
+// collisions of ours split by where the obstacle it found lies (inside / outside the innermost
+// area), and two ratios of total time: FCL-full (per shape) / this row, and the same engine on
+// the full map / this row (for FCLb on M1: FCL's broadphase on the full map against FCL's
+// broadphase on Multimap 1). Without --map the map is built as config/default.yaml builds it
+// (datasets/box_on_pallet, 3.2 mm). Release build only.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -142,6 +149,15 @@ Timing timeFcl(const octomap::OcTree& tree, const Workload& w, int runs) {
   });
 }
 
+Timing timeFclBroadphase(const octomap::OcTree& tree, const Workload& w, int runs) {
+  const col::FclOctree octree(tree);
+  col::FclShapeSet set(w.shapes);
+  return timeQueries(w.poses.size(), runs, [&](std::size_t i, std::size_t&, col::Voxel&) {
+    set.setPoses(w.poses[i]);
+    return octree.collides(set);
+  });
+}
+
 Timing timeOurs(const octomap::OcTree& tree, const Workload& w, int runs) {
   std::vector<col::PreparedGeometry> prepared;
   for (const auto& s : w.shapes) prepared.push_back(col::prepare(s.geometry));
@@ -172,7 +188,7 @@ struct Map {
 };
 
 void printRow(const Map& map, const char* engine, const Timing& t, const Timing& fcl_same_map,
-              const Timing& fcl_full, bool ours) {
+              const Timing& fcl_full, const Timing& own_full, bool ours) {
   const std::size_t n = t.seconds.size();
   const std::size_t agree = count(t.verdicts, fcl_same_map.verdicts, true, true) +
                             count(t.verdicts, fcl_same_map.verdicts, false, false);
@@ -188,28 +204,34 @@ void printRow(const Map& map, const char* engine, const Timing& t, const Timing&
     }
     split = std::to_string(inside) + "/" + std::to_string(false_collisions - inside);
   }
-  std::printf("%-4s %-4s %9zu %10.0f %8.1f %8.1f %8s %6zu/%-6zu %7zu %6zu %6zu %11s %8.2f\n",
+  std::printf("%-4s %-4s %9zu %10.0f %8.1f %8.1f %8s %6zu/%-6zu %7zu %6zu %6zu %11s %8.2f %8.2f\n",
               map.name.c_str(), engine, map.tree->size(), static_cast<double>(n) / t.total(),
               t.quantile(0.5) * 1e6, t.quantile(0.99) * 1e6,
               ours ? std::to_string(t.boxes / n).c_str() : "-", agree, n,
               count(t.verdicts, t.verdicts, true, true),
               count(fcl_full.verdicts, t.verdicts, true, false), false_collisions, split.c_str(),
-              fcl_full.total() / t.total());
+              fcl_full.total() / t.total(), own_full.total() / t.total());
 }
 
 void runWorkload(const Workload& w, const std::vector<Map>& maps, int runs) {
   std::printf("\n-- %s: %zu states of %zu shapes, fastest of %d runs each\n", w.name.c_str(),
               w.poses.size(), w.shapes.size(), runs);
-  std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s\n", "map", "eng.", "nodes",
-              "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide", "misses",
-              "false", "false in/out", "vs FCL-full");
-  Timing fcl_full;
+  std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s %8s\n", "map", "eng.",
+              "nodes", "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide",
+              "misses", "false", "false in/out", "vs FCL-full", "vs own full");
+  Timing fcl_full, fclb_full, ours_full;
   for (const Map& m : maps) {
     const Timing f = timeFcl(*m.tree, w, runs);
-    if (m.multimap == nullptr) fcl_full = f;
+    const Timing b = timeFclBroadphase(*m.tree, w, runs);
     const Timing o = timeOurs(*m.tree, w, runs);
-    printRow(m, "FCL", f, f, fcl_full, false);
-    printRow(m, "ours", o, f, fcl_full, true);
+    if (m.multimap == nullptr) {
+      fcl_full = f;
+      fclb_full = b;
+      ours_full = o;
+    }
+    printRow(m, "FCL", f, f, fcl_full, fcl_full, false);
+    printRow(m, "FCLb", b, f, fcl_full, fclb_full, false);
+    printRow(m, "ours", o, f, fcl_full, ours_full, true);
   }
 }
 
@@ -314,6 +336,7 @@ int main(int argc, char** argv) {
   std::printf(
       "\nagree: verdicts equal to FCL's on the same map; misses / false: against FCL on the full "
       "map (misses must be 0); false in/out (ours): the obstacle found lies in / outside the "
-      "innermost area; vs FCL-full: total time of FCL on the full map / this row's\n");
+      "innermost area; vs FCL-full: total time of FCL (per shape) on the full map / this row's; "
+      "vs own full: total time of this row's engine on the full map / this row's\n");
   return 0;
 }
