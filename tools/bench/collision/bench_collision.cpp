@@ -23,7 +23,8 @@
 //               collide with itself
 //   path sweep  a tool pose every M (default 1 mm) along the case's world path, torch down, IK
 //               nearest to the previous state (self-colliding solutions dropped)
-// Every query runs R times (default 3) and keeps its fastest time. Per engine and map: queries/s
+// Every query runs R times (default 3) and keeps its fastest time; the runs are interleaved (run r
+// of every engine on every map of the workload before run r + 1). Per engine and map: queries/s
 // (from the sum of those times), median and p99 per query, boxes tested (ours), agreement with
 // FCL (per shape) on the same map, misses and false collisions against the full map, the false
 // collisions of ours split by where the obstacle it found lies (inside / outside the innermost
@@ -35,6 +36,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <random>
@@ -113,66 +115,63 @@ struct Timing {
   }
 };
 
-// Each query timed `runs` times, its fastest run kept (the machine is shared: the minimum is the
-// least disturbed measurement of the same work).
-template <typename Query>
-Timing timeQueries(std::size_t n, int runs, const Query& query) {
-  Timing t;
-  t.seconds.assign(n, std::numeric_limits<double>::infinity());
-  t.verdicts.resize(n);
-  t.voxels.resize(n);
-  for (int run = 0; run < runs; ++run) {
-    std::size_t boxes = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const bool verdict = query(i, boxes, t.voxels[i]);
-      t.seconds[i] =
-          std::min(t.seconds[i],
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      t.verdicts[i] = verdict;
-    }
-    t.boxes = boxes;
+// One engine's query of state i: its verdict; `boxes` and `voxel` are ours' counters.
+using Query = std::function<bool(std::size_t i, std::size_t& boxes, col::Voxel& voxel)>;
+
+// One run of every query, each query's time kept when it is the fastest so far (the machine is
+// shared: the minimum over runs is the least disturbed measurement of the same work).
+void timeRun(std::size_t n, const Query& query, Timing& t) {
+  if (t.seconds.empty()) {
+    t.seconds.assign(n, std::numeric_limits<double>::infinity());
+    t.verdicts.resize(n);
+    t.voxels.resize(n);
   }
-  return t;
+  std::size_t boxes = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool verdict = query(i, boxes, t.voxels[i]);
+    t.seconds[i] = std::min(
+        t.seconds[i], std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.verdicts[i] = verdict;
+  }
+  t.boxes = boxes;
 }
 
-Timing timeFcl(const octomap::OcTree& tree, const Workload& w, int runs) {
-  const col::FclOctree octree(tree);
-  std::vector<col::FclShape> fcl;
-  for (const auto& s : w.shapes) fcl.emplace_back(s);
-  return timeQueries(w.poses.size(), runs, [&](std::size_t i, std::size_t&, col::Voxel&) {
-    for (std::size_t k = 0; k < fcl.size(); ++k) {
-      fcl[k].setPose(w.poses[i][k]);
-      if (octree.collides(fcl[k])) return true;
+Query fclQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto octree = std::make_shared<const col::FclOctree>(tree);
+  auto fcl = std::make_shared<std::vector<col::FclShape>>(w.shapes.begin(), w.shapes.end());
+  return [octree, fcl, &w](std::size_t i, std::size_t&, col::Voxel&) {
+    for (std::size_t k = 0; k < fcl->size(); ++k) {
+      (*fcl)[k].setPose(w.poses[i][k]);
+      if (octree->collides((*fcl)[k])) return true;
     }
     return false;
-  });
+  };
 }
 
-Timing timeFclBroadphase(const octomap::OcTree& tree, const Workload& w, int runs) {
-  const col::FclOctree octree(tree);
-  col::FclShapeSet set(w.shapes);
-  return timeQueries(w.poses.size(), runs, [&](std::size_t i, std::size_t&, col::Voxel&) {
-    set.setPoses(w.poses[i]);
-    return octree.collides(set);
-  });
+Query fclBroadphaseQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto octree = std::make_shared<const col::FclOctree>(tree);
+  auto set = std::make_shared<col::FclShapeSet>(w.shapes);
+  return [octree, set, &w](std::size_t i, std::size_t&, col::Voxel&) {
+    set->setPoses(w.poses[i]);
+    return octree->collides(*set);
+  };
 }
 
-Timing timeOurs(const octomap::OcTree& tree, const Workload& w, int runs) {
-  std::vector<col::PreparedGeometry> prepared;
-  for (const auto& s : w.shapes) prepared.push_back(col::prepare(s.geometry));
-  const col::OctreeCollider collider(tree);
-  std::vector<col::PlacedShape> placed;
-  return timeQueries(w.poses.size(), runs,
-                     [&](std::size_t i, std::size_t& boxes, col::Voxel& voxel) {
-                       placed.clear();
-                       for (std::size_t k = 0; k < prepared.size(); ++k)
-                         placed.push_back(col::place(prepared[k], w.poses[i][k]));
-                       const col::CollisionResult r = collider.collides(placed);
-                       boxes += r.boxes_tested;
-                       voxel = r.voxel;
-                       return r.collides;
-                     });
+Query oursQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto prepared = std::make_shared<std::vector<col::PreparedGeometry>>();
+  for (const auto& s : w.shapes) prepared->push_back(col::prepare(s.geometry));
+  auto collider = std::make_shared<const col::OctreeCollider>(tree);
+  auto placed = std::make_shared<std::vector<col::PlacedShape>>();
+  return [prepared, collider, placed, &w](std::size_t i, std::size_t& boxes, col::Voxel& voxel) {
+    placed->clear();
+    for (std::size_t k = 0; k < prepared->size(); ++k)
+      placed->push_back(col::place((*prepared)[k], w.poses[i][k]));
+    const col::CollisionResult r = collider->collides(*placed);
+    boxes += r.boxes_tested;
+    voxel = r.voxel;
+    return r.collides;
+  };
 }
 
 std::size_t count(const std::vector<bool>& a, const std::vector<bool>& b, bool va, bool vb) {
@@ -219,19 +218,23 @@ void runWorkload(const Workload& w, const std::vector<Map>& maps, int runs) {
   std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s %8s\n", "map", "eng.",
               "nodes", "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide",
               "misses", "false", "false in/out", "vs FCL-full", "vs own full");
-  Timing fcl_full, fclb_full, ours_full;
+  // Per map (the full map first): FCL, FCLb, ours; the runs interleaved (run r of every engine on
+  // every map before run r + 1), so that a disturbance of the shared machine does not bias one
+  // row's minimum.
+  std::vector<Query> queries;
   for (const Map& m : maps) {
-    const Timing f = timeFcl(*m.tree, w, runs);
-    const Timing b = timeFclBroadphase(*m.tree, w, runs);
-    const Timing o = timeOurs(*m.tree, w, runs);
-    if (m.multimap == nullptr) {
-      fcl_full = f;
-      fclb_full = b;
-      ours_full = o;
-    }
-    printRow(m, "FCL", f, f, fcl_full, fcl_full, false);
-    printRow(m, "FCLb", b, f, fcl_full, fclb_full, false);
-    printRow(m, "ours", o, f, fcl_full, ours_full, true);
+    queries.push_back(fclQuery(*m.tree, w));
+    queries.push_back(fclBroadphaseQuery(*m.tree, w));
+    queries.push_back(oursQuery(*m.tree, w));
+  }
+  std::vector<Timing> t(queries.size());
+  for (int run = 0; run < runs; ++run)
+    for (std::size_t q = 0; q < queries.size(); ++q) timeRun(w.poses.size(), queries[q], t[q]);
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    const Timing &f = t[3 * m], &b = t[3 * m + 1], &o = t[3 * m + 2];
+    printRow(maps[m], "FCL", f, f, t[0], t[0], false);
+    printRow(maps[m], "FCLb", b, f, t[0], t[1], false);
+    printRow(maps[m], "ours", o, f, t[0], t[2], true);
   }
 }
 
