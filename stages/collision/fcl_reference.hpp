@@ -27,7 +27,11 @@
 ///                callback here drops every cell that is not occupied (as the per-shape descent
 ///                does), runs fcl::collide(cell box, shape) — the narrow phase call of the
 ///                per-shape descent, same order — and stops the walk at the first contact.
-///   Both give the same verdict; which is faster is measured in tools/bench/collision.
+///   Both give the same verdict. Per shape is the faster way on our maps, so it is the FCL engine
+///   (tools/bench/collision/RESULTS.md: the broadphase is 20-50x slower on the full 3.2 mm map,
+///   about 3x on Multimap 1: it bounds each rotated shape by the cube around its bounding sphere
+///   and calls back for every leaf in that cube and every absent child, each a newly allocated
+///   box).
 #include <fcl/fcl.h>
 #include <octomap/OcTree.h>
 
