@@ -5,7 +5,12 @@
 // engine and map:
 //   FCL   fcl::collide() of each link's and the tool's fcl geometry against fcl::OcTree over the
 //         map (geometries made once per robot, moved per state, as a planner does; one contact,
-//         libccd), stopping at the first colliding shape
+//         libccd), stopping at the first colliding shape: one descent from the root per shape
+//   FCLb  FCL's broadphase: the state's shapes in an fcl::DynamicAABBTreeCollisionManagerd (made
+//         once per robot; per state setTransform + computeAABB per shape, manager.update()) and
+//         one manager.collide() of the fcl::OcTree against it, the octree walked node by node
+//         against the manager's AABB tree (octree_as_geometry_collide = false), stopping at the
+//         first contact (collision::FclShapeSet)
 //   ours  OctreeCollider::collides() of the state's shapes (prepared once per robot, placed per
 //         state; a robot state in one descent)
 // on the full-resolution map and, per test case, on its Multimaps: the paper's three
@@ -18,16 +23,20 @@
 //               collide with itself
 //   path sweep  a tool pose every M (default 1 mm) along the case's world path, torch down, IK
 //               nearest to the previous state (self-colliding solutions dropped)
-// Every query runs R times (default 3) and keeps its fastest time. Per engine and map: queries/s
+// Every query runs R times (default 3) and keeps its fastest time; the runs are interleaved (run r
+// of every engine on every map of the workload before run r + 1). Per engine and map: queries/s
 // (from the sum of those times), median and p99 per query, boxes tested (ours), agreement with
-// FCL on the same map, misses and false collisions against the full map, the false collisions of
-// ours split by where the obstacle it found lies (inside / outside the innermost area), and the
-// ratio FCL-full / this row (total time). Without --map the map is built as config/default.yaml
-// builds it (datasets/box_on_pallet, 3.2 mm). Release build only.
+// FCL (per shape) on the same map, misses and false collisions against the full map, the false
+// collisions of ours split by where the obstacle it found lies (inside / outside the innermost
+// area), and two ratios of total time: FCL-full (per shape) / this row, and the same engine on
+// the full map / this row (for FCLb on M1: FCL's broadphase on the full map against FCL's
+// broadphase on Multimap 1). Without --map the map is built as config/default.yaml builds it
+// (datasets/box_on_pallet, 3.2 mm). Release build only.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <random>
@@ -106,57 +115,63 @@ struct Timing {
   }
 };
 
-// Each query timed `runs` times, its fastest run kept (the machine is shared: the minimum is the
-// least disturbed measurement of the same work).
-template <typename Query>
-Timing timeQueries(std::size_t n, int runs, const Query& query) {
-  Timing t;
-  t.seconds.assign(n, std::numeric_limits<double>::infinity());
-  t.verdicts.resize(n);
-  t.voxels.resize(n);
-  for (int run = 0; run < runs; ++run) {
-    std::size_t boxes = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const bool verdict = query(i, boxes, t.voxels[i]);
-      t.seconds[i] =
-          std::min(t.seconds[i],
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      t.verdicts[i] = verdict;
-    }
-    t.boxes = boxes;
+// One engine's query of state i: its verdict; `boxes` and `voxel` are ours' counters.
+using Query = std::function<bool(std::size_t i, std::size_t& boxes, col::Voxel& voxel)>;
+
+// One run of every query, each query's time kept when it is the fastest so far (the machine is
+// shared: the minimum over runs is the least disturbed measurement of the same work).
+void timeRun(std::size_t n, const Query& query, Timing& t) {
+  if (t.seconds.empty()) {
+    t.seconds.assign(n, std::numeric_limits<double>::infinity());
+    t.verdicts.resize(n);
+    t.voxels.resize(n);
   }
-  return t;
+  std::size_t boxes = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool verdict = query(i, boxes, t.voxels[i]);
+    t.seconds[i] = std::min(
+        t.seconds[i], std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.verdicts[i] = verdict;
+  }
+  t.boxes = boxes;
 }
 
-Timing timeFcl(const octomap::OcTree& tree, const Workload& w, int runs) {
-  const col::FclOctree octree(tree);
-  std::vector<col::FclShape> fcl;
-  for (const auto& s : w.shapes) fcl.emplace_back(s);
-  return timeQueries(w.poses.size(), runs, [&](std::size_t i, std::size_t&, col::Voxel&) {
-    for (std::size_t k = 0; k < fcl.size(); ++k) {
-      fcl[k].setPose(w.poses[i][k]);
-      if (octree.collides(fcl[k])) return true;
+Query fclQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto octree = std::make_shared<const col::FclOctree>(tree);
+  auto fcl = std::make_shared<std::vector<col::FclShape>>(w.shapes.begin(), w.shapes.end());
+  return [octree, fcl, &w](std::size_t i, std::size_t&, col::Voxel&) {
+    for (std::size_t k = 0; k < fcl->size(); ++k) {
+      (*fcl)[k].setPose(w.poses[i][k]);
+      if (octree->collides((*fcl)[k])) return true;
     }
     return false;
-  });
+  };
 }
 
-Timing timeOurs(const octomap::OcTree& tree, const Workload& w, int runs) {
-  std::vector<col::PreparedGeometry> prepared;
-  for (const auto& s : w.shapes) prepared.push_back(col::prepare(s.geometry));
-  const col::OctreeCollider collider(tree);
-  std::vector<col::PlacedShape> placed;
-  return timeQueries(w.poses.size(), runs,
-                     [&](std::size_t i, std::size_t& boxes, col::Voxel& voxel) {
-                       placed.clear();
-                       for (std::size_t k = 0; k < prepared.size(); ++k)
-                         placed.push_back(col::place(prepared[k], w.poses[i][k]));
-                       const col::CollisionResult r = collider.collides(placed);
-                       boxes += r.boxes_tested;
-                       voxel = r.voxel;
-                       return r.collides;
-                     });
+Query fclBroadphaseQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto octree = std::make_shared<const col::FclOctree>(tree);
+  auto set = std::make_shared<col::FclShapeSet>(w.shapes);
+  return [octree, set, &w](std::size_t i, std::size_t&, col::Voxel&) {
+    set->setPoses(w.poses[i]);
+    return octree->collides(*set);
+  };
+}
+
+Query oursQuery(const octomap::OcTree& tree, const Workload& w) {
+  auto prepared = std::make_shared<std::vector<col::PreparedGeometry>>();
+  for (const auto& s : w.shapes) prepared->push_back(col::prepare(s.geometry));
+  auto collider = std::make_shared<const col::OctreeCollider>(tree);
+  auto placed = std::make_shared<std::vector<col::PlacedShape>>();
+  return [prepared, collider, placed, &w](std::size_t i, std::size_t& boxes, col::Voxel& voxel) {
+    placed->clear();
+    for (std::size_t k = 0; k < prepared->size(); ++k)
+      placed->push_back(col::place((*prepared)[k], w.poses[i][k]));
+    const col::CollisionResult r = collider->collides(*placed);
+    boxes += r.boxes_tested;
+    voxel = r.voxel;
+    return r.collides;
+  };
 }
 
 std::size_t count(const std::vector<bool>& a, const std::vector<bool>& b, bool va, bool vb) {
@@ -172,7 +187,7 @@ struct Map {
 };
 
 void printRow(const Map& map, const char* engine, const Timing& t, const Timing& fcl_same_map,
-              const Timing& fcl_full, bool ours) {
+              const Timing& fcl_full, const Timing& own_full, bool ours) {
   const std::size_t n = t.seconds.size();
   const std::size_t agree = count(t.verdicts, fcl_same_map.verdicts, true, true) +
                             count(t.verdicts, fcl_same_map.verdicts, false, false);
@@ -188,28 +203,38 @@ void printRow(const Map& map, const char* engine, const Timing& t, const Timing&
     }
     split = std::to_string(inside) + "/" + std::to_string(false_collisions - inside);
   }
-  std::printf("%-4s %-4s %9zu %10.0f %8.1f %8.1f %8s %6zu/%-6zu %7zu %6zu %6zu %11s %8.2f\n",
+  std::printf("%-4s %-4s %9zu %10.0f %8.1f %8.1f %8s %6zu/%-6zu %7zu %6zu %6zu %11s %8.2f %8.2f\n",
               map.name.c_str(), engine, map.tree->size(), static_cast<double>(n) / t.total(),
               t.quantile(0.5) * 1e6, t.quantile(0.99) * 1e6,
               ours ? std::to_string(t.boxes / n).c_str() : "-", agree, n,
               count(t.verdicts, t.verdicts, true, true),
               count(fcl_full.verdicts, t.verdicts, true, false), false_collisions, split.c_str(),
-              fcl_full.total() / t.total());
+              fcl_full.total() / t.total(), own_full.total() / t.total());
 }
 
 void runWorkload(const Workload& w, const std::vector<Map>& maps, int runs) {
   std::printf("\n-- %s: %zu states of %zu shapes, fastest of %d runs each\n", w.name.c_str(),
               w.poses.size(), w.shapes.size(), runs);
-  std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s\n", "map", "eng.", "nodes",
-              "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide", "misses",
-              "false", "false in/out", "vs FCL-full");
-  Timing fcl_full;
+  std::printf("%-4s %-4s %9s %10s %8s %8s %8s %13s %7s %6s %6s %11s %8s %8s\n", "map", "eng.",
+              "nodes", "queries/s", "med us", "p99 us", "boxes/q", "agree w/ FCL", "collide",
+              "misses", "false", "false in/out", "vs FCL-full", "vs own full");
+  // Per map (the full map first): FCL, FCLb, ours; the runs interleaved (run r of every engine on
+  // every map before run r + 1), so that a disturbance of the shared machine does not bias one
+  // row's minimum.
+  std::vector<Query> queries;
   for (const Map& m : maps) {
-    const Timing f = timeFcl(*m.tree, w, runs);
-    if (m.multimap == nullptr) fcl_full = f;
-    const Timing o = timeOurs(*m.tree, w, runs);
-    printRow(m, "FCL", f, f, fcl_full, false);
-    printRow(m, "ours", o, f, fcl_full, true);
+    queries.push_back(fclQuery(*m.tree, w));
+    queries.push_back(fclBroadphaseQuery(*m.tree, w));
+    queries.push_back(oursQuery(*m.tree, w));
+  }
+  std::vector<Timing> t(queries.size());
+  for (int run = 0; run < runs; ++run)
+    for (std::size_t q = 0; q < queries.size(); ++q) timeRun(w.poses.size(), queries[q], t[q]);
+  for (std::size_t m = 0; m < maps.size(); ++m) {
+    const Timing &f = t[3 * m], &b = t[3 * m + 1], &o = t[3 * m + 2];
+    printRow(maps[m], "FCL", f, f, t[0], t[0], false);
+    printRow(maps[m], "FCLb", b, f, t[0], t[1], false);
+    printRow(maps[m], "ours", o, f, t[0], t[2], true);
   }
 }
 
@@ -314,6 +339,7 @@ int main(int argc, char** argv) {
   std::printf(
       "\nagree: verdicts equal to FCL's on the same map; misses / false: against FCL on the full "
       "map (misses must be 0); false in/out (ours): the obstacle found lies in / outside the "
-      "innermost area; vs FCL-full: total time of FCL on the full map / this row's\n");
+      "innermost area; vs FCL-full: total time of FCL (per shape) on the full map / this row's; "
+      "vs own full: total time of this row's engine on the full map / this row's\n");
   return 0;
 }
