@@ -119,7 +119,8 @@ struct Convergence {
 /// `term(i, T_part_world, max_squared, H, g)` adds scene point i's weighted terms to the upper
 /// triangle (at least) of H and to g and says whether it was matched, over `threads` workers.
 /// A step needs 6 matches; a little Levenberg-Marquardt damping keeps directions the surface
-/// leaves free bounded, and more of it stops a step that turns back on the last one. Adds to result.iterations and sets result.converged; returns the pose.
+/// leaves free bounded, and more of it stops a step that turns back on the last one. Adds to
+/// result.iterations and sets result.converged; returns the pose.
 template <typename Prepare, typename Term>
 Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<IcpLevel>& schedule,
                   const Convergence& stop, int threads, Pose T_part_world, Prepare&& prepare,
@@ -163,8 +164,10 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
       H.diagonal().array() += 1e-9 * H.trace();
       // A step that turns back on the last one (Gauss-Newton overshooting where matches switch
       // between faces, e.g. on a sparse scan) raises the Marquardt damping, which halves the
-      // step along that direction; steps that go on lower it again. The iterates then close in
-      // on the minimum they bracket instead of swinging about it.
+      // step along that direction (damping 1 with H's diagonal dominant); steps that go on lower
+      // it again. The iterates then close in on the minimum they bracket instead of swinging
+      // about it. (The test compares whole 6-vectors, radians and metres alike: for parts of
+      // about a metre or less, the rotation weighs most.)
       const auto solve = [&] {
         Matrix6 damped = H;
         damped.diagonal() += damping * H.diagonal();
@@ -172,7 +175,8 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
       };
       Vector6 delta = solve();
       if (!delta.allFinite()) break;
-      if (previous.dot(delta) < -0.5 * previous.norm() * delta.norm()) {
+      const bool reversed = previous.dot(delta) < -0.5 * previous.norm() * delta.norm();
+      if (reversed) {
         damping = std::min(std::max(2.0 * damping, 1.0), 1e3);
         delta = solve();
         if (!delta.allFinite()) break;
@@ -181,7 +185,10 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
       }
       previous = delta;
       T_part_world = exponential(delta) * T_part_world;
-      if (delta.head<3>().norm() < stop.rotation_rad &&
+      // A small step has converged when it is undamped, or when it turned back on the last one:
+      // then the minimum along it lies within the step. A small damped step that goes on in
+      // the same direction may only be small because of the damping.
+      if ((damping == 0.0 || reversed) && delta.head<3>().norm() < stop.rotation_rad &&
           delta.tail<3>().norm() < stop.translation_m) {
         result.converged = true;
         break;

@@ -94,9 +94,11 @@ struct Hypothesis {
   /// Segments, where a small piece inside the model, or the model over a small piece, would
   /// otherwise fit perfectly.
   double score = 0.0;
-  /// The fine stage's fitness from this pose, where the caller refined the near-best hypotheses
-  /// to choose among them (localizePart does when the search is ambiguous).
+  /// Where the caller refined the near-best hypotheses to choose among them (localizePart does
+  /// when the search is ambiguous) and the fine stage ran from this pose: its fitness, and the
+  /// scan points it explains (fitness x the points in its crop), which the choice compares.
   std::optional<double> fine_fitness;
+  std::optional<std::size_t> fine_inliers;
 };
 
 struct GlobalResult {

@@ -7,8 +7,10 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/surface/convex_hull.h>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <limits>
@@ -151,13 +153,31 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   for (const Eigen::Vector3d& v : model.vertices) box.extend(v);
   const double diameter = box.isEmpty() ? 0.0 : box.diagonal().norm();
   fill.open_edges = openEdges(model, 1e-7 * diameter + std::numeric_limits<double>::min());
-  if (fill.open_edges == 0 || !(box.sizes().minCoeff() > 1e-9 * diameter)) {
+  // Hull and rays in float about the box's centre: a part far from its file's origin keeps its
+  // precision.
+  const Eigen::Vector3d origin =
+      box.isEmpty() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : Eigen::Vector3d(box.center());
+  TriangleModel centred = model;
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (Eigen::Vector3d& v : centred.vertices) {
+    v -= origin;
+    scatter += v * v.transpose();
+  }
+  // A flat mesh (in any orientation) has no inside, and qhull cannot make its hull.
+  const double thinnest =
+      model.vertices.empty()
+          ? 0.0
+          : std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+                                        scatter / static_cast<double>(model.vertices.size()))
+                                        .eigenvalues()
+                                        .minCoeff()));
+  if (fill.open_edges == 0 || !(thinnest > 1e-6 * diameter)) {
     if (report) *report = fill;
-    return closed;  // closed, or flat: nothing has an inside
+    return closed;
   }
 
   pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
-  for (const Eigen::Vector3d& v : model.vertices)
+  for (const Eigen::Vector3d& v : centred.vertices)
     points->push_back(pcl::PointXYZ(static_cast<float>(v.x()), static_cast<float>(v.y()),
                                     static_cast<float>(v.z())));
   pcl::ConvexHull<pcl::PointXYZ> qhull;
@@ -169,14 +189,31 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& p : hull_points) centre += p.getVector3fMap().cast<double>();
   if (!hull_points.empty()) centre /= static_cast<double>(hull_points.size());
+  const auto corner = [&](const pcl::Vertices& facet, int k) -> Eigen::Vector3d {
+    return hull_points[facet.vertices[static_cast<std::size_t>(k)]].getVector3fMap().cast<double>();
+  };
 
-  const FirstHit first_hit(model);
+  // Every piece is a triangle with edges of at most cell_m and an area of at least about an
+  // eighth of cell_m^2 (longest-edge bisection), slivers along the hull's rounded edges aside.
+  double hull_area = 0.0;
+  for (const pcl::Vertices& facet : facets)
+    if (facet.vertices.size() == 3)
+      hull_area +=
+          0.5 *
+          (corner(facet, 1) - corner(facet, 0)).cross(corner(facet, 2) - corner(facet, 0)).norm();
+  constexpr double kMaxPieces = 4e6;
+  if (8.0 * hull_area / (cell_m * cell_m) > kMaxPieces)
+    throw ConfigError("fill_openings: the mesh's convex hull (" + std::to_string(hull_area) +
+                          " m^2) would be cut into more than 4 million pieces of " +
+                          std::to_string(cell_m) + " m; sample the mesh more coarsely",
+                      Location{"", std::nullopt, "sample_spacing"});
+
+  const FirstHit first_hit(centred);
   const double offset = 1e-5 * diameter;
+  std::vector<std::array<Eigen::Vector3d, 3>> pending;
   for (const pcl::Vertices& facet : facets) {
     if (facet.vertices.size() != 3) continue;
-    Eigen::Vector3d a = hull_points[facet.vertices[0]].getVector3fMap().cast<double>();
-    Eigen::Vector3d b = hull_points[facet.vertices[1]].getVector3fMap().cast<double>();
-    Eigen::Vector3d c = hull_points[facet.vertices[2]].getVector3fMap().cast<double>();
+    Eigen::Vector3d a = corner(facet, 0), b = corner(facet, 1), c = corner(facet, 2);
     Eigen::Vector3d normal = (b - a).cross(c - a);
     if (!(normal.norm() > 0.0)) continue;
     normal.normalize();
@@ -184,31 +221,41 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
       std::swap(b, c);
       normal = -normal;
     }
-    // The facet cut into n^2 triangles with edges of at most cell_m, wound like the facet.
-    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    const int n = std::max(1, static_cast<int>(std::ceil(longest / cell_m)));
-    const auto at = [&](int i, int j) -> Eigen::Vector3d {
-      return a + (b - a) * (static_cast<double>(i) / n) + (c - a) * (static_cast<double>(j) / n);
-    };
-    const auto add = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
-                         const Eigen::Vector3d& r) {
-      const Eigen::Vector3d mid = (p + q + r) / 3.0;
+    pending.assign(1, {a, b, c});
+    while (!pending.empty()) {
+      std::array<Eigen::Vector3d, 3> t = pending.back();
+      pending.pop_back();
+      // Split the longest edge at its middle, keeping the winding: (p, q, r) -> (p, m, r),
+      // (m, q, r) with the longest edge p-q.
+      int longest = 0;
+      double length = 0.0;
+      for (int k = 0; k < 3; ++k)
+        if (const double l = (t[(k + 1) % 3] - t[k]).norm(); l > length) {
+          length = l;
+          longest = k;
+        }
+      if (length > cell_m) {
+        const Eigen::Vector3d& p = t[longest];
+        const Eigen::Vector3d& q = t[(longest + 1) % 3];
+        const Eigen::Vector3d& r = t[(longest + 2) % 3];
+        const Eigen::Vector3d m = 0.5 * (p + q);
+        pending.push_back({m, q, r});
+        pending.push_back({p, m, r});
+        continue;
+      }
+      const Eigen::Vector3d mid = (t[0] + t[1] + t[2]) / 3.0;
       const long long hit = first_hit(mid + offset * normal, -normal, 2.0 * diameter + offset);
-      if (hit < 0) return;  // the ray leaves the model without meeting it: no inside here
+      // Meeting nothing, the ray went through a hole of the part (a pipe's end): left open.
+      if (hit < 0) continue;
       // Seen from behind: the ray, going in, meets a face whose outside points further in.
       if (unitNormal(model, model.triangles[static_cast<std::size_t>(hit)]).dot(-normal) <= 0.0)
-        return;
+        continue;
       const int base = static_cast<int>(closed.vertices.size());
-      closed.vertices.insert(closed.vertices.end(), {p, q, r});
+      for (const Eigen::Vector3d& v : t) closed.vertices.push_back(v + origin);
       closed.triangles.emplace_back(base, base + 1, base + 2);
       ++fill.added_triangles;
-      fill.added_area_m2 += 0.5 * (q - p).cross(r - p).norm();
-    };
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; i + j < n; ++j) {
-        add(at(i, j), at(i + 1, j), at(i, j + 1));
-        if (i + j < n - 1) add(at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
-      }
+      fill.added_area_m2 += 0.5 * (t[1] - t[0]).cross(t[2] - t[0]).norm();
+    }
   }
   if (report) *report = fill;
   return closed;

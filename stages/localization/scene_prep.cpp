@@ -153,6 +153,10 @@ PreparedScene prepareScene(const std::vector<Eigen::Vector3d>& scene,
     point_origins = origins;
   }
   result.points_after_crop = points.size();
+  if (points.size() < points.capacity() / 2) {  // do not keep a whole scan's memory for a crop
+    points.shrink_to_fit();
+    point_origins.shrink_to_fit();
+  }
 
   if (options.remove_plane && options.known_plane) {
     result.plane_points_removed =

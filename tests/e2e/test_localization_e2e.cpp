@@ -144,7 +144,24 @@ TEST_P(LocalizeStage, BadKeysAreNamedInTheStagesTerms) {
   EXPECT_THAT(error("plane_distance: 0 mm"), HasSubstr("plane_distance"));
   EXPECT_THAT(error("plane_max_angle: 100 deg"), HasSubstr("plane_max_angle"));
   EXPECT_THAT(error("level_voxels: [8 mm, 4 mm]"), HasSubstr("level_correspondences"));
+  EXPECT_THAT(error("convergence_translation: 0 mm"), HasSubstr("convergence_translation"));
+  EXPECT_THAT(error("convergence_rotation: -1 deg"), HasSubstr("convergence_rotation"));
+  EXPECT_THAT(error("fill_openings: maybe"), HasSubstr("fill_openings"));
   EXPECT_EQ(error("initial: global\nglobal_search_box: [-1, -1, 0, 1, 1, 1]"), "no error");
+}
+
+TEST(LocalizeConfig, ConvergenceAndFillKeysReachTheAlgorithms) {
+  const test::TempDir dir;
+  const auto file = test::writeFile(
+      dir.path() / "keys.yaml",
+      "convergence_translation: 0.01 mm\nconvergence_rotation: 0.01 deg\nfill_openings: true\n");
+  const ConfigSource source(file.string());
+  ConfigReader reader(YamlNode::loadFile(file.string()), source, "", "", dir.path());
+  const auto config = readConfig<LocalizeIcpConfig>(reader);
+  EXPECT_DOUBLE_EQ(config.icp.convergence_translation_m, 1e-5);
+  EXPECT_NEAR(config.icp.convergence_rotation_rad, 0.01 * M_PI / 180.0, 1e-15);
+  EXPECT_TRUE(config.fill_openings);
+  EXPECT_FALSE(LocalizeIcpConfig{}.fill_openings);
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, LocalizeStage, ::testing::Values("localize.icp", "localize.gicp"),

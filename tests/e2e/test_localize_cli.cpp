@@ -13,17 +13,20 @@
 namespace cellmap {
 namespace {
 
-// The 0.1 m cube [-0.05, 0.05]^3 as an ASCII PLY, triangles counter-clockwise seen from outside.
-void writeCube(const std::filesystem::path& file) {
+// The 0.1 m cube [-0.05, 0.05]^3 as an ASCII PLY, triangles counter-clockwise seen from outside;
+// without its top (z = 0.05) if asked.
+void writeCube(const std::filesystem::path& file, bool with_top = true) {
   std::ofstream out(file);
   out << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
-         "property float z\nelement face 12\nproperty list uchar int vertex_index\nend_header\n";
+         "property float z\nelement face "
+      << (with_top ? 12 : 10) << "\nproperty list uchar int vertex_index\nend_header\n";
   for (int i = 0; i < 8; ++i)
     out << (i & 1 ? 0.05 : -0.05) << " " << (i & 2 ? 0.05 : -0.05) << " " << (i & 4 ? 0.05 : -0.05)
         << "\n";
   for (const char* f : {"0 2 3", "0 3 1", "4 5 7", "4 7 6", "0 1 5", "0 5 4", "2 6 7", "2 7 3",
                         "0 4 6", "0 6 2", "1 3 7", "1 7 5"})
-    out << "3 " << f << "\n";
+    if (with_top || (std::string(f) != "4 5 7" && std::string(f) != "4 7 6"))
+      out << "3 " << f << "\n";
 }
 
 // The scan: the cube's top face every 2.5 mm.
@@ -67,21 +70,35 @@ TEST(LocalizeCli, AViewpointLimitsTheModelToTheFacesSeenFromIt) {
   EXPECT_GT(n_above * 12, n_all) << n_above << " of " << n_all;
 }
 
+long partDots(const std::string& out) {
+  std::smatch m;
+  if (!std::regex_search(out, m, std::regex("drew ([0-9]+) of the part's ([0-9]+) surface dots")))
+    return -1;
+  return std::stol(m[2]);
+}
+
 TEST(RenderCli, AScanIsDrawnAsTheVoxelsItsPointsHitWithTheModelOnTop) {
   const test::TempDir dir;
-  writeCube(dir.path() / "cube.ply");
+  writeCube(dir.path() / "cube.ply", /*with_top=*/false);
   writeTopScan(dir.path() / "scan.ply");
   test::writeFile(dir.path() / "pose.yaml",
                   "T_world_part: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n");
+  // Looking down on the cube without its top: the filled top faces the camera.
   const std::string args = "render " + (dir.path() / "scan.ply").string() + " --model " +
                            (dir.path() / "cube.ply").string() + " --pose " +
-                           (dir.path() / "pose.yaml").string() + " --fill-openings -o ";
+                           (dir.path() / "pose.yaml").string() +
+                           " --elevation 90 --model-spacing 0.005 -o ";
   const auto picture = dir.path() / "scan.png";
-  const test::CliRun run = test::runCli(CELLMAP_EXE, args + picture.string());
+  const test::CliRun run = test::runCli(CELLMAP_EXE, args + picture.string() + " --fill-openings");
   ASSERT_EQ(run.code, 0) << run.out;
   // 41 x 41 points 2.5 mm apart: one 2 mm voxel each.
   EXPECT_NE(run.out.find("drew 1681 of 1681 occupied leaves"), std::string::npos) << run.out;
   EXPECT_GT(std::filesystem::file_size(picture), 1000U);
+  // The filled top: 0.01 m^2 at one dot per 25 mm^2 (the sampler draws area / spacing^2 dots).
+  const test::CliRun open = test::runCli(CELLMAP_EXE, args + (dir.path() / "open.png").string());
+  ASSERT_EQ(open.code, 0) << open.out;
+  ASSERT_GE(partDots(open.out), 0) << open.out;
+  EXPECT_NEAR(partDots(run.out) - partDots(open.out), 400, 2) << run.out << open.out;
 
   const auto not_written = dir.path() / "bad.png";
   const test::CliRun bad =

@@ -63,7 +63,9 @@ TEST(LocalizeSick, FindsTheHousingLyingLensDownOnThePlate) {
   const Eigen::Matrix3d R = r.T_world_part.rotation();
   EXPECT_LT(R.col(0).z(), -0.98) << "lens direction " << R.col(0).transpose();
   const double axis_deg = std::atan2(R.col(2).y(), R.col(2).x()) * 180.0 / M_PI;
-  EXPECT_LT(std::abs(std::remainder(axis_deg - 28.8, 180.0)), 6.0) << axis_deg;
+  // The turn about the vertical is the loosest: the plate shows 56 mm of the back's 63 mm width
+  // (its edges fall between the camera's pixels), so the back can turn a few degrees within it.
+  EXPECT_LT(std::abs(std::remainder(axis_deg - 28.8, 180.0)), 10.0) << axis_deg;
   Eigen::AlignedBox3d box;
   for (const Eigen::Vector3d& v : mesh.vertices) box.extend(v);
   const Eigen::Vector3d centre = r.T_world_part * box.center();
@@ -78,9 +80,11 @@ TEST(LocalizeSick, FindsTheHousingLyingLensDownOnThePlate) {
   ASSERT_GE(pose.global->hypotheses.size(), 2U);
   const Hypothesis& a = pose.global->hypotheses[0];
   const Hypothesis& b = pose.global->hypotheses[1];
-  ASSERT_TRUE(a.fine_fitness && b.fine_fitness);
+  ASSERT_TRUE(a.fine_inliers && b.fine_inliers);
   EXPECT_LT(a.T_world_part.rotation().col(2).dot(b.T_world_part.rotation().col(2)), -0.9);
-  EXPECT_NEAR(*a.fine_fitness, *b.fine_fitness, 0.1 * std::max(*a.fine_fitness, *b.fine_fitness));
+  const auto na = static_cast<double>(*a.fine_inliers), nb = static_cast<double>(*b.fine_inliers);
+  EXPECT_NEAR(na, nb, 0.1 * std::max(na, nb));
+  std::cout << "the two ends: " << na << " and " << nb << " scan points explained\n";
 }
 
 // The placement the scan shows, as a cell layout would give it: lens down, the long side along
@@ -124,6 +128,10 @@ TEST(LocalizeSick, FromTheLayoutsStartWithAnyCropMargin) {
     EXPECT_LT(r.T_world_part.rotation().col(0).z(), -0.98) << margin;
     const Eigen::Vector3d centre = r.T_world_part * partBox(mesh).center();
     EXPECT_LT((centre.head<2>() - Eigen::Vector2d(0.0447, 0.0146)).norm(), 0.008) << margin;
+    const Eigen::Matrix3d R = r.T_world_part.rotation();
+    EXPECT_LT(std::abs(std::remainder(std::atan2(R(1, 2), R(0, 2)) * 180.0 / M_PI - 28.8, 180.0)),
+              10.0)
+        << margin;
   }
 }
 

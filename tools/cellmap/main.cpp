@@ -252,7 +252,12 @@ int renderCommand(RenderArgs a) {
     const cellmap::SamplingOptions seen{
         a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
     cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
-    if (a.fill_openings) mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
+    if (a.fill_openings) try {
+        mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
+      } catch (const cellmap::ConfigError& e) {
+        throw cellmap::ConfigError(e.message() + " (pieces of twice --model-spacing)",
+                                   cellmap::Location{"--model-spacing", std::nullopt, {}});
+      }
     for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
       a.options.points.push_back(T * p);
   }
@@ -260,6 +265,9 @@ int renderCommand(RenderArgs a) {
   const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);
   spdlog::info("drew {} of {} occupied leaves in {} voxel sizes in {:.2f} s -> {}",
                stats.leaves_drawn, stats.leaves_occupied, stats.sizes.size(), stats.seconds, a.out);
+  if (!a.model.empty())
+    spdlog::info("drew {} of the part's {} surface dots", stats.points_drawn,
+                 a.options.points.size());
   if (!a.options.solids.empty())
     spdlog::info("drew {} of {} robot shapes ({} pixels visible)", stats.solids_drawn,
                  a.options.solids.size(), stats.solid_pixels);
@@ -329,22 +337,24 @@ int localizeCommand(const LocalizeArgs& a) {
   } else {
     const cellmap::Pose& T_start = pose.T_world_part_initial;
     if (pose.global) {
-      std::string refined;  // the near-best poses' fine fitness, where the fine stage chose
+      std::string refined;  // the near-best poses' fine results, where the fine stage chose
       for (const cellmap::Hypothesis& h : pose.global->hypotheses)
-        if (h.fine_fitness) {
-          char value[32];
-          std::snprintf(value, sizeof value, "%s%.3f", refined.empty() ? "" : ", ",
-                        *h.fine_fitness);
+        if (h.fine_fitness && h.fine_inliers) {
+          char value[64];
+          std::snprintf(value, sizeof value, "%s%zu points (fitness %.3f)",
+                        refined.empty() ? "" : ", ", *h.fine_inliers, *h.fine_fitness);
           refined += value;
         }
       std::string verdict;
       if (pose.global->ambiguous && refined.empty())
         verdict = ", AMBIGUOUS (the nominal pose, if given, picked)";
       else if (pose.global->ambiguous)
-        verdict = ", AMBIGUOUS even after the fine stage (its fitness from the near-best poses: " +
-                  refined + "; the nominal pose, if given, picked)";
+        verdict =
+            ", AMBIGUOUS even after the fine stage (scan points it explains from the "
+            "near-best poses: " +
+            refined + "; the nominal pose, if given, picked)";
       else if (!refined.empty())
-        verdict = ", the near-best refined (fine fitness " + refined + ") and the best taken";
+        verdict = ", the near-best refined (" + refined + ") and the best taken";
       std::printf("global search: fitness %.4f, %zu distinct poses%s, %.2f s\n",
                   pose.global->fitness, pose.global->hypotheses.size(), verdict.c_str(),
                   pose.global->seconds);
@@ -482,7 +492,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   rd->add_flag("--fill-openings", rargs.fill_openings,
-               "close an open mesh first, as localization's fill_openings does");
+               "close an open mesh first, as localization's fill_openings does (pieces of "
+               "twice --model-spacing)");
   cellmap::cli::addRenderRobotOptions(*rd, rargs.robot);
 
   auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");

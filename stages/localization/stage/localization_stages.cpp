@@ -45,8 +45,10 @@ nlohmann::json toJson(const PartPose& pose) {
                             {"coverage", h.coverage},
                             {"score", h.score}});
     for (std::size_t i = 0; i < pose.global->hypotheses.size(); ++i)
-      if (pose.global->hypotheses[i].fine_fitness)
-        hypotheses[i]["fine_fitness"] = *pose.global->hypotheses[i].fine_fitness;
+      if (const Hypothesis& h = pose.global->hypotheses[i]; h.fine_fitness && h.fine_inliers) {
+        hypotheses[i]["fine_fitness"] = *h.fine_fitness;
+        hypotheses[i]["fine_inliers"] = *h.fine_inliers;
+      }
     j["global"] = {{"fitness", pose.global->fitness},
                    {"coverage", pose.global->coverage},
                    {"segments", pose.global->segments},
@@ -210,7 +212,7 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
   OpeningFill fill;
   const TriangleModel model =
       config.fill_openings
-          // Pieces twice the sample spacing, but no more than about 10^5 rays on a large part.
+          // Pieces twice the sample spacing, but at least 1/256 of a large part's diagonal.
           ? fillOpenings(
                 mesh,
                 std::max(2.0 * config.sampling.spacing_m, partBox(mesh).diagonal().norm() / 256.0),
@@ -335,21 +337,28 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
 
   FineRun run;
   if (pose.global && pose.global->ambiguous) {
-    // The search's scores are close: refine each near-best pose and choose by the fine fitness,
-    // which tells apart what the coarse voxels could not (a part lying on one end or the other).
+    // The search's scores are close: refine each near-best pose and choose by the scan points
+    // the fine stage explains, which tells apart what the coarse voxels could not (a part lying
+    // on one end or the other). Each run crops around its own pose, so the count, not the
+    // fraction of its crop, is what compares.
     GlobalResult& g = *pose.global;
     const double bar = (1.0 - config.global.ambiguity_tolerance) * g.hypotheses.front().score;
-    std::vector<double> fitness;
+    std::vector<double> inliers;
     std::vector<Pose> starts;
     std::vector<FineRun> runs;
     for (Hypothesis& h : g.hypotheses) {
       if (h.score < bar) break;
       runs.push_back(fine(h.T_world_part));
-      h.fine_fitness = runs.back().result ? runs.back().result->fitness : 0.0;
-      fitness.push_back(*h.fine_fitness);
+      const FineRun& r = runs.back();
+      if (r.result) {
+        h.fine_fitness = r.result->fitness;
+        h.fine_inliers = static_cast<std::size_t>(
+            std::llround(r.result->fitness * static_cast<double>(r.prepared.points.size())));
+      }
+      inliers.push_back(h.fine_inliers ? static_cast<double>(*h.fine_inliers) : 0.0);
       starts.push_back(h.T_world_part);
     }
-    const std::size_t chosen = chooseNearBest(fitness, starts, config.global, nominal, g.ambiguous);
+    const std::size_t chosen = chooseNearBest(inliers, starts, config.global, nominal, g.ambiguous);
     const Hypothesis& h = g.hypotheses[chosen];
     g.T_world_part = h.T_world_part;
     g.fitness = h.fitness;

@@ -250,6 +250,31 @@ TEST(Global, SymmetricBoxIsAmbiguousAndTheNominalPicks) {
   EXPECT_TRUE(test::poseNear(turned.T_world_part, T_turned, 0.01, 10.0 * kDeg));
 }
 
+TEST(Global, ChooseNearBestTakesTheBestOrAmongTheNearBestTheNominal) {
+  GlobalOptions options;  // ambiguity_tolerance 0.1, distinct at 10 mm / 10 deg
+  const auto at = [](double x) {
+    Pose T = Pose::Identity();
+    T.translation() = Eigen::Vector3d(x, 0, 0);
+    return T;
+  };
+  const std::vector<Pose> poses{at(0.0), at(0.1), at(0.2)};
+  bool ambiguous = true;
+  // One clear best, wherever it stands.
+  EXPECT_EQ(chooseNearBest({0.5, 1.0, 0.2}, poses, options, std::nullopt, ambiguous), 1U);
+  EXPECT_FALSE(ambiguous);
+  EXPECT_EQ(chooseNearBest({0.5, 1.0, 0.2}, poses, options, at(0.0), ambiguous), 1U);
+  EXPECT_FALSE(ambiguous);
+  // 0.95 is within 10 % of 1.0: ambiguous; the nominal picks, without one the best is taken.
+  EXPECT_EQ(chooseNearBest({0.95, 1.0, 0.2}, poses, options, std::nullopt, ambiguous), 1U);
+  EXPECT_TRUE(ambiguous);
+  EXPECT_EQ(chooseNearBest({0.95, 1.0, 0.2}, poses, options, at(0.01), ambiguous), 0U);
+  EXPECT_TRUE(ambiguous);
+  // Not near-best, so never picked, however near the nominal.
+  EXPECT_EQ(chooseNearBest({0.95, 1.0, 0.2}, poses, options, at(0.2), ambiguous), 1U);
+  EXPECT_THROW((void)chooseNearBest({}, {}, options, std::nullopt, ambiguous), Error);
+  EXPECT_THROW((void)chooseNearBest({1.0}, poses, options, std::nullopt, ambiguous), Error);
+}
+
 TEST(Global, InvalidInputsAndOptions) {
   const test::TempDir dir;
   const SampledModel model =
