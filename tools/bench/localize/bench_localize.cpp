@@ -1,4 +1,4 @@
-// bench_localize [--runs N]
+// bench_localize [--runs N] [--threads T]
 //
 // Side by side in one run, on the same scene, model and start (20 mm and 10 degrees off the truth)
 // and with the same coarse-to-fine correspondence distances (the IcpOptions default schedule,
@@ -14,7 +14,9 @@
 // absent). Scenes: one-sided dense samples of the mesh with 0.1 mm noise, ~0.1 M and ~1 M
 // points, and the real bunny scans where present. Per method: median wall time of the whole call
 // (model kd-tree and covariances included), translation and rotation error against the truth,
-// and for our methods the ratio of the faster PCL method's time to ours.
+// and for our methods the ratio of the faster PCL method's time to ours. Ours run on every
+// hardware thread by default (as the stage does), PCL's ICP and GICP on one; --threads 1 runs
+// ours on one too.
 // GCC 12 reports a false -Warray-bounds inside Eigen's SSE loads when PCL's SVD transformation
 // estimation instantiates Eigen::umeyama for float (a known GCC/Eigen issue); the state must be set
 // before Eigen is first included, as the warning is located in the inlined header code.
@@ -163,10 +165,12 @@ Row timed(const std::string& method, int runs, const Pose& T_truth,
 }
 
 void benchmark(const Scene& scene, const cellmap::TriangleModel& mesh, const SampledModel& model,
-               int runs) {
+               int runs, int threads) {
   const Pose start = perturbed(scene.T_world_part);
-  const cellmap::IcpOptions icp_options;
-  const cellmap::GicpOptions gicp_options;
+  cellmap::IcpOptions icp_options;
+  icp_options.threads = threads;
+  cellmap::GicpOptions gicp_options;
+  gicp_options.threads = threads;
   std::vector<Row> rows;
   rows.push_back(timed("ours ICP", runs, scene.T_world_part, [&] {
     return cellmap::align(scene.points, model, start, icp_options).T_world_part;
@@ -215,8 +219,13 @@ void benchmark(const Scene& scene, const cellmap::TriangleModel& mesh, const Sam
 
 int main(int argc, char** argv) {
   int runs = 3;
-  for (int i = 1; i + 1 < argc; ++i)
+  int threads = 0;  // ours: 0 = every hardware thread (the default); PCL's ICP and GICP use one
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--runs") runs = std::max(1, std::atoi(argv[i + 1]));
+    if (std::string(argv[i]) == "--threads") threads = std::max(0, std::atoi(argv[i + 1]));
+  }
+  std::printf("our threads: %d (%s)\n", cellmap::alignment::threadCount(threads),
+              threads == 0 ? "every hardware thread, the default" : "--threads");
 
   const std::filesystem::path bunny = std::filesystem::path(CELLMAP_SHARED_DATA) / "stanford_bunny";
   const std::filesystem::path mesh_path = bunny / "reconstruction" / "bun_zipper.ply";
@@ -229,7 +238,7 @@ int main(int argc, char** argv) {
   T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 1, 0.3).normalized()).matrix();
   T.translation() = Eigen::Vector3d(0.4, -0.2, 0.9);
   for (const std::size_t count : {std::size_t{100000}, std::size_t{1000000}})
-    benchmark(syntheticScene(mesh, count, T), mesh, model, runs);
+    benchmark(syntheticScene(mesh, count, T), mesh, model, runs, threads);
 
   if (have_bunny)
     for (const std::string scan : {"bun000", "bun045", "bun090", "bun315"}) {
@@ -238,7 +247,7 @@ int main(int argc, char** argv) {
       Scene scene{scan, cellmap::stanford::readAsciiPlyVertices(bunny / "data" / (scan + ".ply")),
                   truth.value_or(Pose::Identity())};
       if (scene.points.empty() || !truth) continue;
-      benchmark(scene, mesh, model, runs);
+      benchmark(scene, mesh, model, runs, threads);
     }
   return 0;
 }
