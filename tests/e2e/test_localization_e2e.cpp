@@ -161,7 +161,8 @@ TEST(LocalizeConfig, ConvergenceAndFillKeysReachTheAlgorithms) {
   EXPECT_DOUBLE_EQ(config.icp.convergence_translation_m, 1e-5);
   EXPECT_NEAR(config.icp.convergence_rotation_rad, 0.01 * M_PI / 180.0, 1e-15);
   EXPECT_TRUE(config.fill_openings);
-  EXPECT_FALSE(LocalizeIcpConfig{}.fill_openings);
+  const LocalizeIcpConfig defaults;
+  EXPECT_FALSE(defaults.fill_openings);
 }
 
 INSTANTIATE_TEST_SUITE_P(Both, LocalizeStage, ::testing::Values("localize.icp", "localize.gicp"),
