@@ -152,6 +152,9 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   Eigen::AlignedBox3d box;
   for (const Eigen::Vector3d& v : model.vertices) box.extend(v);
   const double diameter = box.isEmpty() ? 0.0 : box.diagonal().norm();
+  // A hull of diameter d has at most pi d^2 of surface: with pieces of d / 256 or more, at most
+  // about 1.6 million of them.
+  cell_m = std::max(cell_m, diameter / 256.0);
   fill.open_edges = openEdges(model, 1e-7 * diameter + std::numeric_limits<double>::min());
   // Hull and rays in float about the box's centre: a part far from its file's origin keeps its
   // precision.
@@ -192,21 +195,6 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   const auto corner = [&](const pcl::Vertices& facet, int k) -> Eigen::Vector3d {
     return hull_points[facet.vertices[static_cast<std::size_t>(k)]].getVector3fMap().cast<double>();
   };
-
-  // Every piece is a triangle with edges of at most cell_m and an area of at least about an
-  // eighth of cell_m^2 (longest-edge bisection), slivers along the hull's rounded edges aside.
-  double hull_area = 0.0;
-  for (const pcl::Vertices& facet : facets)
-    if (facet.vertices.size() == 3)
-      hull_area +=
-          0.5 *
-          (corner(facet, 1) - corner(facet, 0)).cross(corner(facet, 2) - corner(facet, 0)).norm();
-  constexpr double kMaxPieces = 4e6;
-  if (8.0 * hull_area / (cell_m * cell_m) > kMaxPieces)
-    throw ConfigError("fill_openings: the mesh's convex hull (" + std::to_string(hull_area) +
-                          " m^2) would be cut into more than 4 million pieces of " +
-                          std::to_string(cell_m) + " m; sample the mesh more coarsely",
-                      Location{"", std::nullopt, "sample_spacing"});
 
   const FirstHit first_hit(centred);
   const double offset = 1e-5 * diameter;

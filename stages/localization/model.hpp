@@ -30,15 +30,15 @@ struct OpeningFill {
 };
 
 /// Closes the openings of an open mesh, such as a CAD export of only the faces seen from one
-/// side: the model's convex hull is cut into pieces with edges of at most `cell_m` (longest-edge
-/// bisection), and a piece is added where a ray from it into the model first meets a face from
-/// behind, i.e. where one looks through the hull into the inside of the mesh. Where the ray
-/// meets a face from outside (the mesh's own surface, or a concave pocket of a closed mesh),
-/// nothing is added, so a closed mesh comes back unchanged; where it meets nothing, it went
-/// through a hole of the part (a pipe's end), which stays open. The pieces lie on the hull, so an
-/// opening is closed by the plane spanned by its rim, not by whatever surface the CAD part has.
-/// A flat mesh comes back unchanged. Throws ConfigError if cell_m is not positive, or if the hull
-/// would need more than 4 million pieces.
+/// side: the model's convex hull is cut into pieces with edges of at most `cell_m`, or 1/256 of
+/// the model's diagonal where that is larger (longest-edge bisection), and a piece is added where a
+/// ray from it into the model first meets a face from behind, i.e. where one looks through the hull
+/// into the inside of the mesh. Where the ray meets a face from outside (the mesh's own surface, or
+/// a concave pocket of a closed mesh), nothing is added, so a closed mesh comes back unchanged;
+/// where it meets nothing, it went through a hole of the part (a pipe's end), which stays open. The
+/// pieces lie on the hull, so an opening is closed by the plane spanned by its rim, not by whatever
+/// surface the CAD part has. A flat mesh comes back unchanged. Throws ConfigError if cell_m is not
+/// positive.
 [[nodiscard]] TriangleModel fillOpenings(const TriangleModel& model, double cell_m,
                                          OpeningFill* report = nullptr);
 

@@ -57,7 +57,7 @@ TEST(LocalizeCli, AViewpointLimitsTheModelToTheFacesSeenFromIt) {
                              (dir.path() / "start.yaml").string() + " --config " +
                              (dir.path() / "config.yaml").string() + " --json -o ";
   const test::CliRun all =
-      test::runCli(CELLMAP_EXE, "localize " + common + (dir.path() / "a.yaml").string());
+      test::cellmapCli("localize " + common + (dir.path() / "a.yaml").string());
   const test::CliRun above = test::runCli(
       CELLMAP_EXE, "localize " + common + (dir.path() / "b.yaml").string() + " --viewpoint 0 0 1");
   ASSERT_EQ(all.code, 0) << all.out;
@@ -89,20 +89,19 @@ TEST(RenderCli, AScanIsDrawnAsTheVoxelsItsPointsHitWithTheModelOnTop) {
                            (dir.path() / "pose.yaml").string() +
                            " --elevation 90 --model-spacing 0.005 -o ";
   const auto picture = dir.path() / "scan.png";
-  const test::CliRun run = test::runCli(CELLMAP_EXE, args + picture.string() + " --fill-openings");
+  const test::CliRun run = test::cellmapCli(args + picture.string() + " --fill-openings");
   ASSERT_EQ(run.code, 0) << run.out;
   // 41 x 41 points 2.5 mm apart: one 2 mm voxel each.
   EXPECT_NE(run.out.find("drew 1681 of 1681 occupied leaves"), std::string::npos) << run.out;
   EXPECT_GT(std::filesystem::file_size(picture), 1000U);
   // The filled top: 0.01 m^2 at one dot per 25 mm^2 (the sampler draws area / spacing^2 dots).
-  const test::CliRun open = test::runCli(CELLMAP_EXE, args + (dir.path() / "open.png").string());
+  const test::CliRun open = test::cellmapCli(args + (dir.path() / "open.png").string());
   ASSERT_EQ(open.code, 0) << open.out;
   ASSERT_GE(partDots(open.out), 0) << open.out;
   EXPECT_NEAR(partDots(run.out) - partDots(open.out), 400, 2) << run.out << open.out;
 
   const auto not_written = dir.path() / "bad.png";
-  const test::CliRun bad =
-      test::runCli(CELLMAP_EXE, args + not_written.string() + " --cloud-voxel 0");
+  const test::CliRun bad = test::cellmapCli(args + not_written.string() + " --cloud-voxel 0");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.out.find("--cloud-voxel"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(not_written));

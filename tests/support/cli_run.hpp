@@ -25,4 +25,9 @@ inline CliRun runCli(const std::string& executable, const std::string& args) {
   return r;
 }
 
+#ifdef CELLMAP_EXE
+/// `cellmap args`, the command line this test target is built against (CELLMAP_EXE).
+inline CliRun cellmapCli(const std::string& args) { return runCli(CELLMAP_EXE, args); }
+#endif
+
 }  // namespace cellmap::test

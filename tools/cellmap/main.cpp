@@ -222,10 +222,8 @@ int renderCommand(RenderArgs a) {
     if (!(std::isfinite(a.cloud_voxel_m) && a.cloud_voxel_m > 0.0))
       throw cellmap::ConfigError("must be a positive length in m",
                                  cellmap::Location{"--cloud-voxel", std::nullopt, {}});
-    const cellmap::PointFile cloud =
-        cellmap::readPointFile(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0);
     tree = std::make_unique<octomap::OcTree>(a.cloud_voxel_m);
-    for (const Eigen::Vector3d& p : cloud.points)
+    for (const Eigen::Vector3d& p : cellmap::readPoints(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0))
       tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
                                         static_cast<float>(p.z())),
                        true, true);
@@ -252,12 +250,7 @@ int renderCommand(RenderArgs a) {
     const cellmap::SamplingOptions seen{
         a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
     cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
-    if (a.fill_openings) try {
-        mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
-      } catch (const cellmap::ConfigError& e) {
-        throw cellmap::ConfigError(e.message() + " (pieces of twice --model-spacing)",
-                                   cellmap::Location{"--model-spacing", std::nullopt, {}});
-      }
+    if (a.fill_openings) mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
     for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
       a.options.points.push_back(T * p);
   }

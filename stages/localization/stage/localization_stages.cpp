@@ -211,13 +211,7 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
   PartPose pose;
   OpeningFill fill;
   const TriangleModel model =
-      config.fill_openings
-          // Pieces twice the sample spacing, but at least 1/256 of a large part's diagonal.
-          ? fillOpenings(
-                mesh,
-                std::max(2.0 * config.sampling.spacing_m, partBox(mesh).diagonal().norm() / 256.0),
-                &fill)
-          : mesh;
+      config.fill_openings ? fillOpenings(mesh, 2.0 * config.sampling.spacing_m, &fill) : mesh;
   if (stats && config.fill_openings) {
     (*stats)["model_open_edges"] = fill.open_edges;
     (*stats)["model_fill_area_m2"] = fill.added_area_m2;

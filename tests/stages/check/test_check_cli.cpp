@@ -20,8 +20,7 @@ namespace fs = std::filesystem;
 const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
 
 using test::CliRun;
-
-CliRun cellmap(const std::string& args) { return test::runCli(CELLMAP_EXE, args); }
+const auto cellmap = test::cellmapCli;
 
 class CheckCli : public ::testing::Test {
  protected:

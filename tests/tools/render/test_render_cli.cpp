@@ -19,8 +19,7 @@ namespace fs = std::filesystem;
 const fs::path kArm = test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml";
 
 using test::CliRun;
-
-CliRun cellmap(const std::string& args) { return test::runCli(CELLMAP_EXE, args); }
+const auto cellmap = test::cellmapCli;
 
 /// Pixels that are neither the white background nor a pure grey: the voxels' palette colours.
 /// The robot's link and tool colours are bluish greys; counted apart.
