@@ -5,6 +5,9 @@ project(cellmap VERSION 0.1.0 LANGUAGES C CXX)
 option(CELLMAP_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(CELLMAP_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(CELLMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
+# The readers' fuzz targets as libFuzzer binaries (clang; tools/fuzz/run.sh sets it up). Off: they
+# are plain executables that replay their regression corpus under CTest.
+option(CELLMAP_FUZZ "Build tools/fuzz as libFuzzer targets (clang, ASan + UBSan)" OFF)
 
 include(tools/cmake/cellmap_target.cmake)
 

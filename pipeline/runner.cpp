@@ -281,7 +281,7 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
       }
       throw Error(std::string(e.what()) + "\n(the earlier outputs in " + plan.output.string() +
                       " are untouched" + where_report + ")",
-                  Location{{}, std::nullopt, s.label});
+                  Location{{}, std::nullopt, s.label}, static_cast<Exit>(exitCode(e)));
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

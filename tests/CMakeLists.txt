@@ -15,6 +15,7 @@ add_subdirectory(stages/check)
 add_subdirectory(tools/simulator)
 add_subdirectory(tools/render)
 add_subdirectory(e2e)
+add_subdirectory(bad_input)
 
 # One .clang-format for every source (STYLE 15), checked with the rest of the tests.
 find_program(CLANG_FORMAT clang-format)

@@ -18,9 +18,15 @@ std::string compose(const std::string& message, const Location& where) {
 }
 }  // namespace
 
-Error::Error(std::string message, Location where)
+Error::Error(std::string message, Location where, Exit exit)
     : std::runtime_error(compose(message, where)),
       message_(std::move(message)),
-      where_(std::move(where)) {}
+      where_(std::move(where)),
+      exit_(exit) {}
+
+int exitCode(const std::exception& e) {
+  if (const auto* error = dynamic_cast<const Error*>(&e)) return static_cast<int>(error->exit());
+  return static_cast<int>(Exit::Internal);
+}
 
 }  // namespace cellmap

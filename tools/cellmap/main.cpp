@@ -514,7 +514,29 @@ int main(int argc, char** argv) {
   const cellmap::cli::ImportCommand import_command(app);
   const cellmap::cli::CheckCommand check_command(app);
 
-  CLI11_PARSE(app, argc, argv);
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      known = known || sub->get_name() == argv[1];
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      setUpLogging(false);
+      spdlog::error("unknown command '{}'; the commands are: {} (see cellmap --help)", argv[1],
+                    names);
+      return static_cast<int>(cellmap::Exit::BadInput);
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version are "errors" of exit code 0; every other one is a usage error.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    setUpLogging(false);
+    spdlog::error("{} (see cellmap --help, or cellmap COMMAND --help)", e.what());
+    return static_cast<int>(cellmap::Exit::BadInput);
+  }
   setUpLogging(quiet);
   try {
     if (*run) return runPipeline(config, sets, output, quiet);
@@ -528,13 +550,16 @@ int main(int argc, char** argv) {
     if (check_command.chosen()) return check_command.run();
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return cellmap::exitCode(e);
   } catch (const std::filesystem::filesystem_error& e) {
     spdlog::error("{}", e.what());
-    return 1;
+    return static_cast<int>(cellmap::Exit::CannotWrite);
+  } catch (const std::bad_alloc&) {
+    spdlog::error("out of memory: the work asked for more memory than this machine has");
+    return static_cast<int>(cellmap::Exit::Internal);
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());
-    return 3;
+    return static_cast<int>(cellmap::Exit::Internal);
   }
-  return 2;
+  return static_cast<int>(cellmap::Exit::BadInput);
 }

@@ -1,0 +1,40 @@
+# Fuzz targets, one per reader (tools/fuzz/README.md). Each target's source defines
+# LLVMFuzzerTestOneInput and nothing else:
+#  - in the normal build (gcc), it is linked with replay_main.cpp into a plain executable that
+#    feeds it every file of its regression corpus, corpus/<name>/ (the inputs the fuzzer found
+#    crashing, and a few seeds), registered with CTest as fuzz.<name>;
+#  - with -DCELLMAP_FUZZ=ON (clang, tools/fuzz/run.sh), it is a libFuzzer binary with ASan and
+#    UBSan, fuzz_<name>.
+set(CELLMAP_FUZZ_TARGETS "" CACHE INTERNAL "")
+
+function(cellmap_fuzz_target name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(fuzz_${name} ${ARG_SOURCES})
+  target_link_libraries(fuzz_${name} PRIVATE ${ARG_DEPS})
+  target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  cellmap_target_options(fuzz_${name})
+  if(CELLMAP_FUZZ)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  else()
+    target_sources(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+    if(CELLMAP_BUILD_TESTS)
+      add_test(NAME fuzz.${name} COMMAND fuzz_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
+      set_tests_properties(fuzz.${name} PROPERTIES TIMEOUT 300)
+    endif()
+  endif()
+  set(CELLMAP_FUZZ_TARGETS ${CELLMAP_FUZZ_TARGETS} fuzz_${name} CACHE INTERNAL "")
+endfunction()
+
+# The readers' shared harness: a refusal (cellmap::Error) is a pass, anything else a finding.
+add_library(cellmap_fuzz_support INTERFACE)
+target_include_directories(cellmap_fuzz_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(cellmap_fuzz_support INTERFACE cellmap::core)
+
+# OctoMap files, through the one reader every command uses.
+cellmap_fuzz_target(bt SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap_fuzz_support)
+target_compile_definitions(fuzz_bt PRIVATE CELLMAP_FUZZ_EXTENSION=".bt")
+cellmap_fuzz_target(ot SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap_fuzz_support)
+target_compile_definitions(fuzz_ot PRIVATE CELLMAP_FUZZ_EXTENSION=".ot")
+
+# Every target at once: cmake --build build-fuzz --target fuzz_all
+add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})
