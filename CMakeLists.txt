@@ -8,6 +8,10 @@ option(CELLMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 # The readers' fuzz targets as libFuzzer binaries (clang; tools/fuzz/run.sh sets it up). Off: they
 # are plain executables that replay their regression corpus under CTest.
 option(CELLMAP_FUZZ "Build tools/fuzz as libFuzzer targets (clang, ASan + UBSan)" OFF)
+if(CELLMAP_FUZZ)
+  # Nothing may hide a sanitizer's report: SilenceStderr (pipeline/progress.hpp) stays quiet.
+  add_compile_definitions(CELLMAP_FUZZING)
+endif()
 
 include(tools/cmake/cellmap_target.cmake)
 

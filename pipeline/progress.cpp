@@ -18,6 +18,9 @@ std::ostream& nullStream() {
 }  // namespace
 
 SilenceStderr::SilenceStderr() {
+#ifdef CELLMAP_FUZZING
+  return;  // a fuzz target's crash report must reach the terminal
+#endif
   std::fflush(stderr);
   std::cerr.flush();
   saved_cerr_ = std::cerr.rdbuf(nullStream().rdbuf());
@@ -31,7 +34,7 @@ SilenceStderr::SilenceStderr() {
 
 SilenceStderr::~SilenceStderr() {
   std::fflush(stderr);
-  std::cerr.rdbuf(saved_cerr_);
+  if (saved_cerr_ != nullptr) std::cerr.rdbuf(saved_cerr_);
   if (saved_fd_ >= 0) {
     ::dup2(saved_fd_, STDERR_FILENO);
     ::close(saved_fd_);

@@ -36,7 +36,7 @@ if [[ ! -f "$build/CMakeCache.txt" ]]; then
     -DCMAKE_C_COMPILER="$cc" -DCMAKE_CXX_COMPILER="$clang" \
     -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
-    -DCELLMAP_FUZZ=ON -DCELLMAP_BUILD_TESTS=OFF "${launcher[@]}" >/dev/null
+    -DCELLMAP_FUZZ=ON "${launcher[@]}" >/dev/null || { rm -f "$build/CMakeCache.txt"; exit 2; }
 fi
 
 targets=("$@")
@@ -75,9 +75,9 @@ printf '\n| target | seconds | executions | coverage (edges) | features | corpus
 printf '| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n'
 for t in "${targets[@]}"; do
   log="$build/logs/$t.log"
-  execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)"
-  cov="$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)"
-  ft="$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)"
+  execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1 || true)"
+  cov="$( (grep -ao 'cov: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)"
+  ft="$( (grep -ao 'ft: [0-9]*' "$log" || true) | tail -1 | cut -d' ' -f2)"
   corpus="$(find "$build/corpus/$t" -type f | wc -l)"
   found="$(find "$build/findings/$t" -type f | wc -l)"
   ((found == 0)) || status=1
