@@ -19,6 +19,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(liblzf REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io filters kdtree search features registration

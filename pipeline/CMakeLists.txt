@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(io)
 
 # The framework: YAML config, stages, registry, runner, report. No PCL, no OctoMap.
 cellmap_library(pipeline

@@ -1,5 +1,6 @@
 add_subdirectory(support)
 add_subdirectory(pipeline)
+add_subdirectory(pipeline/io)
 add_subdirectory(stages/profiles)
 add_subdirectory(stages/filtering)
 add_subdirectory(stages/mapping)

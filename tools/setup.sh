@@ -14,7 +14,7 @@ build_type="${CELLMAP_BUILD_TYPE:-Release}"
 
 packages=(
   build-essential cmake pkg-config ninja-build
-  libeigen3-dev libyaml-cpp-dev libpcl-dev liboctomap-dev
+  libeigen3-dev libyaml-cpp-dev libpcl-dev liboctomap-dev liblzf-dev
   libassimp-dev libembree-dev libopencv-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libfcl-dev liburdfdom-dev libompl-dev
