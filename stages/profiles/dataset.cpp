@@ -30,8 +30,29 @@ double lengthUnits(const YamlNode& node) {
   return *unitScale(u, Quantity::Length);
 }
 
+/// `range: [min, max]`: two lengths, each with its unit (a bare number is ambiguous next to
+/// sensor.units), 0 <= min < max.
+RangeWindow readRange(const YamlNode& node) {
+  if (!node.isSequence() || node.size() != 2)
+    node.fail("expected [min, max]: two lengths with units, e.g. [50 mm, 450 mm]");
+  double v[2];
+  for (std::size_t i = 0; i < 2; ++i) {
+    const YamlNode e = node[i];
+    if (!e.isScalar()) e.fail("expected a length with its unit, e.g. 50 mm");
+    const std::string text = e.raw().Scalar();
+    const bool bare =
+        parseQuantity(text, Quantity::Length) && !parseQuantity(text, Quantity::Length, "no unit");
+    if (bare) e.fail("give the unit: '" + text + " mm' or '" + text + " m'");
+    v[i] = e.asLength();
+  }
+  if (!(v[0] >= 0.0 && v[0] < v[1]))
+    node.fail("expected 0 <= min < max, got [" + node[0].raw().Scalar() + ", " +
+              node[1].raw().Scalar() + "]");
+  return RangeWindow{v[0], v[1]};
+}
+
 SensorSpec readSensor(const YamlNode& node) {
-  node.expectOnlyKeys({"vendor", "model", "points_per_profile", "units"});
+  node.expectOnlyKeys({"vendor", "model", "points_per_profile", "units", "range"});
   SensorSpec s;
   if (node.has("vendor")) s.vendor = node["vendor"].asString();
   if (node.has("model")) s.model = node["model"].asString();
@@ -41,6 +62,7 @@ SensorSpec readSensor(const YamlNode& node) {
   s.points_per_profile = static_cast<std::size_t>(ppp);
   s.units = node["units"].asString();
   s.scale_to_m = lengthUnits(node["units"]);
+  if (node.has("range")) s.range = readRange(node["range"]);
   return s;
 }
 

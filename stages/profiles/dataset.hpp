@@ -17,6 +17,18 @@ enum class PoseFrame {
   Sensor,  ///< T_world_sensor: used as is
 };
 
+/// Where a return of a line-laser sensor can lie: in front of the sensor (sensor-frame z > 0, the
+/// range direction) at a distance from the sensor origin within [min_m, max_m].
+struct RangeWindow {
+  double min_m = 0.0;
+  double max_m = 0.0;
+};
+
+/// The range window when neither dataset.yaml's sensor.range nor profiles.load's range gives
+/// one: 10 mm to 10 m holds every line-laser profile sensor made (their ranges lie within
+/// 20 mm - 3 m), and refuses the rays of a sensor origin put on the profile itself.
+inline constexpr RangeWindow kDefaultRange{0.01, 10.0};
+
 /// `sensor:` of dataset.yaml.
 struct SensorSpec {
   std::string vendor;                  ///< free text (may be empty)
@@ -24,6 +36,7 @@ struct SensorSpec {
   std::size_t points_per_profile = 0;  ///< must equal the width of every profiles.pcd
   std::string units = "m";             ///< units of the PCD coordinates as written: "m" or "mm"
   double scale_to_m = 1.0;             ///< factor from the PCD coordinates to metres
+  std::optional<RangeWindow> range;    ///< `range: [min, max]` (lengths with units), if given
 };
 
 /// `calibration:` of dataset.yaml.

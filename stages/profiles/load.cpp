@@ -1,9 +1,5 @@
 #include "stages/profiles/load.hpp"
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/console/print.h>
-#include <pcl/io/pcd_io.h>
-
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -14,6 +10,7 @@
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/pcd.hpp"
 
 namespace cellmap {
 namespace fs = std::filesystem;
@@ -99,87 +96,60 @@ void forEachLine(const std::string& text, F&& f) {
   }
 }
 
-/// Reads one numeric field of a PCLPointCloud2 point as double.
-double fieldValue(const std::uint8_t* p, std::uint8_t type) {
-  switch (type) {
-    case pcl::PCLPointField::FLOAT32: {
-      float v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::FLOAT64: {
-      double v;
-      std::memcpy(&v, p, 8);
-      return v;
-    }
-    case pcl::PCLPointField::INT8: {
-      std::int8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
-    case pcl::PCLPointField::UINT8: {
-      std::uint8_t v;
-      std::memcpy(&v, p, 1);
-      return v;
-    }
-    case pcl::PCLPointField::INT16: {
-      std::int16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::UINT16: {
-      std::uint16_t v;
-      std::memcpy(&v, p, 2);
-      return v;
-    }
-    case pcl::PCLPointField::INT32: {
-      std::int32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    case pcl::PCLPointField::UINT32: {
-      std::uint32_t v;
-      std::memcpy(&v, p, 4);
-      return v;
-    }
-    default:
-      return std::numeric_limits<double>::quiet_NaN();
-  }
+/// A length in m as a message shows it.
+std::string metres(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v << " m";
+  return s.str();
 }
 
-bool isNumericType(std::uint8_t type) {
-  switch (type) {
-    case pcl::PCLPointField::FLOAT32:
-    case pcl::PCLPointField::FLOAT64:
-    case pcl::PCLPointField::INT8:
-    case pcl::PCLPointField::UINT8:
-    case pcl::PCLPointField::INT16:
-    case pcl::PCLPointField::UINT16:
-    case pcl::PCLPointField::INT32:
-    case pcl::PCLPointField::UINT32:
-      return true;
-    default:
+/// Counts the points of a pass whose ray from the sensor origin makes no physical sense, and
+/// remembers the first of each kind.
+struct RayCheck {
+  RangeWindow window;
+  std::size_t behind = 0;   ///< sensor-frame z <= 0
+  std::size_t outside = 0;  ///< in front, but nearer than min or farther than max
+  std::string first_behind, first_outside;
+
+  /// Whether a finite point (sensor frame, m) is a plausible return; counts it if not.
+  bool plausible(const Eigen::Vector3d& p, std::uint32_t row, std::uint32_t col) {
+    if (!(p.z() > 0.0)) {
+      if (behind++ == 0)
+        first_behind = "profile " + std::to_string(row) + ", column " + std::to_string(col) +
+                       ", z = " + metres(p.z());
       return false;
+    }
+    const double r2 = p.squaredNorm();
+    if (r2 < window.min_m * window.min_m || r2 > window.max_m * window.max_m) {
+      if (outside++ == 0)
+        first_outside = "profile " + std::to_string(row) + ", column " + std::to_string(col) +
+                        ", " + metres(std::sqrt(r2)) + " from the sensor";
+      return false;
+    }
+    return true;
   }
-}
 
-struct FieldAccess {
-  std::uint32_t offset = 0;
-  std::uint8_t type = 0;
+  /// The one-line refusal of a pass with such points.
+  /// `range_from` says where the window came from.
+  [[nodiscard]] std::string refusal(const std::string& pass, std::size_t points,
+                                    const std::string& range_from) const {
+    std::string why = "pass '" + pass + "': " + std::to_string(behind + outside) + " of " +
+                      std::to_string(points) +
+                      " points make no physical sense as rays from their sensor:";
+    if (behind)
+      why += " " + std::to_string(behind) + " lie behind it (sensor-frame z <= 0; the first at " +
+             first_behind + ")";
+    if (behind && outside) why += " and";
+    if (outside)
+      why += " " + std::to_string(outside) + " lie outside its range [" + metres(window.min_m) +
+             ", " + metres(window.max_m) + "] (" + range_from + "; the first at " + first_outside +
+             ")";
+    return why +
+           "; check the sensor frame (z is the range away from the sensor) and "
+           "T_flange_sensor, or set profiles.load implausible_rays: drop or keep";
+  }
 };
-
-/// The field of that name, or nullopt; throws if it exists but is not one numeric value.
-std::optional<FieldAccess> findField(const pcl::PCLPointCloud2& cloud, const std::string& name,
-                                     const fs::path& file) {
-  for (const auto& f : cloud.fields) {
-    if (f.name != name) continue;
-    if (f.count != 1 || !isNumericType(f.datatype))
-      throw InputError("field '" + name + "' must be a single number per point",
-                       Location{file.string(), {}, {}});
-    return FieldAccess{f.offset, f.datatype};
-  }
-  return std::nullopt;
-}
 
 /// Everything of one pass read before its points: stamps, poses and the PCD header.
 struct PassPlan {
@@ -195,12 +165,9 @@ PassPlan planPass(const Dataset& dataset, std::size_t pass_index) {
   PassPlan plan;
   plan.dataset_index = pass_index;
 
-  // The PCD header: organized, width = points per profile, x y z [intensity].
-  pcl::PCLPointCloud2 header;
-  pcl::PCDReader reader;
-  if (reader.readHeader(pass.profiles.string(), header) < 0)
-    throw InputError("not a readable PCD file (header)",
-                     Location{pass.profiles.string(), {}, key + ".profiles"});
+  // The PCD header (checked against the file's size): organized, width = points per profile,
+  // x y z [intensity], one value each.
+  const io::PcdHeader header = io::readPcdHeader(pass.profiles);
   if (header.width != dataset.sensor.points_per_profile)
     throw InputError("PCD width is " + std::to_string(header.width) +
                          " but sensor.points_per_profile is " +
@@ -208,10 +175,10 @@ PassPlan planPass(const Dataset& dataset, std::size_t pass_index) {
                          " (the PCD must be organized: one row per profile)",
                      Location{pass.profiles.string(), {}, key + ".profiles"});
   for (const char* f : {"x", "y", "z"})
-    if (!findField(header, f, pass.profiles))
+    if (!header.scalar(f))
       throw InputError(std::string("PCD has no field '") + f + "' (expected x y z [intensity])",
                        Location{pass.profiles.string(), {}, key + ".profiles"});
-  plan.has_intensity = findField(header, "intensity", pass.profiles).has_value();
+  plan.has_intensity = header.scalar("intensity") != nullptr;
 
   plan.stamps = readStamps(pass.stamps);
   if (plan.stamps.size() != header.height)
@@ -376,9 +343,24 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
     all_intensity = all_intensity && plans.back().has_intensity;
   }
 
+  // The range window every point must lie in.
   LoadResult result;
+  result.stats.range = kDefaultRange;
+  result.stats.range_from = "default";
+  std::string range_source =
+      "the default range; give the sensor's own as sensor.range in " + dataset.yaml.string();
+  if (options.range) {
+    result.stats.range = *options.range;
+    result.stats.range_from = "profiles.load range";
+    range_source = "profiles.load range";
+  } else if (dataset.sensor.range) {
+    result.stats.range = *dataset.sensor.range;
+    result.stats.range_from = "sensor.range";
+    range_source = "sensor.range of " + dataset.yaml.string();
+  }
+
   SensorCloud& cloud = result.cloud;
-  cloud.reserve(total_slots);
+  cloud.reserve(total_slots);  // every PCD's size was checked against its file
   if (all_intensity) cloud.intensity.reserve(total_slots);
   cloud.profiles.reserve(total_profiles);
   const double scale = dataset.sensor.scale_to_m;
@@ -390,66 +372,73 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
     const PassSpec& pass = dataset.passes[plan.dataset_index];
     const std::string key =
         "passes[" + std::to_string(plan.dataset_index) + "] (" + pass.name + ")";
+    const Location at{pass.profiles.string(), {}, key + ".profiles"};
     const auto pass_id = static_cast<std::uint32_t>(cloud.passes.size());
     cloud.passes.push_back(pass.name);
 
-    pcl::PCLPointCloud2 pcd;
-    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // our message says what went wrong
-    if (pcl::io::loadPCDFile(pass.profiles.string(), pcd) < 0)
-      throw InputError("not a readable PCD file",
-                       Location{pass.profiles.string(), {}, key + ".profiles"});
-    if (pcd.width != dataset.sensor.points_per_profile || pcd.height != plan.stamps.size())
-      throw InputError("PCD changed while reading (width/height differ from its header)",
-                       Location{pass.profiles.string(), {}, key + ".profiles"});
-    const std::size_t expected_bytes = static_cast<std::size_t>(pcd.row_step) * pcd.height;
-    if (pcd.row_step < pcd.width * pcd.point_step || pcd.data.size() < expected_bytes)
-      throw InputError("PCD data is shorter than its header says",
-                       Location{pass.profiles.string(), {}, key + ".profiles"});
-    const FieldAccess fx = *findField(pcd, "x", pass.profiles);
-    const FieldAccess fy = *findField(pcd, "y", pass.profiles);
-    const FieldAccess fz = *findField(pcd, "z", pass.profiles);
-    const auto fi = findField(pcd, "intensity", pass.profiles);
-    const bool xyz_float =
-        fx.type == pcl::PCLPointField::FLOAT32 && fy.type == fx.type && fz.type == fx.type;
+    const io::PcdCloud pcd = io::readPcd(pass.profiles);
+    const io::PcdHeader& h = pcd.header();
+    const auto x = pcd.scalar("x");
+    const auto y = pcd.scalar("y");
+    const auto z = pcd.scalar("z");
+    const auto intensity = pcd.scalar("intensity");
+    if (h.width != dataset.sensor.points_per_profile || h.height != plan.stamps.size() || !x ||
+        !y || !z || (all_intensity && !intensity))
+      throw InputError("PCD changed while reading (its header differs from the first read)", at);
+    const bool xyz_float = x->type() == io::PcdType::Float32 && y->type() == io::PcdType::Float32 &&
+                           z->type() == io::PcdType::Float32;
 
     PassLoadStats stats;
     stats.name = pass.name;
-    stats.profiles = pcd.height;
-    stats.points_read = static_cast<std::size_t>(pcd.width) * pcd.height;
-    stats.has_intensity = fi.has_value();
+    stats.profiles = h.height;
+    stats.points_read = static_cast<std::size_t>(h.points);
+    stats.has_intensity = intensity.has_value();
+    RayCheck rays;
+    rays.window = result.stats.range;
+    std::size_t implausible_dropped = 0;
 
-    for (std::uint32_t row = 0; row < pcd.height; ++row) {
+    for (std::uint32_t row = 0; row < h.height; ++row) {
       const auto profile_id = static_cast<std::uint32_t>(cloud.profiles.size());
       ProfileInfo info;
       info.pass = pass_id;
       info.index = row;
       info.stamp = plan.stamps[row].time;
       info.T_world_sensor = plan.T_world_sensor[row];
-      const Eigen::Matrix3d R = info.T_world_sensor.linear() * scale;
-      const Eigen::Vector3d t = info.T_world_sensor.translation();
+      const Pose T_world_sensor = info.T_world_sensor;
       cloud.profiles.push_back(info);
 
-      const std::uint8_t* p = pcd.data.data() + static_cast<std::size_t>(row) * pcd.row_step;
       std::size_t kept = 0;
-      for (std::uint32_t col = 0; col < pcd.width; ++col, p += pcd.point_step) {
-        Eigen::Vector3d ps;
-        if (xyz_float) {
-          float v[3];
-          std::memcpy(&v[0], p + fx.offset, 4);
-          std::memcpy(&v[1], p + fy.offset, 4);
-          std::memcpy(&v[2], p + fz.offset, 4);
-          ps = Eigen::Vector3d(v[0], v[1], v[2]);
-        } else {
-          ps = Eigen::Vector3d(fieldValue(p + fx.offset, fx.type),
-                               fieldValue(p + fy.offset, fy.type),
-                               fieldValue(p + fz.offset, fz.type));
+      const std::size_t first = static_cast<std::size_t>(row) * h.width;
+      for (std::uint32_t col = 0; col < h.width; ++col) {
+        const std::size_t i = first + col;
+        Eigen::Vector3d p_sensor =
+            xyz_float ? Eigen::Vector3d(x->float32(i), y->float32(i), z->float32(i))
+                      : Eigen::Vector3d((*x)[i], (*y)[i], (*z)[i]);
+        if (p_sensor.hasNaN()) continue;  // no return
+        if (!p_sensor.allFinite())
+          throw InputError("pass '" + pass.name + "' profile " + std::to_string(row) + ", column " +
+                               std::to_string(col) +
+                               ": an infinite coordinate (NaN is the only 'no return')",
+                           at);
+        p_sensor *= scale;
+        if (!rays.plausible(p_sensor, row, col) &&
+            options.implausible_rays == ImplausibleRays::Drop) {
+          ++implausible_dropped;
+          continue;
         }
-        if (!ps.allFinite()) continue;
-        const Eigen::Vector3f pw = (R * ps + t).cast<float>();
-        if (!pw.allFinite()) continue;  // overflow to float: as unusable as a missing return
-        cloud.push(pw, profile_id);
-        if (all_intensity)
-          cloud.intensity.push_back(static_cast<float>(fieldValue(p + fi->offset, fi->type)));
+        const Eigen::Vector3f p_world = (T_world_sensor * p_sensor).cast<float>();
+        if (!p_world.allFinite()) continue;  // overflow to float: as unusable as no return
+        float value = 0.0f;
+        if (all_intensity) {
+          value = static_cast<float>((*intensity)[i]);
+          if (!std::isfinite(value))
+            throw InputError("pass '" + pass.name + "' profile " + std::to_string(row) +
+                                 ", column " + std::to_string(col) +
+                                 ": the intensity of a valid point is not a finite float",
+                             at);
+        }
+        cloud.push(p_world, profile_id);
+        if (all_intensity) cloud.intensity.push_back(value);
         ++kept;
       }
       stats.points_kept += kept;
@@ -457,13 +446,19 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
       ++profiles_done;
       if (progress && (profiles_done % 256 == 0)) progress(profiles_done, total_profiles);
     }
-    stats.points_dropped = stats.points_read - stats.points_kept;
+    stats.points_behind = rays.behind;
+    stats.points_outside_range = rays.outside;
+    if (options.implausible_rays == ImplausibleRays::Refuse && (rays.behind || rays.outside))
+      throw InputError(rays.refusal(pass.name, stats.points_read, range_source), at);
+    stats.points_dropped = stats.points_read - stats.points_kept - implausible_dropped;
     stats.seconds = secondsSince(pass_start);
 
     result.stats.profiles += stats.profiles;
     result.stats.points_read += stats.points_read;
     result.stats.points_kept += stats.points_kept;
     result.stats.points_dropped += stats.points_dropped;
+    result.stats.points_behind += stats.points_behind;
+    result.stats.points_outside_range += stats.points_outside_range;
     result.stats.passes.push_back(std::move(stats));
   }
   if (progress) progress(profiles_done, total_profiles);

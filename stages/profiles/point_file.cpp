@@ -2,7 +2,6 @@
 
 #include <pcl/console/print.h>
 #include <pcl/conversions.h>
-#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -11,24 +10,61 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/pcd.hpp"
 
 namespace cellmap {
+namespace {
 
-PointFile readPointFile(const std::filesystem::path& file, double scale) {
-  const Location at{file.string(), std::nullopt, {}};
-  if (!std::filesystem::is_regular_file(file)) throw InputError("no such file", at);
-  const std::string ext = lowerExtension(file);
+/// The points of a file with `n` point slots: NaN in a coordinate is no return (dropped); an
+/// infinite coordinate, or a kept point's origin that is not finite, is refused.
+template <typename PointAt, typename OriginAt>
+PointFile finitePoints(std::size_t n, PointAt point_at, bool with_origins, OriginAt origin_at,
+                       double scale, const Location& at) {
+  PointFile out;
+  out.points.reserve(n);
+  if (with_origins) out.origins.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = point_at(i);
+    if (p.hasNaN()) continue;
+    if (!p.allFinite())
+      throw InputError("point " + std::to_string(i) +
+                           " has an infinite coordinate (NaN is the only 'no return')",
+                       at);
+    out.points.push_back(scale * p);
+    if (!with_origins) continue;
+    const Eigen::Vector3d o = origin_at(i);
+    if (!o.allFinite())
+      throw InputError(
+          "point " + std::to_string(i) + " has a non-finite sensor origin (vp_x vp_y vp_z)", at);
+    out.origins.push_back(scale * o);
+  }
+  return out;
+}
+
+/// A PCD through cellmap's own reader (pipeline/io/pcd.hpp): x y z of any numeric type, one
+/// value each.
+PointFile readPcdPoints(const std::filesystem::path& file, double scale, const Location& at) {
+  const io::PcdCloud pcd = io::readPcd(file);
+  const auto x = pcd.scalar("x");
+  const auto y = pcd.scalar("y");
+  const auto z = pcd.scalar("z");
+  if (!x || !y || !z) throw InputError("has no fields x y z", at);
+  const auto vx = pcd.scalar("vp_x");
+  const auto vy = pcd.scalar("vp_y");
+  const auto vz = pcd.scalar("vp_z");
+  const bool with_origins = vx && vy && vz;
+  return finitePoints(
+      static_cast<std::size_t>(pcd.size()),
+      [&](std::size_t i) { return Eigen::Vector3d((*x)[i], (*y)[i], (*z)[i]); }, with_origins,
+      [&](std::size_t i) { return Eigen::Vector3d((*vx)[i], (*vy)[i], (*vz)[i]); }, scale, at);
+}
+
+/// A PLY through PCL.
+PointFile readPlyPoints(const std::filesystem::path& file, double scale, const Location& at) {
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
   pcl::PCLPointCloud2 blob;
-  int rc = -1;
-  if (ext == ".pcd") {
-    rc = pcl::io::loadPCDFile(file.string(), blob);
-  } else if (ext == ".ply") {
-    rc = pcl::io::loadPLYFile(file.string(), blob);
-  } else {
-    throw InputError("expected a .pcd or .ply point cloud", at);
-  }
-  if (rc < 0) throw InputError("not a readable point cloud", at);
+  if (pcl::io::loadPLYFile(file.string(), blob) < 0)
+    throw InputError("not a readable point cloud", at);
   const auto has = [&blob](const char* name) {
     for (const auto& f : blob.fields)
       if (f.name == name) return true;
@@ -38,17 +74,36 @@ PointFile readPointFile(const std::filesystem::path& file, double scale) {
   const bool with_origins = has("vp_x") && has("vp_y") && has("vp_z");
   pcl::PointCloud<pcl::PointWithViewpoint> cloud;
   pcl::fromPCLPointCloud2(blob, cloud);
+  return finitePoints(
+      cloud.size(),
+      [&](std::size_t i) {
+        const auto& p = cloud.points[i];
+        return Eigen::Vector3d(p.x, p.y, p.z);
+      },
+      with_origins,
+      [&](std::size_t i) {
+        const auto& p = cloud.points[i];
+        return Eigen::Vector3d(p.vp_x, p.vp_y, p.vp_z);
+      },
+      scale, at);
+}
+
+}  // namespace
+
+PointFile readPointFile(const std::filesystem::path& file, double scale) {
+  const Location at{file.string(), std::nullopt, {}};
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(std::filesystem::exists(file, ec) ? "is not a regular file" : "no such file",
+                     at);
+  const std::string ext = lowerExtension(file);
   PointFile out;
-  out.points.reserve(cloud.size());
-  for (const auto& p : cloud.points) {
-    if (!(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))) continue;
-    if (with_origins && !(std::isfinite(p.vp_x) && std::isfinite(p.vp_y) && std::isfinite(p.vp_z)))
-      throw InputError("point " + std::to_string(out.points.size()) +
-                           " has a non-finite sensor origin (vp_x vp_y vp_z)",
-                       at);
-    out.points.emplace_back(scale * p.x, scale * p.y, scale * p.z);
-    if (with_origins) out.origins.emplace_back(scale * p.vp_x, scale * p.vp_y, scale * p.vp_z);
-  }
+  if (ext == ".pcd")
+    out = readPcdPoints(file, scale, at);
+  else if (ext == ".ply")
+    out = readPlyPoints(file, scale, at);
+  else
+    throw InputError("expected a .pcd or .ply point cloud", at);
   if (out.points.empty()) throw InputError("holds no finite point", at);
   return out;
 }

@@ -17,9 +17,10 @@ struct PointFile {
 /// InputError naming the file also when a kept point's origin is not finite.
 [[nodiscard]] PointFile readPointFile(const std::filesystem::path& file, double scale = 1.0);
 
-/// The finite points of a .pcd or .ply file (fields x y z), times `scale` (1e-3 for mm).
-/// Non-finite points are dropped: PCL's readers keep organized NaN points and say the cloud is
-/// dense. Throws InputError naming the file if it is missing, unreadable, not .pcd/.ply, or holds
+/// The points of a .pcd or .ply file (fields x y z), times `scale` (1e-3 for mm). A point with a
+/// NaN coordinate is no return and dropped; an infinite coordinate is refused. A .pcd is read by
+/// cellmap's own reader (pipeline/io/pcd.hpp: x y z of any numeric type, COUNT 1). Throws
+/// InputError naming the file if it is missing, unreadable or malformed, not .pcd/.ply, or holds
 /// no finite point.
 [[nodiscard]] std::vector<Eigen::Vector3d> readPoints(const std::filesystem::path& file,
                                                       double scale = 1.0);

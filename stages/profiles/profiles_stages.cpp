@@ -11,9 +11,22 @@ class LoadStage final : public Stage {
  public:
   struct Config {
     LoadOptions options;
+    std::vector<double> range_m;
+    std::string implausible_rays = "refuse";
     void visit(FieldVisitor& v) {
       v.textList("passes", options.passes, "the passes to load, in order; empty: every pass");
       v.flag("keep_intensity", options.keep_intensity, "keep the PCD's intensity field");
+      v.lengthList("range", range_m,
+                   "[min, max]: the distance from its sensor a valid point can lie at; empty: "
+                   "the dataset's sensor.range, else [10 mm, 10 m]",
+                   Range::nonNegative());
+      v.choice("implausible_rays", implausible_rays, {"refuse", "drop", "keep"},
+               "points behind their sensor or outside the range: refuse the dataset, or drop "
+               "or keep them with a warning (keep: for map.endpoints, which casts no rays)");
+    }
+    void check(ConfigCheck& c) const {
+      c.require(range_m.empty() || (range_m.size() == 2 && range_m[0] < range_m[1]), "range",
+                "expected [min, max] with min < max, e.g. [50 mm, 450 mm]");
     }
   };
   explicit LoadStage(Config config) : config_(std::move(config)) {}
@@ -29,24 +42,41 @@ class LoadStage final : public Stage {
           "profiles.load reads the config's dataset, and the config names none: add "
           "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
     Dataset dataset = readDataset(ctx.dataset());
-    LoadResult result =
-        loadDataset(dataset, config_.options, [&ctx](std::size_t done, std::size_t total) {
-          ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
-        });
+    LoadOptions options = config_.options;
+    if (!config_.range_m.empty())
+      options.range = RangeWindow{config_.range_m[0], config_.range_m[1]};
+    options.implausible_rays = config_.implausible_rays == "drop"   ? ImplausibleRays::Drop
+                               : config_.implausible_rays == "keep" ? ImplausibleRays::Keep
+                                                                    : ImplausibleRays::Refuse;
+    LoadResult result = loadDataset(dataset, options, [&ctx](std::size_t done, std::size_t total) {
+      ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    });
     auto& stats = ctx.stats();
     stats["dataset"] = dataset.name;
     stats["profiles"] = result.stats.profiles;
     stats["points_read"] = result.stats.points_read;
     stats["points_kept"] = result.stats.points_kept;
     stats["points_dropped_no_return"] = result.stats.points_dropped;
+    stats["range_m"] = {result.stats.range.min_m, result.stats.range.max_m};
+    stats["range_from"] = result.stats.range_from;
+    stats["points_behind_sensor"] = result.stats.points_behind;
+    stats["points_outside_range"] = result.stats.points_outside_range;
     for (const auto& p : result.stats.passes) {
       stats["passes"].push_back({{"name", p.name},
                                  {"profiles", p.profiles},
                                  {"points_read", p.points_read},
                                  {"points_kept", p.points_kept},
                                  {"points_dropped_no_return", p.points_dropped},
+                                 {"points_behind_sensor", p.points_behind},
+                                 {"points_outside_range", p.points_outside_range},
                                  {"empty_profiles", p.empty_profiles},
                                  {"seconds", p.seconds}});
+      if (p.points_behind + p.points_outside_range > 0)
+        ctx.warn("pass " + p.name + ": " + std::to_string(p.points_behind) +
+                 " points behind their sensor and " + std::to_string(p.points_outside_range) +
+                 " outside its range were " +
+                 (options.implausible_rays == ImplausibleRays::Drop ? "dropped" : "kept") +
+                 " (implausible_rays: " + config_.implausible_rays + ")");
       if (p.empty_profiles == p.profiles && p.profiles > 0)
         ctx.warn("pass " + p.name + " has no valid point in any of its " +
                  std::to_string(p.profiles) + " profiles");

@@ -2,6 +2,7 @@ cellmap_test(test_profiles
   SOURCES
     test_dataset.cpp
     test_load.cpp
+    test_point_file.cpp
     test_profiles_stages.cpp
-  DEPS cellmap::profiles GTest::gmock pcl_io pcl_common)
+  DEPS cellmap::profiles cellmap::export GTest::gmock pcl_io pcl_common)
 target_include_directories(test_profiles SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -55,6 +55,30 @@ TEST(ReadDataset, ParsesEveryKeyAndResolvesPaths) {
   }
 }
 
+TEST(ReadDataset, SensorRangeNeedsTwoLengthsWithUnits) {
+  TempDir dir;
+  TinyDataset tiny;
+  const auto expectBad = [&](const std::string& range, const std::string& what) {
+    tiny.sensor_yaml = "  range: " + range + "\n";
+    const auto yaml = tiny.write(dir.path());
+    EXPECT_TRUE(throwsWith<InputError>([&] { (void)readDataset(yaml); },
+                                       {yaml.string() + ":", "sensor.range", what}))
+        << range;
+  };
+  expectBad("[50, 450]", "give the unit: '50 mm' or '50 m'");
+  expectBad("[50 mm]", "[min, max]");
+  expectBad("50 mm", "[min, max]");
+  expectBad("[1 m, 50 mm]", "0 <= min < max");
+  expectBad("[-1 m, 1 m]", "0 <= min < max");
+  expectBad("[50 mm, 2 parsecs]", "length");
+  expectBad("[[1 m], 2 m]", "length");
+  tiny.sensor_yaml = "  range: [0 mm, 3.5 m]\n";
+  const Dataset d = readDataset(tiny.write(dir.path()));
+  ASSERT_TRUE(d.sensor.range.has_value());
+  EXPECT_DOUBLE_EQ(d.sensor.range->min_m, 0.0);
+  EXPECT_DOUBLE_EQ(d.sensor.range->max_m, 3.5);
+}
+
 TEST(ReadDataset, OptionalPartsMayBeAbsent) {
   TempDir dir;
   TinyDataset tiny;

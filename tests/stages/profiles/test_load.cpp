@@ -100,18 +100,18 @@ TEST(LoadDataset, KeepIntensityOff) {
   EXPECT_FALSE(loadTiny(tiny, dir, options).cloud.hasIntensity());
 }
 
-TEST(LoadDataset, NonFinitePointsDroppedAndCounted) {
+TEST(LoadDataset, NaNPointsDroppedAndCounted) {
   TempDir dir;
   TinyDataset tiny;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float inf = std::numeric_limits<float>::infinity();
   const auto base = tiny.passes[0].point;
   tiny.passes[0].point = [=](int r, int c) {
     Eigen::Vector4f v = base(r, c);
     if (r == 1) v.head<3>().setConstant(nan);  // a whole profile without return
     if (r == 2 && c == 0) v.head<3>().setConstant(nan);
     if (r == 3 && c == 1) v[0] = nan;  // one coordinate only: still no point
-    if (r == 4 && c == 2) v[2] = inf;
+    if (r == 4 && c == 2) v[3] = nan;  // the intensity of a point without return
+    if (r == 4 && c == 2) v[1] = nan;
     return v;
   };
   const LoadResult result = loadTiny(tiny, dir);
@@ -125,6 +125,121 @@ TEST(LoadDataset, NonFinitePointsDroppedAndCounted) {
   EXPECT_EQ(result.cloud.profiles.size(), 5u);  // the empty profile is still listed
   for (const auto& p : result.cloud.points) EXPECT_TRUE(p.allFinite());
   for (std::size_t i = 0; i < result.cloud.size(); ++i) EXPECT_NE(result.cloud.profile[i], 1u);
+}
+
+TEST(LoadDataset, InfiniteCoordinateOrIntensityIsRefused) {
+  TempDir dir;
+  TinyDataset tiny;
+  const auto base = tiny.passes[0].point;
+  tiny.passes[0].point = [=](int r, int c) {
+    Eigen::Vector4f v = base(r, c);
+    if (r == 3 && c == 2) v[2] = std::numeric_limits<float>::infinity();
+    return v;
+  };
+  const auto yaml = tiny.write(dir.path());
+  EXPECT_TRUE(throwsWith<InputError>([&] { (void)loadDataset(readDataset(yaml)); },
+                                     {"profiles.pcd", "pass 'pass_0' profile 3, column 2",
+                                      "infinite coordinate", "passes[0] (pass_0).profiles"}));
+  tiny.passes[0].point = [=](int r, int c) {
+    Eigen::Vector4f v = base(r, c);
+    if (r == 1 && c == 0) v[3] = std::numeric_limits<float>::quiet_NaN();
+    return v;
+  };
+  tiny.write(dir.path());
+  EXPECT_TRUE(throwsWith<InputError>([&] { (void)loadDataset(readDataset(yaml)); },
+                                     {"profile 1, column 0", "intensity"}));
+  LoadOptions no_intensity;
+  no_intensity.keep_intensity = false;  // then it is not read
+  EXPECT_EQ(loadDataset(readDataset(yaml), no_intensity).cloud.size(), 20u);
+}
+
+/// The tiny pass with some points behind the sensor (z < 0) and one 12 m away.
+TinyDataset withImplausiblePoints() {
+  TinyDataset tiny;
+  const auto base = tiny.passes[0].point;
+  tiny.passes[0].point = [=](int r, int c) {
+    Eigen::Vector4f v = base(r, c);
+    if (r == 1 && c == 3) v[2] = -0.05f;
+    if (r == 2 && c == 0) v[2] = -0.01f;
+    if (r == 2 && c == 1) v[2] = 0.0f;  // on the sensor's x-y plane: no ray either
+    if (r == 4 && c == 2) v[2] = 12.0f;
+    return v;
+  };
+  return tiny;
+}
+
+TEST(LoadDataset, RaysBehindTheSensorOrOutOfRangeAreRefused) {
+  TempDir dir;
+  const auto yaml = withImplausiblePoints().write(dir.path());
+  EXPECT_TRUE(throwsWith<InputError>(
+      [&] { (void)loadDataset(readDataset(yaml)); },
+      {"profiles.pcd", "pass 'pass_0': 4 of 20 points make no physical sense",
+       "3 lie behind it (sensor-frame z <= 0; the first at profile 1, column 3, z = -0.05 m)",
+       "1 lie outside its range [0.01 m, 10 m] (the default range",
+       "profile 4, column 2, 12 m from the sensor", "implausible_rays: drop or keep"}));
+}
+
+TEST(LoadDataset, ImplausibleRaysDroppedOrKeptAndCounted) {
+  TempDir dir;
+  const TinyDataset tiny = withImplausiblePoints();
+  const Dataset dataset = readDataset(tiny.write(dir.path()));
+  LoadOptions drop;
+  drop.implausible_rays = ImplausibleRays::Drop;
+  const LoadResult dropped = loadDataset(dataset, drop);
+  EXPECT_EQ(dropped.cloud.size(), 16u);
+  EXPECT_EQ(dropped.stats.points_kept, 16u);
+  EXPECT_EQ(dropped.stats.points_dropped, 0u);  // no NaN: the four are counted as implausible
+  EXPECT_EQ(dropped.stats.points_behind, 3u);
+  EXPECT_EQ(dropped.stats.points_outside_range, 1u);
+  ASSERT_EQ(dropped.stats.passes.size(), 1u);
+  EXPECT_EQ(dropped.stats.passes[0].points_behind, 3u);
+  EXPECT_EQ(dropped.cloud.intensity.size(), 16u);
+  for (std::size_t i = 0; i < dropped.cloud.size(); ++i) {
+    const Eigen::Vector3d p_sensor =
+        dropped.cloud.profiles[dropped.cloud.profile[i]].T_world_sensor.inverse() *
+        dropped.cloud.points[i].cast<double>();
+    EXPECT_GT(p_sensor.z(), 0.1);
+    EXPECT_LT(p_sensor.norm(), 1.0);
+  }
+  LoadOptions keep;
+  keep.implausible_rays = ImplausibleRays::Keep;
+  const LoadResult kept = loadDataset(dataset, keep);
+  EXPECT_EQ(kept.cloud.size(), 20u);
+  EXPECT_EQ(kept.stats.points_behind, 3u);
+  EXPECT_EQ(kept.stats.points_outside_range, 1u);
+}
+
+TEST(LoadDataset, RangeWindowFromTheDatasetOrTheOptions) {
+  TempDir dir;
+  TinyDataset tiny;  // points 0.2 m in front of the sensor
+  tiny.sensor_yaml = "  range: [250 mm, 2 m]\n";
+  const Dataset dataset = readDataset(tiny.write(dir.path()));
+  ASSERT_TRUE(dataset.sensor.range.has_value());
+  EXPECT_DOUBLE_EQ(dataset.sensor.range->min_m, 0.25);
+  EXPECT_DOUBLE_EQ(dataset.sensor.range->max_m, 2.0);
+  EXPECT_TRUE(
+      throwsWith<InputError>([&] { (void)loadDataset(dataset); },
+                             {"20 of 20 points", "outside its range [0.25 m, 2 m]",
+                              "sensor.range of " + dataset.yaml.string(), "profile 0, column 0"}));
+  LoadOptions options;
+  options.range = RangeWindow{0.1, 0.3};  // the stage's key overrides the dataset's
+  const LoadResult result = loadDataset(dataset, options);
+  EXPECT_EQ(result.cloud.size(), 20u);
+  EXPECT_EQ(result.stats.range_from, "profiles.load range");
+  EXPECT_DOUBLE_EQ(result.stats.range.max_m, 0.3);
+  options.range = RangeWindow{0.1, 0.15};
+  EXPECT_TRUE(throwsWith<InputError>([&] { (void)loadDataset(dataset, options); },
+                                     {"outside its range [0.1 m, 0.15 m] (profiles.load range"}));
+  // Millimetre datasets: the window is in metres whatever the PCD's units.
+  TempDir mm_dir;
+  TinyDataset mm;
+  mm.units = "mm";
+  mm.passes[0].point = [](int r, int c) {
+    return Eigen::Vector4f(10.0f * static_cast<float>(c), 0.0f, 200.0f + static_cast<float>(r),
+                           0.0f);
+  };
+  mm.sensor_yaml = "  range: [190 mm, 210 mm]\n";
+  EXPECT_EQ(loadDataset(readDataset(mm.write(mm_dir.path()))).cloud.size(), 20u);
 }
 
 TEST(LoadDataset, TwoPassesAndPassSelection) {

@@ -84,12 +84,51 @@ TEST(ProfilesLoadStage, AllNaNDatasetIsAnErrorNotAnEmptyCloud) {
   }
 }
 
+TEST(ProfilesLoadStage, ImplausibleRaysKeptOrDroppedOnlyWithTheKeyAndReported) {
+  test::TempDir dir;
+  test::TinyDataset data;
+  data.passes[0].point = [](int r, int c) {
+    return Eigen::Vector4f(0.01f * c, 0, r == 2 ? -0.1f : 0.2f, 1);  // profile 2 behind
+  };
+  (void)data.write(dir.path() / "ds");
+  Artifacts artifacts;
+  try {
+    (void)test::runStage(registry(), "profiles.load", "", artifacts, dir / "work", dir / "ds");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("pass 'pass_0': 4 of 20 points"));
+    EXPECT_THAT(e.what(), HasSubstr("profile 2, column 0"));
+  }
+  Artifacts after_drop;
+  const auto dropped = test::runStage(registry(), "profiles.load", "implausible_rays: drop",
+                                      after_drop, dir / "work", dir / "ds");
+  EXPECT_EQ(after_drop.get<SensorCloud>("cloud").size(), 16u);
+  EXPECT_EQ(dropped.stats["points_behind_sensor"], 4);
+  EXPECT_EQ(dropped.stats["passes"][0]["points_behind_sensor"], 4);
+  ASSERT_EQ(dropped.warnings.size(), 1u);
+  EXPECT_THAT(dropped.warnings[0], HasSubstr("4 points behind their sensor"));
+  EXPECT_THAT(dropped.warnings[0], HasSubstr("dropped (implausible_rays: drop)"));
+  Artifacts after_keep;
+  const auto kept =
+      test::runStage(registry(), "profiles.load", "implausible_rays: keep\nrange: [0.1 m, 1 m]",
+                     after_keep, dir / "work", dir / "ds");
+  EXPECT_EQ(after_keep.get<SensorCloud>("cloud").size(), 20u);
+  EXPECT_EQ(kept.stats["range_from"], "profiles.load range");
+  EXPECT_THAT(kept.warnings.at(0), HasSubstr("kept (implausible_rays: keep)"));
+}
+
 TEST(ProfilesLoadStage, ConfigErrorsNameTheKey) {
   EXPECT_THAT(
       test::configErrorOf(registry(), "profiles.load", "keep_intensity: maybe"),
       HasSubstr("stages[0] (profiles.load).keep_intensity: expected true or false, got 'maybe' "
                 "(stage.yaml:1)"));
   EXPECT_THROW((void)test::makeStage(registry(), "profiles.load", "pases: [a]"), ConfigError);
+  EXPECT_THAT(test::configErrorOf(registry(), "profiles.load", "range: [1 m]"),
+              HasSubstr("range: expected [min, max] with min < max"));
+  EXPECT_THAT(test::configErrorOf(registry(), "profiles.load", "range: [1 m, 0.5 m]"),
+              HasSubstr("range"));
+  EXPECT_THAT(test::configErrorOf(registry(), "profiles.load", "implausible_rays: ignore"),
+              HasSubstr("implausible_rays"));
 }
 
 }  // namespace

@@ -65,7 +65,8 @@ struct TinyDataset {
   Pose T_flange_sensor = makePose({0.01, 0.02, 0.1}, {0.0, 0.0, std::sin(0.25), std::cos(0.25)});
   double time_offset = 0.0;
   std::string units = "m";
-  std::string extra_yaml;  ///< appended to dataset.yaml verbatim
+  std::string extra_yaml;   ///< appended to dataset.yaml verbatim
+  std::string sensor_yaml;  ///< added to dataset.yaml's sensor map (lines indented by 2)
 
   /// The true T_world_sensor of a profile recorded at sensor time t.
   [[nodiscard]] Pose sensorPose(double t) const {
@@ -85,7 +86,7 @@ struct TinyDataset {
       << "  model: tiny\n"
       << "  points_per_profile: " << passes.front().width << "\n"
       << "  units: " << units << "\n"
-      << "calibration:\n"
+      << sensor_yaml << "calibration:\n"
       << "  poses: " << poses << "\n"
       << "  T_flange_sensor: {position: [" << p.x() << ", " << p.y() << ", " << p.z()
       << "], orientation: [" << q[0] << ", " << q[1] << ", " << q[2] << ", " << q[3] << "]}\n"
