@@ -27,9 +27,9 @@ inline ImportRequest requestFor(Format format, std::vector<std::filesystem::path
 }
 
 /// Imports and loads the written folder back as a dataset (readDataset + loadDataset).
-inline LoadResult importAndLoad(const ImportRequest& request) {
+inline LoadResult importAndLoad(const ImportRequest& request, const LoadOptions& options = {}) {
   (void)importRecording(request);
-  return loadDataset(readDataset(request.output));
+  return loadDataset(readDataset(request.output), options);
 }
 
 /// The message of the cellmap::Error that f throws, or "" (and a test failure) if it throws none.

@@ -79,7 +79,10 @@ TEST(ImportXzCsv, MetresAndATumPoseLogWithTimeOffset) {
                                 "1 1 0 0 0 0 0.7071067811865476 0.7071067811865476\n");
   r.motion.pose_frame = PoseFrame::Sensor;
   r.motion.time_offset_s = 0.1;
-  const LoadResult result = importAndLoad(r);
+  // Read as metres the points lie 100 m from the sensor: a range no line laser has.
+  LoadOptions far;
+  far.range = RangeWindow{1.0, 200.0};
+  const LoadResult result = importAndLoad(r, far);
   ASSERT_EQ(result.cloud.profiles.size(), 3u);
   const Eigen::Matrix3d Rz = rotationZYX(90, 0, 0);
   for (int row = 0; row < 3; ++row) {

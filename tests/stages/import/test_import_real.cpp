@@ -160,6 +160,9 @@ Sphere fitSphere(const std::vector<Eigen::Vector3d>& pts) {
 
 Sphere importSphere(const std::filesystem::path& folder, const TempDir& dir) {
   ImportRequest r = requestFor(Format::RobotProfiles, {folder}, dir / "out");
+  // The emitter's standoff is in none of these files; 200 mm puts every ray in front of the
+  // sensor within its range (the world points do not depend on it, only the rays' origins).
+  r.frame.standoff_mm = 200.0;
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.profiles.size(), 15u);
   std::vector<Eigen::Vector3d> mm;
