@@ -36,5 +36,12 @@ target_compile_definitions(fuzz_bt PRIVATE CELLMAP_FUZZ_EXTENSION=".bt")
 cellmap_fuzz_target(ot SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap_fuzz_support)
 target_compile_definitions(fuzz_ot PRIVATE CELLMAP_FUZZ_EXTENSION=".ot")
 
+# PCD files through readPointFile() (render, localize) and the loader (profiles.load); a dataset's
+# dataset.yaml, stamps.csv and poses.tum through the readers profiles.load uses.
+cellmap_fuzz_target(pcd SOURCES pcd_fuzz.cpp DEPS cellmap::profiles cellmap::io cellmap_fuzz_support)
+cellmap_fuzz_target(dataset SOURCES dataset_fuzz.cpp DEPS cellmap::profiles cellmap_fuzz_support)
+cellmap_fuzz_target(stamps SOURCES stamps_fuzz.cpp DEPS cellmap::profiles cellmap_fuzz_support)
+cellmap_fuzz_target(tum SOURCES tum_fuzz.cpp DEPS cellmap::profiles cellmap_fuzz_support)
+
 # Every target at once: cmake --build build-fuzz --target fuzz_all
 add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})
