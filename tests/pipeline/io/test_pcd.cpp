@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/export/cloud_writer.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -315,6 +316,29 @@ TEST(ReadPcd, SameAsPclOnEveryFieldType) {
     const auto h = io::readPcdHeader(dir / name);
     EXPECT_EQ(h.viewpoint, (std::array<double, 7>{0.5, -1.0, 2.0, 0.5, 0.5, 0.5, 0.5})) << name;
   }
+}
+
+TEST(ReadPcd, SameAsPclOnTheCloudThatExportCloudWrites) {
+  // export.cloud's cloud.pcd: x y z intensity vp_x vp_y vp_z (float) pass profile (uint32).
+  SensorCloud cloud;
+  cloud.passes = {"pass_0"};
+  cloud.profiles.resize(2);
+  cloud.profiles[1].index = 1;
+  cloud.profiles[1].T_world_sensor.translation() = Eigen::Vector3d(0.5, -0.25, 1.0);
+  for (int i = 0; i < 9; ++i) {
+    cloud.push(Eigen::Vector3f(0.1f * i, -0.2f, 0.3f + 0.01f * i),
+               static_cast<std::uint32_t>(i % 2));
+    cloud.intensity.push_back(static_cast<float>(100 - i));
+  }
+  TempDir dir;
+  writeCloud(cloud, dir / "cloud.pcd");
+  expectSameAsPcl(dir / "cloud.pcd");
+  const PcdCloud ours = io::readPcd(dir / "cloud.pcd");
+  EXPECT_EQ((*ours.scalar("vp_x"))[3], 0.5);
+  EXPECT_EQ((*ours.scalar("profile"))[3], 1.0);
+  EXPECT_EQ(ours.scalar("profile")->type(), PcdType::UInt32);
+  writeCloud(SensorCloud{}, dir / "empty.pcd");  // an empty cloud: DATA binary, no points
+  expectSameAsPcl(dir / "empty.pcd");
 }
 
 TEST(ReadPcd, SameAsPclOnTheShippedDatasets) {
