@@ -35,12 +35,16 @@ find_package(Threads REQUIRED)
 # The data beside the checkout (../shared/data): tests that need it skip where it is absent.
 get_filename_component(CELLMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
+# Before the subdirectories: tools/fuzz registers its corpus replays (fuzz.<target>) with CTest.
+if(CELLMAP_BUILD_TESTS)
+  enable_testing()
+endif()
+
 add_subdirectory(pipeline)
 add_subdirectory(stages)
 add_subdirectory(tools)
 
 if(CELLMAP_BUILD_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
