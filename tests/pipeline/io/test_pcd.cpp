@@ -77,6 +77,37 @@ PcdType pclType(std::uint8_t datatype) {
   }
 }
 
+/// A value of a PCL field as a double.
+double pclValue(std::uint8_t datatype, const std::uint8_t* p) {
+  const auto as = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  switch (datatype) {
+    case pcl::PCLPointField::FLOAT32:
+      return as(float{});
+    case pcl::PCLPointField::FLOAT64:
+      return as(double{});
+    case pcl::PCLPointField::INT8:
+      return as(std::int8_t{});
+    case pcl::PCLPointField::BOOL:
+    case pcl::PCLPointField::UINT8:
+      return as(std::uint8_t{});
+    case pcl::PCLPointField::INT16:
+      return as(std::int16_t{});
+    case pcl::PCLPointField::UINT16:
+      return as(std::uint16_t{});
+    case pcl::PCLPointField::INT32:
+      return as(std::int32_t{});
+    case pcl::PCLPointField::UINT32:
+      return as(std::uint32_t{});
+    case pcl::PCLPointField::INT64:
+      return as(std::int64_t{});
+    default:
+      return as(std::uint64_t{});
+  }
+}
+
 /// Reads the file with PCL and with cellmap and expects the same cloud: size, fields, and every
 /// value of every point bit for bit (NaN included).
 void expectSameAsPcl(const fs::path& file) {
@@ -103,62 +134,10 @@ void expectSameAsPcl(const fs::path& file) {
       ASSERT_TRUE(column.has_value());
       for (std::size_t i = 0; i < ours.size(); ++i) {
         const std::uint8_t* p = theirs.data.data() + i * theirs.point_step + f.offset + e * size;
-        double expected = 0;
-        switch (f.datatype) {
-          case pcl::PCLPointField::FLOAT32: {
-            float v;
-            std::memcpy(&v, p, 4);
-            expected = v;
-            const float got = column->float32(i);
-            ASSERT_EQ(std::memcmp(&got, &v, 4), 0) << f.name << "[" << e << "] of point " << i;
-            break;
-          }
-          case pcl::PCLPointField::FLOAT64:
-            std::memcpy(&expected, p, 8);
-            break;
-          case pcl::PCLPointField::INT8:
-            expected = *reinterpret_cast<const std::int8_t*>(p);
-            break;
-          case pcl::PCLPointField::BOOL:
-          case pcl::PCLPointField::UINT8:
-            expected = *p;
-            break;
-          case pcl::PCLPointField::INT16: {
-            std::int16_t v;
-            std::memcpy(&v, p, 2);
-            expected = v;
-            break;
-          }
-          case pcl::PCLPointField::UINT16: {
-            std::uint16_t v;
-            std::memcpy(&v, p, 2);
-            expected = v;
-            break;
-          }
-          case pcl::PCLPointField::INT32: {
-            std::int32_t v;
-            std::memcpy(&v, p, 4);
-            expected = v;
-            break;
-          }
-          case pcl::PCLPointField::UINT32: {
-            std::uint32_t v;
-            std::memcpy(&v, p, 4);
-            expected = v;
-            break;
-          }
-          case pcl::PCLPointField::INT64: {
-            std::int64_t v;
-            std::memcpy(&v, p, 8);
-            expected = static_cast<double>(v);
-            break;
-          }
-          default: {
-            std::uint64_t v;
-            std::memcpy(&v, p, 8);
-            expected = static_cast<double>(v);
-            break;
-          }
+        const double expected = pclValue(f.datatype, p);
+        if (f.datatype == pcl::PCLPointField::FLOAT32) {
+          const float got = column->float32(i);
+          ASSERT_EQ(std::memcmp(&got, p, 4), 0) << f.name << "[" << e << "] of point " << i;
         }
         const double got = (*column)[i];
         if (std::isnan(expected))

@@ -92,13 +92,11 @@ TEST(ProfilesLoadStage, ImplausibleRaysKeptOrDroppedOnlyWithTheKeyAndReported) {
   };
   (void)data.write(dir.path() / "ds");
   Artifacts artifacts;
-  try {
-    (void)test::runStage(registry(), "profiles.load", "", artifacts, dir / "work", dir / "ds");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("pass 'pass_0': 4 of 20 points"));
-    EXPECT_THAT(e.what(), HasSubstr("profile 2, column 0"));
-  }
+  EXPECT_TRUE(test::throwsWith<InputError>(
+      [&] {
+        (void)test::runStage(registry(), "profiles.load", "", artifacts, dir / "work", dir / "ds");
+      },
+      {"pass 'pass_0': 4 of 20 points", "profile 2, column 0"}));
   Artifacts after_drop;
   const auto dropped = test::runStage(registry(), "profiles.load", "implausible_rays: drop",
                                       after_drop, dir / "work", dir / "ds");
