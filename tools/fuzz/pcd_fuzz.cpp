@@ -19,6 +19,10 @@ using cellmap::fuzz::refusalsAllowed;
 /// Rows of a PCD that the dataset around it gets stamps for; taller ones are refused by the
 /// stamps check, which is fine, just not deep.
 constexpr std::uint32_t kMaxRows = 2048;
+/// Inputs are cut here: the shipped and shared PCDs are megabytes, and a megabyte of points
+/// takes a second under the sanitizers; the bytes past a header and a few thousand points reach
+/// no code that the first ones do not.
+constexpr std::size_t kMaxBytes = 64 * 1024;
 
 void writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
@@ -50,6 +54,7 @@ void writeDatasetAround(const fs::path& dir, std::uint32_t width, std::uint32_t 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  size = std::min(size, kMaxBytes);
   const std::string bytes = cellmap::fuzz::bytes(data, size);
 
   // render, localize: the scan's points.
