@@ -1,5 +1,23 @@
 #pragma once
-/// Reading OctoMap files. (Writing is in stages/export/octree_writer.hpp.)
+/// Reading OctoMap files: the one reader every command uses (`stats`, `multimap`, `render`,
+/// `check`, the benchmarks). (Writing is in stages/export/octree_writer.hpp.)
+///
+/// OctoMap's own reader trusts its input: it parses the header as whitespace tokens, recurses
+/// over the node records without a depth limit and ignores read failures. So this reader walks
+/// the whole file itself first and hands OctoMap only bytes it has walked:
+///  - the header, after the first line `# Octomap OcTree binary file` (.bt) or
+///    `# Octomap OcTree file` (.ot), is one entry per line: `id NAME`, `size COUNT`, `res METRES`
+///    and `data`, each key once, comment lines (`# ...`) and blank lines between. A line that
+///    OctoMap's token parse could read differently from this line parse (`res 0.1 data`, `id` with
+///    its value on the next line, an unknown key, a value with trailing characters) is refused;
+///  - `res` is a plain decimal number within [kMinResolution_m, kMaxResolution_m]; `size` a
+///    decimal count below 2^32 (OctoMap's `unsigned`);
+///  - the node records are walked iteratively (no recursion), every inner node above the leaf
+///    depth 16, `.ot` values finite; their count must equal `size` and the records must end
+///    exactly at the end of the file;
+///  - only then does OctoMap read the tree, from a stream of exactly those records, into a tree
+///    made at the validated resolution (`.ot`: the inner nodes' values are recomputed as the
+///    maximum of their children, which the Multimap relies on).
 #include <octomap/OcTree.h>
 
 #include <cstddef>
@@ -10,11 +28,17 @@
 
 namespace cellmap {
 
+/// The resolutions a map file may declare, in metres: 1 µm to 100 m. Outside this range no robot
+/// cell map makes sense, and OctoMap's key arithmetic loses its precision.
+inline constexpr double kMinResolution_m = 1e-6;
+inline constexpr double kMaxResolution_m = 100.0;
+
 /// Reads an OcTree from `.bt` (OctoMap binary: occupancy thresholded to free/occupied) or `.ot`
 /// (OctoMap full format: log-odds kept; must hold an OcTree, not e.g. a ColorOcTree). Throws
-/// InputError naming the file for a missing file, an extension other than .bt/.ot, a file that is
-/// not an OctoMap of that format, a tree of another type, or a truncated file (node count differs
-/// from the header).
+/// InputError naming the file (and the header line) for a missing file, an extension other than
+/// .bt/.ot, a header that breaks the rules above, a tree of another type, or node records that
+/// are truncated, corrupt, deeper than 16 levels, differ in number from the header or are
+/// followed by other bytes.
 [[nodiscard]] std::unique_ptr<octomap::OcTree> readOctree(const std::filesystem::path& path);
 
 /// A `.bt` file checked as readOctree() checks it, but not made into a tree: its resolution and

@@ -1,6 +1,8 @@
 // Fuzzes the one OctoMap reader every command uses (stages/mapping/octree_io.hpp), built once per
-// extension (CELLMAP_FUZZ_EXTENSION): .bt through readOctree() and readBinaryOctree(), .ot
-// through readOctree().
+// extension (CELLMAP_FUZZ_EXTENSION): .bt through readOctree() and readBinaryOctree(), which must
+// accept and refuse the same files and agree on what they accept; .ot through readOctree().
+#include <cstdlib>
+#include <optional>
 #include <string>
 
 #include "stages/mapping/octree_io.hpp"
@@ -9,8 +11,21 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string extension = CELLMAP_FUZZ_EXTENSION;
   const auto path = cellmap::fuzz::asFile(cellmap::fuzz::bytes(data, size), "map" + extension);
-  cellmap::fuzz::refusalsAllowed([&] { (void)cellmap::readOctree(path); });
-  if (extension == ".bt")
-    cellmap::fuzz::refusalsAllowed([&] { (void)cellmap::readBinaryOctree(path); });
+  std::optional<std::size_t> tree_nodes;
+  double resolution = 0.0;
+  cellmap::fuzz::refusalsAllowed([&] {
+    const auto tree = cellmap::readOctree(path);
+    tree_nodes = tree->size();
+    resolution = tree->getResolution();
+  });
+  if (extension == ".bt") {
+    std::optional<std::size_t> binary_nodes;
+    cellmap::fuzz::refusalsAllowed([&] {
+      const cellmap::BinaryOctree binary = cellmap::readBinaryOctree(path);
+      binary_nodes = binary.nodes;
+      if (tree_nodes && binary.resolution_m != resolution) std::abort();
+    });
+    if (tree_nodes != binary_nodes) std::abort();  // the two readers read the file differently
+  }
   return 0;
 }
