@@ -26,6 +26,7 @@ find_package(fcl 0.7 REQUIRED)
 find_package(urdfdom REQUIRED)
 find_package(ompl REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 # The data beside the checkout (../shared/data): tests that need it skip where it is absent.
 get_filename_component(CELLMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)

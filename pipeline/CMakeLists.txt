@@ -5,10 +5,12 @@ cellmap_library(pipeline
   SOURCES
     atomic_file.cpp
     config.cpp
+    output_folder.cpp
     process_path_io.cpp
     progress.cpp
     registry.cpp
     runner.cpp
     yaml_io.cpp
-  PUBLIC_DEPS cellmap::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog)
+  PUBLIC_DEPS cellmap::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
+  PRIVATE_DEPS OpenSSL::Crypto)
 target_compile_definitions(cellmap_pipeline PRIVATE CELLMAP_VERSION="${PROJECT_VERSION}")

@@ -1,66 +1,186 @@
 #include "pipeline/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
 #include <atomic>
 #include <cctype>
-#include <fstream>
+#include <cerrno>
+#include <cstring>
 #include <system_error>
-
-#include "pipeline/core/error.hpp"
 
 namespace cellmap {
 
-void writeAtomically(const std::filesystem::path& target,
-                     const std::function<bool(const std::filesystem::path& tmp)>& write) {
-  namespace fs = std::filesystem;
-  static std::atomic<unsigned> counter{0};
-  const Location at{target.string(), std::nullopt, {}};
-  std::error_code ec;
-  if (target.has_parent_path()) {
-    fs::create_directories(target.parent_path(), ec);
-    if (ec)
-      throw Error("cannot create folder " + target.parent_path().string() + ": " + ec.message(),
-                  at);
-  }
-  // Keep the extension last: some writers (PCL, OctoMap) pick the format from it.
-  const fs::path tmp =
-      target.parent_path() / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) +
-                              "_" + std::to_string(counter++) + target.extension().string());
-  bool ok = false;
-  std::string why;
-  try {
-    ok = write(tmp);
-    if (!ok) why = "the writer reported failure";
-  } catch (const std::exception& e) {
-    why = e.what();
-  }
-  if (ok && !fs::exists(tmp)) {
-    ok = false;
-    why = "the writer produced no file";
-  }
-  if (!ok) {
-    fs::remove(tmp, ec);
-    throw Error("could not write: " + why, at);
-  }
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw Error("could not move the finished file into place: " + ec.message(), at);
+namespace fs = std::filesystem;
+
+OutputError systemError(const std::string& doing, const fs::path& path, int error_number) {
+  return OutputError("cannot " + doing + " " + path.string() + ": " + std::strerror(error_number));
+}
+
+namespace {
+
+/// errno values that say why an output cannot be written (rather than a writer's own bug).
+bool isOutputErrno(int e) {
+  switch (e) {
+    case ENOSPC:
+    case EDQUOT:
+    case EROFS:
+    case EIO:
+    case EFBIG:
+    case EACCES:
+    case EPERM:
+    case ENOTDIR:
+    case EISDIR:
+    case ENAMETOOLONG:
+    case EMFILE:
+    case ENFILE:
+      return true;
+    default:
+      return false;
   }
 }
 
-std::string lowerExtension(const std::filesystem::path& path) {
+/// write(2) until all is written; returns errno, or 0.
+int writeAll(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return errno;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return 0;
+}
+
+}  // namespace
+
+void writeFileBytes(const fs::path& path, std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) throw systemError("write", path, errno);
+  int e = writeAll(fd, bytes);
+  if (e == 0 && ::fsync(fd) != 0) e = errno;
+  if (::close(fd) != 0 && e == 0) e = errno;
+  if (e != 0) throw systemError("write", path, e);
+}
+
+void syncPath(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw systemError("flush", path, errno);
+  int e = 0;
+  if (::fsync(fd) != 0 && errno != EINVAL) e = errno;  // EINVAL: a file system without fsync
+  ::close(fd);
+  if (e != 0) throw systemError("flush", path, e);
+}
+
+std::string whyWritesFail(const fs::path& folder) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path probe =
+      folder / (".cellmap-probe" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return std::strerror(errno);
+  const std::string block(1 << 20, '\0');
+  int e = writeAll(fd, block);
+  if (e == 0 && ::fsync(fd) != 0) e = errno;
+  if (::close(fd) != 0 && e == 0) e = errno;
+  ::unlink(probe.c_str());
+  return e == 0 ? std::string() : std::strerror(e);
+}
+
+void checkWritable(const fs::path& target, const std::string& option, bool folder) {
+  const Location at{{}, std::nullopt, option};
+  std::error_code ec;
+  if (fs::exists(target, ec)) {
+    if (folder && !fs::is_directory(target, ec))
+      throw ConfigError("is a file, not a folder: " + target.string(), at);
+    if (!folder && fs::is_directory(target, ec))
+      throw OutputError("cannot write " + target.string() + ": it is a folder", at);
+  }
+  // The folder the output (or, for a folder, its lock and staging folder) goes into.
+  const fs::path absolute = fs::absolute(target, ec).lexically_normal();
+  fs::path above =
+      absolute.has_filename() ? absolute.parent_path() : absolute.parent_path().parent_path();
+  while (!above.empty() && !fs::exists(above, ec) && above != above.root_path())
+    above = above.parent_path();
+  if (!fs::is_directory(above, ec))
+    throw OutputError("cannot create " + target.string() + ": " + std::strerror(ENOTDIR) + " (" +
+                          above.string() + " is a file)",
+                      at);
+  if (::access(above.c_str(), W_OK) != 0)
+    throw OutputError("cannot write into " + above.string() + ": " + std::strerror(errno), at);
+}
+
+void writeAtomically(const fs::path& target,
+                     const std::function<bool(const fs::path& tmp)>& write) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (fs::exists(target, ec) && fs::is_directory(target, ec))
+    throw OutputError("cannot write " + target.string() + ": it is a folder");
+  if (target.has_parent_path()) {
+    fs::create_directories(folder, ec);
+    if (ec) throw OutputError("cannot create the folder " + folder.string() + ": " + ec.message());
+  }
+  // Keep the extension last: some writers (PCL, OctoMap) pick the format from it.
+  const fs::path tmp =
+      folder / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + "_" +
+                std::to_string(counter++) + target.extension().string());
+  const auto fail = [&](const std::string& why) {
+    fs::remove(tmp, ec);
+    return OutputError("cannot write " + target.string() + ": " + why);
+  };
+  // An OutputError about the temporary is one about the target: the user never sees the former.
+  const auto retarget = [&](const OutputError& e) {
+    std::string message = e.message();
+    for (auto at = message.find(tmp.string()); at != std::string::npos;
+         at = message.find(tmp.string(), at + target.string().size()))
+      message.replace(at, tmp.string().size(), target.string());
+    fs::remove(tmp, ec);
+    return OutputError(message, e.where());
+  };
+  bool ok = false;
+  std::string why;
+  errno = 0;
+  try {
+    ok = write(tmp);
+  } catch (const OutputError& e) {
+    throw retarget(e);
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+  if (!ok) {
+    // The system's words if a call failed for a reason of the folder's (a full disk, a read-only
+    // folder); the probe finds them for writers that clobber errno or never set it.
+    const int saved = errno;
+    std::string system = isOutputErrno(saved) ? std::strerror(saved) : whyWritesFail(folder);
+    if (!system.empty()) throw fail(system);
+    throw fail(why.empty() ? "the writer reported failure" : why);
+  }
+  if (!fs::exists(tmp, ec)) throw fail("the writer produced no file");
+  try {
+    syncPath(tmp);  // a full disk may show only now, when the written pages reach it
+  } catch (const OutputError& e) {
+    throw retarget(e);
+  }
+  if (::rename(tmp.c_str(), target.c_str()) != 0) {
+    const int e = errno;
+    fs::remove(tmp, ec);
+    throw systemError("move the finished file into place at", target, e);
+  }
+  syncPath(folder);
+}
+
+std::string lowerExtension(const fs::path& path) {
   std::string ext = path.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return ext;
 }
 
-void writeTextAtomically(const std::filesystem::path& target, const std::string& text) {
-  writeAtomically(target, [&](const std::filesystem::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    out.close();
-    return static_cast<bool>(out);
+void writeTextAtomically(const fs::path& target, const std::string& text) {
+  writeAtomically(target, [&](const fs::path& tmp) {
+    writeFileBytes(tmp, text);
+    return true;
   });
 }
 

@@ -1,7 +1,6 @@
 #include "pipeline/runner.hpp"
 
 #include <spdlog/spdlog.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <ctime>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "pipeline/atomic_file.hpp"
+#include "pipeline/output_folder.hpp"
 #include "pipeline/progress.hpp"
 
 namespace cellmap {
@@ -19,8 +19,13 @@ std::string version() { return CELLMAP_VERSION; }
 
 std::filesystem::path StageContext::output(const std::string& name) {
   outputs_.push_back(name);
-  fs::create_directories(staging_);
-  return staging_ / name;
+  const fs::path file = staging_ / name;
+  std::error_code ec;
+  fs::create_directories(file.parent_path(), ec);
+  if (ec)
+    throw OutputError("cannot create the folder " + file.parent_path().string() + ": " +
+                      ec.message());
+  return file;
 }
 
 void StageContext::warn(const std::string& message) {
@@ -219,9 +224,21 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   return plan;
 }
 
+namespace {
+
+/// `text` with every `from` replaced by `to`: messages name the output folder, not the staging
+/// folder the user never sees.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  if (from.empty()) return text;
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+}  // namespace
+
 RunResult runPlan(Plan& plan, const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
-  const fs::path staging = plan.output / (".staging-" + std::to_string(::getpid()));
 
   nlohmann::json report;
   report["cellmap_version"] = version();
@@ -232,13 +249,35 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
   report["output"] = plan.output.string();
   report["started"] = isoNow();
   report["stages"] = nlohmann::json::array();
+  const auto seconds = [&t_start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
 
-  // Staging folders of runs that were killed are never used again.
-  std::error_code ec_stale;
-  if (fs::is_directory(plan.output))
-    for (const auto& e : fs::directory_iterator(plan.output, ec_stale))
-      if (e.is_directory() && e.path().filename().string().rfind(".staging-", 0) == 0)
-        fs::remove_all(e.path(), ec_stale);
+  // One writer per output folder, from before the first byte; the whole folder is built beside
+  // it and swapped in at the end (pipeline/output_folder.hpp). A failed run's report stays out
+  // of a later good run's folder.
+  OutputFolder out(plan.output, OutputFolderOptions{OldFiles::Keep, {"report.failed.json"}, true});
+  const fs::path& staging = out.staging();
+  const std::string output_text = plan.output.string();
+
+  // A failure of the stage `label` (or of the commit): the report goes beside the earlier outputs,
+  // which stay as they were, and the error names both in one line.
+  const auto failed = [&](const std::exception& e, const std::string& label) {
+    report["status"] = "failed";
+    report["seconds"] = seconds();
+    out.discard();  // first: on a full disk, its space is what the report needs
+    const fs::path failed_report = plan.output / "report.failed.json";
+    std::string where_report;
+    try {
+      writeTextAtomically(failed_report, report.dump(2) + "\n");
+      where_report = "; this run's report is " + failed_report.string();
+    } catch (const std::exception&) {
+      where_report = "; no report could be written there";
+    }
+    return Error(replaced(e.what(), staging.string(), output_text) + "; the earlier outputs in " +
+                     output_text + " are untouched" + where_report,
+                 Location{{}, std::nullopt, label}, static_cast<Exit>(exitCode(e)));
+  };
 
   Artifacts artifacts;
   std::vector<std::string> staged;
@@ -265,30 +304,17 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
       entry["stats"] = context.stats();
       entry["status"] = "failed";
       report["stages"].push_back(entry);
-      report["status"] = "failed";
-      report["failure"] = {{"stage", s.name}, {"index", s.index}, {"message", e.what()}};
-      report["seconds"] =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-      std::error_code ec;
-      fs::remove_all(staging, ec);
-      const fs::path failed = plan.output / "report.failed.json";
-      std::string where_report;
-      try {
-        writeTextAtomically(failed, report.dump(2) + "\n");
-        where_report = "; this run's report is " + failed.string();
-      } catch (const std::exception&) {
-        where_report = "; no report could be written there";
-      }
-      throw Error(std::string(e.what()) + "\n(the earlier outputs in " + plan.output.string() +
-                      " are untouched" + where_report + ")",
-                  Location{{}, std::nullopt, s.label}, static_cast<Exit>(exitCode(e)));
+      report["failure"] = {{"stage", s.name},
+                           {"index", s.index},
+                           {"message", replaced(e.what(), staging.string(), output_text)}};
+      throw failed(e, s.label);
     }
-    const double seconds =
+    const double stage_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json counts_out = nlohmann::json::object();
-    for (const auto& out : s.stage->outputs()) counts_out[out.name] = artifacts.count(out.name);
+    for (const auto& o : s.stage->outputs()) counts_out[o.name] = artifacts.count(o.name);
     entry["outputs"] = counts_out;
-    entry["seconds"] = seconds;
+    entry["seconds"] = stage_seconds;
     entry["warnings"] = context.warnings();
     entry["stats"] = context.stats();
     entry["files"] = context.outputs();
@@ -301,46 +327,28 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
       counts += " " + k + " in " + std::to_string(v.get<std::size_t>());
     for (const auto& [k, v] : counts_out.items())
       counts += " " + k + " out " + std::to_string(v.get<std::size_t>());
-    spdlog::info("{:<22} {:8.3f} s {}", s.name, seconds, counts);
+    spdlog::info("{:<22} {:8.3f} s {}", s.name, stage_seconds, counts);
   }
 
-  // Everything succeeded: move the staged files into place, then the report.
+  // Everything succeeded: the report, then the whole folder at once, with its manifest.
   RunResult result;
   try {
-    fs::create_directories(plan.output);
-    // Check every target first, so that a blocked one stops the commit before anything moves.
-    for (const auto& name : staged) {
-      const fs::path to = plan.output / name;
+    for (const auto& name : staged)
       if (!fs::exists(staging / name))
         throw Error("a stage announced the output " + name + " but did not write it");
-      if (fs::exists(to) && fs::is_directory(to))
-        throw Error("cannot replace " + to.string() + ": it is a folder");
-    }
-    for (const auto& name : staged) {
-      const fs::path to = plan.output / name;
-      fs::create_directories(to.parent_path());
-      fs::rename(staging / name, to);
-      result.outputs.push_back(to);
-    }
-  } catch (const fs::filesystem_error& e) {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
-    throw Error(std::string("could not move the outputs into place: ") + e.what(),
-                Location{plan.output.string(), std::nullopt, {}});
-  } catch (const Error&) {
-    std::error_code ec;
-    fs::remove_all(staging, ec);
-    throw;
+    report["status"] = "ok";
+    report["files"] = staged;
+    report["manifest"] = kManifestName;
+    report["seconds"] = seconds();
+    writeFileBytes(staging / "report.json", report.dump(2) + "\n");
+    (void)out.commit();
+  } catch (const std::exception& e) {
+    report["failure"] = {{"stage", "commit"},
+                         {"message", replaced(e.what(), staging.string(), output_text)}};
+    throw failed(e, "");
   }
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  fs::remove(plan.output / "report.failed.json", ec);
-  report["status"] = "ok";
-  report["files"] = staged;
-  report["seconds"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  for (const auto& name : staged) result.outputs.push_back(plan.output / name);
   result.report_file = plan.output / "report.json";
-  writeTextAtomically(result.report_file, report.dump(2) + "\n");
   result.report = std::move(report);
   return result;
 }

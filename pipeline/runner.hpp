@@ -61,13 +61,17 @@ struct RunOptions {
 struct RunResult {
   nlohmann::json report;
   std::filesystem::path report_file;
-  std::vector<std::filesystem::path> outputs;  ///< files moved into the output folder
+  std::vector<std::filesystem::path> outputs;  ///< this run's files in the output folder
 };
 
-/// Runs every stage in order. Files a stage writes are staged and moved into the output folder
-/// when all stages have succeeded, then report.json is written. If a stage fails, nothing in
-/// the output folder is replaced; the failure report goes to report.failed.json there, and
-/// the stage's error is rethrown with the stage named.
+/// Runs every stage in order, holding the output folder's lock from the start (a second run into
+/// the same folder stops at once: OutputError, exit 3). Stages write into a staging folder beside
+/// the output folder; when all have succeeded, report.json (which names manifest.json) is added
+/// and the whole folder is committed at once with its manifest (pipeline/output_folder.hpp): the
+/// earlier outputs that this run does not make stay, a failed run's report.failed.json goes. If a
+/// stage or the commit fails, nothing in the output folder is replaced; the failure report goes
+/// to report.failed.json there, and the error is rethrown as one line naming the stage, the
+/// untouched folder and that report.
 RunResult runPlan(Plan& plan, const RunOptions& options = {});
 
 /// cellmap's version, "0.1.0".

@@ -18,7 +18,7 @@ packages=(
   libassimp-dev libembree-dev libopencv-dev
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libfcl-dev liburdfdom-dev libompl-dev
-  libgtest-dev libgmock-dev clang-format
+  libgtest-dev libgmock-dev clang-format libssl-dev
 )
 
 if [[ "${CELLMAP_SKIP_INSTALL:-0}" != 1 ]]; then

@@ -1,3 +1,11 @@
 cellmap_test(test_pipeline
   SOURCES test_config.cpp test_runner.cpp test_geometry.cpp test_atomic_file.cpp test_process_path.cpp
+    test_output_folder.cpp
   DEPS cellmap::pipeline GTest::gmock)
+
+# Whole `cellmap run`s killed, run concurrently and run on a full disk (the commit's promises).
+cellmap_test(test_commit_cli
+  SOURCES test_commit_cli.cpp
+  DEPS cellmap::pipeline GTest::gmock)
+target_compile_definitions(test_commit_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_commit_cli cellmap)

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "pipeline/runner.hpp"
+#include "tests/pipeline/folder_checks.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -121,9 +122,15 @@ TEST_F(Runner, RunsStagesInOrderAndWritesOutputsAndReport) {
   EXPECT_EQ(r["stages"][1]["outputs"]["cloud"], 5);
   EXPECT_EQ(r["stages"][2]["warnings"][0], "a warning for the report");
   EXPECT_GE(r["stages"][0]["seconds"].get<double>(), 0.0);
-  // No staging leftovers.
-  for (const auto& e : fs::directory_iterator(dir_ / "out"))
+  // The report names the manifest, and the folder is what the manifest says.
+  EXPECT_EQ(r["manifest"], "manifest.json");
+  EXPECT_EQ(nlohmann::json::parse(test::readFile(dir_ / "out/report.json"))["manifest"],
+            "manifest.json");
+  EXPECT_TRUE(test::matchesItsManifest(dir_ / "out"));
+  // No staging leftovers beside the folder, only its lock.
+  for (const auto& e : fs::directory_iterator(dir_.path()))
     EXPECT_EQ(e.path().filename().string().find(".staging"), std::string::npos) << e.path();
+  EXPECT_TRUE(fs::exists(dir_ / ".out.lock"));
 }
 
 TEST_F(Runner, SetOverridesByStageNameAndIndex) {
@@ -205,19 +212,29 @@ TEST_F(Runner, TopLevelKeysAreCheckedBeforeAnythingRuns) {
 }
 
 TEST_F(Runner, StaleStagingIsRemovedAndABlockedTargetStopsTheCommit) {
-  fs::create_directories(dir_ / "out" / ".staging-999999" / "junk");
+  fs::create_directories(dir_ / ".out.staging-999999" / "junk");
   Plan plan = loadPlan(registry_, config(kPipeline));
   (void)runPlan(plan, RunOptions{false});
-  EXPECT_FALSE(fs::exists(dir_ / "out" / ".staging-999999"));
+  EXPECT_FALSE(fs::exists(dir_ / ".out.staging-999999"));
 
   // A folder where an output file should go: nothing is replaced, no staging is left.
   Plan two = loadPlan(
       registry_, config(std::string(kPipeline) + "  - stage: test.write\n    file: blocked.txt\n"),
       {"test.source.points=2"});
   fs::create_directories(dir_ / "out" / "blocked.txt");
-  EXPECT_THROW((void)runPlan(two, RunOptions{false}), Error);
+  try {
+    (void)runPlan(two, RunOptions{false});
+    FAIL() << "expected the commit to stop";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.exit(), Exit::CannotWrite);
+    EXPECT_THAT(e.what(), HasSubstr("blocked.txt: it is a folder"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("the earlier outputs in " + (dir_ / "out").string() + " are untouched"));
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
+  }
   EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
-  for (const auto& e : fs::directory_iterator(dir_ / "out"))
+  EXPECT_TRUE(fs::is_directory(dir_ / "out" / "blocked.txt"));
+  for (const auto& e : fs::directory_iterator(dir_.path()))
     EXPECT_EQ(e.path().filename().string().find(".staging"), std::string::npos) << e.path();
 }
 
@@ -232,7 +249,13 @@ TEST_F(Runner, FailedStageLeavesEarlierOutputsUntouched) {
     (void)runPlan(bad, RunOptions{false});
     FAIL() << "expected the run to fail";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("stages[2] (test.write): the disk is on fire"));
+    EXPECT_THAT(e.what(), HasSubstr("stages[2] (test.write): the disk is on fire; the earlier "
+                                    "outputs in " +
+                                    (dir_ / "out").string() +
+                                    " are untouched; this run's report "
+                                    "is " +
+                                    (dir_ / "out" / "report.failed.json").string()));
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << "one line";
   }
   EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
   EXPECT_EQ(test::readFile(dir_ / "out/report.json"), report_before);

@@ -914,8 +914,13 @@ void writePng(const RenderResult& picture, const std::filesystem::path& file) {
                 Location{file.string(), std::nullopt, {}});
   const cv::Mat image(picture.height, picture.width, CV_8UC3,
                       const_cast<std::uint8_t*>(picture.bgr.data()));
+  // Encoded in memory and written with plain system calls: a failed write says why.
+  std::vector<std::uint8_t> png;
+  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+    throw Error("OpenCV could not encode the picture", Location{file.string(), std::nullopt, {}});
   writeAtomically(file, [&](const std::filesystem::path& tmp) {
-    return cv::imwrite(tmp.string(), image, {cv::IMWRITE_PNG_COMPRESSION, 3});
+    writeFileBytes(tmp, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    return true;
   });
 }
 
