@@ -252,6 +252,14 @@ OutputFolder::~OutputFolder() {
   if (lock_fd_ >= 0) ::close(lock_fd_);
 }
 
+std::string OutputFolder::inOutputTerms(std::string text) const {
+  const std::string from = staging_.string(), to = given_.string();
+  if (from.empty()) return text;
+  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
 void OutputFolder::discard() {
   if (!committed_ && !staging_.empty() && fs::exists(staging_)) removeAll(staging_);
 }

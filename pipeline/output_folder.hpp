@@ -82,6 +82,10 @@ class OutputFolder {
   /// output folder then is as it was.
   std::vector<ManifestEntry> commit();
 
+  /// `text` (an error message) with the staging folder's path replaced by the output folder's:
+  /// the user never sees the staging folder.
+  [[nodiscard]] std::string inOutputTerms(std::string text) const;
+
   /// Removes the staging folder now (as the destructor would), e.g. to free the space of a run
   /// that failed on a full disk before its report is written; the lock stays held.
   void discard();

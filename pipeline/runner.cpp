@@ -224,19 +224,6 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   return plan;
 }
 
-namespace {
-
-/// `text` with every `from` replaced by `to`: messages name the output folder, not the staging
-/// folder the user never sees.
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  if (from.empty()) return text;
-  for (auto at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
-    text.replace(at, from.size(), to);
-  return text;
-}
-
-}  // namespace
-
 RunResult runPlan(Plan& plan, const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
 
@@ -274,8 +261,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     } catch (const std::exception&) {
       where_report = "; no report could be written there";
     }
-    return Error(replaced(e.what(), staging.string(), output_text) + "; the earlier outputs in " +
-                     output_text + " are untouched" + where_report,
+    return Error(out.inOutputTerms(e.what()) + "; the earlier outputs in " + output_text +
+                     " are untouched" + where_report,
                  Location{{}, std::nullopt, label}, static_cast<Exit>(exitCode(e)));
   };
 
@@ -304,9 +291,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
       entry["stats"] = context.stats();
       entry["status"] = "failed";
       report["stages"].push_back(entry);
-      report["failure"] = {{"stage", s.name},
-                           {"index", s.index},
-                           {"message", replaced(e.what(), staging.string(), output_text)}};
+      report["failure"] = {
+          {"stage", s.name}, {"index", s.index}, {"message", out.inOutputTerms(e.what())}};
       throw failed(e, s.label);
     }
     const double stage_seconds =
@@ -343,8 +329,7 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     writeFileBytes(staging / "report.json", report.dump(2) + "\n");
     (void)out.commit();
   } catch (const std::exception& e) {
-    report["failure"] = {{"stage", "commit"},
-                         {"message", replaced(e.what(), staging.string(), output_text)}};
+    report["failure"] = {{"stage", "commit"}, {"message", out.inOutputTerms(e.what())}};
     throw failed(e, "");
   }
   for (const auto& name : staged) result.outputs.push_back(plan.output / name);

@@ -3,7 +3,6 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
@@ -12,7 +11,9 @@
 #include <set>
 #include <sstream>
 
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/output_folder.hpp"
 #include "pipeline/yaml_io.hpp"
 
 namespace cellmap::import {
@@ -153,30 +154,28 @@ void writeProfiles(const fs::path& path, const VendorPass& pass, std::size_t wid
         q.z = s.z();
       }
   };
-  int rc = 0;
   const auto w = static_cast<std::uint32_t>(width);
   const auto h = static_cast<std::uint32_t>(pass.rows);
+  // writeAtomically: a failed write (PCL's result, or its exception) says why in errno's words.
   if (with_intensity) {
     pcl::PointCloud<pcl::PointXYZI> cloud(w, h);
     fill(cloud);
     for (std::size_t r = 0; r < pass.rows; ++r)
       for (std::size_t c = 0; c < width; ++c)
         cloud[r * width + c].intensity = c < pass.width ? pass.intensity[pass.index(r, c)] : 0.0f;
-    rc = pcl::io::savePCDFileBinaryCompressed(path.string(), cloud);
+    writeAtomically(path, [&](const fs::path& tmp) {
+      return pcl::io::savePCDFileBinaryCompressed(tmp.string(), cloud) == 0;
+    });
   } else {
     pcl::PointCloud<pcl::PointXYZ> cloud(w, h);
     fill(cloud);
-    rc = pcl::io::savePCDFileBinaryCompressed(path.string(), cloud);
+    writeAtomically(path, [&](const fs::path& tmp) {
+      return pcl::io::savePCDFileBinaryCompressed(tmp.string(), cloud) == 0;
+    });
   }
-  if (rc != 0) throw Error("PCL could not write the file", Location{path.string(), {}, {}});
 }
 
-void writeText(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw Error("could not write the file", Location{path.string(), {}, {}});
-}
+void writeText(const fs::path& path, const std::string& text) { writeFileBytes(path, text); }
 
 std::string stampsCsv(const PassPlan& p) {
   std::string out = "index,time,encoder\n";
@@ -207,37 +206,14 @@ std::vector<std::string> copyRaw(const std::vector<fs::path>& files, const fs::p
   return names;
 }
 
-/// Moves the finished temporary folder to `folder`, replacing an existing one only with force.
-void moveIntoPlace(const fs::path& tmp, const fs::path& folder, bool force) {
-  std::error_code ec;
-  fs::path old;
-  if (fs::exists(folder, ec)) {
-    if (!fs::is_empty(folder, ec) && !force)
-      throw InputError("the output folder is not empty (give --force to replace it)",
-                       Location{folder.string(), {}, {}});
-    old = folder.parent_path() /
-          ("." + folder.filename().string() + ".old" + std::to_string(::getpid()));
-    fs::remove_all(old, ec);
-    fs::rename(folder, old, ec);
-    if (ec)
-      throw InputError("could not move the old folder aside: " + ec.message(),
-                       Location{folder.string(), {}, {}});
-  }
-  fs::rename(tmp, folder, ec);
-  if (ec) {
-    std::error_code ignored;
-    if (!old.empty()) fs::rename(old, folder, ignored);
-    throw InputError("could not move the finished dataset into place: " + ec.message(),
-                     Location{folder.string(), {}, {}});
-  }
-  if (!old.empty()) fs::remove_all(old, ec);
-}
-
 }  // namespace
 
 void checkOutputFolder(const fs::path& folder, const std::vector<fs::path>& inputs, bool force) {
   std::error_code ec;
-  if (!fs::exists(folder, ec)) return;
+  if (!fs::exists(folder, ec)) {
+    checkWritable(folder, "-o", true);
+    return;
+  }
   const Location at{folder.string(), {}, {}};
   if (!fs::is_directory(folder, ec)) throw InputError("the output exists and is not a folder", at);
   if (!fs::is_empty(folder, ec) && !force)
@@ -382,15 +358,11 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
   }
   summary.passes = plans.size();
 
-  // Write everything under a temporary name beside the target.
-  std::error_code ec;
-  const fs::path parent = folder.has_parent_path() ? folder.parent_path() : fs::path(".");
-  fs::create_directories(parent, ec);
-  const fs::path tmp =
-      parent / ("." + folder.filename().string() + ".import" + std::to_string(::getpid()));
-  fs::remove_all(tmp, ec);
+  // Write everything into a staging folder beside the target, holding the folder's lock, and swap
+  // it in whole (pipeline/output_folder.hpp); --force replaces the whole old dataset.
+  OutputFolder out(folder, OutputFolderOptions{OldFiles::Drop, {}, false});
+  const fs::path& tmp = out.staging();
   try {
-    fs::create_directories(tmp);
     std::vector<fs::path> sources;
     for (std::size_t k = 0; k < plans.size(); ++k) {
       const PassPlan& p = plans[k];
@@ -472,10 +444,14 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
     }
     writeText(tmp / "dataset.yaml", y.str());
     (void)readDataset(tmp);  // the folder must read back as a dataset
-    moveIntoPlace(tmp, folder, options.force);
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
+    // Again under the lock: another writer may have filled the folder since checkOutputFolder.
+    std::error_code ec;
+    if (!options.force && fs::exists(folder, ec) && !fs::is_empty(folder, ec))
+      throw InputError("the output folder is not empty (give --force to replace it)",
+                       Location{folder.string(), {}, {}});
+    (void)out.commit();
+  } catch (const OutputError& e) {
+    throw OutputError(out.inOutputTerms(e.message()), e.where());
   }
   return summary;
 }

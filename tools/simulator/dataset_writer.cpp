@@ -12,6 +12,7 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/output_folder.hpp"
 #include "pipeline/yaml_io.hpp"
 
 namespace cellmap::sim {
@@ -254,35 +255,53 @@ void writeTum(const fs::path& path, const std::vector<StampedPose>& poses,
   writeTextAtomically(path, tumText(poses, comment));
 }
 
-void writeDataset(const SceneConfig& scene, const SimulatedDataset& data, const fs::path& out_dir) {
-  if (scene.part && !scene.part->process_path.empty()) checkProcessPath(scene.part->process_path);
+namespace {
+
+/// Every file of the dataset, into `dir` (the staging folder of `out_dir`).
+void writeFiles(const SceneConfig& scene, const SimulatedDataset& data, const fs::path& out_dir,
+                const fs::path& dir) {
   for (const auto& p : data.passes) {
-    writeProfilesPcd(out_dir / p.name / "profiles.pcd", p.profiles,
-                     scene.sensor.points_per_profile);
-    writeStampsCsv(out_dir / p.name / "stamps.csv", p.stamps);
-    writeTum(out_dir / p.name / "poses.tum", p.robot_log,
+    writeProfilesPcd(dir / p.name / "profiles.pcd", p.profiles, scene.sensor.points_per_profile);
+    writeStampsCsv(dir / p.name / "stamps.csv", p.stamps);
+    writeTum(dir / p.name / "poses.tum", p.robot_log,
              "T_world_flange as reported by the robot, robot clock (sensor time + time_offset)");
-    writeTum(out_dir / "ground_truth" / (p.name + ".tum"), p.true_sensor_poses,
+    writeTum(dir / "ground_truth" / (p.name + ".tum"), p.true_sensor_poses,
              "true T_world_sensor at every profile stamp, sensor clock");
   }
   if (scene.part) {
-    writeStl(out_dir / "part" / "part.stl", data.part_mesh);
+    writeStl(dir / "part" / "part.stl", data.part_mesh);
     writeTextAtomically(
-        out_dir / "part" / "nominal_pose.yaml",
+        dir / "part" / "nominal_pose.yaml",
         "# T_world_part as the cell layout says: the starting guess for localization\n"
         "T_world_part: " +
             poseText(data.T_world_part_nominal) + "\n");
     if (!scene.part->process_path.empty())
-      writeTextAtomically(out_dir / "process_path.yaml", readText(scene.part->process_path));
+      writeTextAtomically(dir / "process_path.yaml", readText(scene.part->process_path));
   }
   std::string gt = "# The truth behind this simulated recording.\n";
   if (scene.part) gt += "T_world_part: " + poseText(data.T_world_part) + "\n";
   gt += "sensor_poses:\n";
   for (const auto& p : data.passes) gt += "  " + p.name + ": ground_truth/" + p.name + ".tum\n";
-  writeTextAtomically(out_dir / "ground_truth.yaml", gt);
-  writeTextAtomically(out_dir / "README.md", readme(scene, data, out_dir));
-  // Last, so a folder with a dataset.yaml is a complete dataset.
-  writeTextAtomically(out_dir / "dataset.yaml", datasetYaml(scene, data));
+  writeTextAtomically(dir / "ground_truth.yaml", gt);
+  writeTextAtomically(dir / "README.md", readme(scene, data, out_dir));
+  writeTextAtomically(dir / "dataset.yaml", datasetYaml(scene, data));
+}
+
+}  // namespace
+
+void writeDataset(const SceneConfig& scene, const SimulatedDataset& data, const fs::path& out_dir) {
+  if (scene.part && !scene.part->process_path.empty()) checkProcessPath(scene.part->process_path);
+  // The whole dataset appears at once, written holding the folder's lock
+  // (pipeline/output_folder.hpp); files of an existing folder that the simulation does not write
+  // (the scene beside it, say) stay.
+  OutputFolder folder(out_dir, OutputFolderOptions{OldFiles::Keep, {}, false});
+  const fs::path& dir = folder.staging();
+  try {
+    writeFiles(scene, data, out_dir, dir);
+    (void)folder.commit();
+  } catch (const OutputError& e) {
+    throw OutputError(folder.inOutputTerms(e.message()), e.where());
+  }
 }
 
 }  // namespace cellmap::sim

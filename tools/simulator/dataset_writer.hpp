@@ -41,7 +41,9 @@ void writeTum(const std::filesystem::path& path, const std::vector<StampedPose>&
 
 /// Writes the dataset folder: dataset.yaml, per pass profiles.pcd, stamps.csv and poses.tum,
 /// part/part.stl, part/nominal_pose.yaml, process_path.yaml, ground_truth.yaml with
-/// ground_truth/<pass>.tum, README.md. Existing files of the same names are replaced.
+/// ground_truth/<pass>.tum, README.md. The folder is committed whole (pipeline/output_folder.hpp):
+/// existing files of the same names are replaced, the folder's other files stay; another process
+/// writing the folder stops this one with an OutputError.
 void writeDataset(const SceneConfig& scene, const SimulatedDataset& data,
                   const std::filesystem::path& out_dir);
 

@@ -2,6 +2,8 @@
 // nothing written.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include "tests/stages/import/import_test_support.hpp"
 
 namespace cellmap::import {
@@ -148,13 +150,11 @@ TEST(ImportOutput, ANonEmptyFolderIsReplacedOnlyWithForce) {
   EXPECT_EQ(s.profiles, 2u);
   EXPECT_FALSE(fs::exists(dir / "out" / "precious.txt"));
   EXPECT_TRUE(fs::exists(dir / "out" / "dataset.yaml"));
-  // Only the output and the input remain: no temporary or old folder beside them.
-  std::size_t entries = 0;
-  for (const auto& entry : fs::directory_iterator(dir.path())) {
-    (void)entry;
-    ++entries;
-  }
-  EXPECT_EQ(entries, 2u);
+  // Only the input, the output and its lock remain: no temporary or old folder beside them.
+  std::set<std::string> entries;
+  for (const auto& entry : fs::directory_iterator(dir.path()))
+    entries.insert(entry.path().filename().string());
+  EXPECT_EQ(entries, (std::set<std::string>{"scan.csv", "out", ".out.lock"}));
 
   // An empty folder is fine without force.
   fs::create_directories(dir / "empty");
