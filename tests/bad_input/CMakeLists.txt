@@ -1,5 +1,5 @@
 # The bad-input catalogue: hostile inputs through the real command line (catalogue.hpp).
 cellmap_test(test_bad_input
-  SOURCES catalogue.cpp cases_usage.cpp cases_octree.cpp)
+  SOURCES catalogue.cpp cases_usage.cpp cases_octree.cpp cases_output.cpp)
 target_compile_definitions(test_bad_input PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_bad_input cellmap)

@@ -53,6 +53,7 @@ TEST_P(BadInputTest, IsRefusedClearlyAndWritesNothing) {
   const auto before = snapshot(dir);
   std::string args = replaceAll(c.args, "{dir}", dir.string());
   args = replaceAll(args, "{src}", sourceDir().string());
+  args = replaceAll(args, "{cellmap}", CELLMAP_EXE);
   const CliRun r = runCli("cd '" + dir.string() + "' && " CELLMAP_EXE, args);
   SCOPED_TRACE("cellmap " + args + "\n" + r.out);
 

@@ -33,7 +33,8 @@ struct BadInput {
   std::string name;                          ///< unique within its area: [A-Za-z0-9_]
   std::map<std::string, std::string> files;  ///< made before the run: relative path -> bytes
   /// The command line after `cellmap`, run in the case's folder. {dir} is that folder, {src} the
-  /// source tree (for shipped files the case only reads).
+  /// source tree (for shipped files the case only reads), {cellmap} the executable (for a case
+  /// that runs it again, e.g. under another process holding an output folder's lock).
   std::string args;
   std::vector<std::string> expect;  ///< the error line contains each of these
   int exit_code = 2;

@@ -175,6 +175,7 @@ int multimapCommand(const MultimapArgs& a) {
   if (ext != ".bt" && ext != ".ot")
     throw cellmap::ConfigError("the output must end in .bt or .ot",
                                cellmap::Location{a.out, std::nullopt, "-o"});
+  cellmap::checkWritable(out, "-o");
   const auto tree = cellmap::readOctree(a.map);
   const cellmap::ProcessPath path = cellmap::readProcessPath(a.path);
   if (path.frame != cellmap::ProcessPath::Frame::World)
@@ -209,6 +210,7 @@ struct RenderArgs {
 };
 
 int renderCommand(RenderArgs a) {
+  cellmap::checkWritable(a.out, "-o");
   if (a.model.empty() != a.pose.empty())
     throw cellmap::ConfigError(
         "--model and --pose go together: the mesh and where it sits",
@@ -274,6 +276,7 @@ struct LocalizeArgs {
 };
 
 int localizeCommand(const LocalizeArgs& a) {
+  cellmap::checkWritable(a.out, "-o");
   const double scale = a.units == "mm" ? 1e-3 : 1.0;
   cellmap::LocalizeIcpConfig config;
   if (!a.config.empty()) {
@@ -372,6 +375,7 @@ int localizeCommand(const LocalizeArgs& a) {
 }
 
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
+  cellmap::checkWritable(out, "-o", true);
   cellmap::ProgressLine line("simulate", !quiet);
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
   spdlog::info(
