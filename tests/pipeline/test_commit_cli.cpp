@@ -61,6 +61,18 @@ int wait(const Process& p) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
 }
 
+/// Waits until `p` holds the output folder's lock (its staging folder beside `out` appears); false
+/// if it has not after a minute.
+bool waitForLock(const Process& p, const fs::path& out) {
+  const fs::path staging =
+      out.parent_path() / ("." + out.filename().string() + ".staging-" + std::to_string(p.pid));
+  for (const auto t0 = Clock::now(); !fs::exists(staging);) {
+    if (Clock::now() - t0 > std::chrono::seconds(60)) return false;
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  return true;
+}
+
 std::vector<std::string> runArgs(const std::string& name,
                                  const std::vector<std::string>& sets = {}) {
   std::vector<std::string> args{"run", "tiny.yaml", "--quiet", "--set", "name=" + name};
@@ -114,9 +126,7 @@ TEST_F(Commit, SurvivesSigkillsAtRandomMomentsOfWholeRuns) {
   for (int i = 0; i < 3; ++i) {
     const auto t0 = Clock::now();
     const Process p = start(dir_.path(), runArgs("warm-up " + std::to_string(i)));
-    const fs::path staging = dir_ / (".out.staging-" + std::to_string(p.pid));
-    while (!fs::exists(staging) && Clock::now() - t0 < std::chrono::seconds(60))
-      std::this_thread::sleep_for(std::chrono::microseconds(500));
+    (void)waitForLock(p, out());
     locked.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
     ASSERT_EQ(wait(p), 0) << readFile(p.log);
     ends.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
@@ -204,17 +214,19 @@ TEST_F(Commit, ASecondRunIntoTheFolderStopsAtOnceAndTouchesNothing) {
   const Process a =
       start(dir_.path(), runArgs("slow", {"map.octomap.resolution=1mm"}), {}, "slow.txt");
   const fs::path a_staging = dir_ / (".out.staging-" + std::to_string(a.pid));
-  const auto t0 = Clock::now();
-  while (!fs::exists(a_staging) && Clock::now() - t0 < std::chrono::seconds(30))
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
-  ASSERT_TRUE(fs::exists(a_staging)) << readFile(a.log);
+  ASSERT_TRUE(waitForLock(a, out())) << readFile(a.log);
   ::kill(a.pid, SIGSTOP);
 
-  std::map<std::string, std::string> before;
-  for (const auto& e : fs::recursive_directory_iterator(dir_.path()))
-    if (e.is_regular_file() && e.path().string().find(a_staging.string()) != 0 &&
-        e.path().filename() != "second.txt" && e.path().filename() != "slow.txt")
-      before[e.path().string()] = readFile(e.path());
+  // Every file but the stopped run's staging folder and the logs.
+  const auto files = [&] {
+    std::map<std::string, std::string> all;
+    for (const auto& e : fs::recursive_directory_iterator(dir_.path()))
+      if (e.is_regular_file() && e.path().string().find(a_staging.string()) != 0 &&
+          e.path().filename() != "second.txt" && e.path().filename() != "slow.txt")
+        all[e.path().string()] = readFile(e.path());
+    return all;
+  };
+  const auto before = files();
 
   const auto t1 = Clock::now();
   const Process b = start(dir_.path(), runArgs("second"), {}, "second.txt");
@@ -225,12 +237,7 @@ TEST_F(Commit, ASecondRunIntoTheFolderStopsAtOnceAndTouchesNothing) {
   EXPECT_THAT(errors[0],
               HasSubstr(out().string() + " is being written by process " + std::to_string(a.pid)));
 
-  std::map<std::string, std::string> after;
-  for (const auto& e : fs::recursive_directory_iterator(dir_.path()))
-    if (e.is_regular_file() && e.path().string().find(a_staging.string()) != 0 &&
-        e.path().filename() != "second.txt" && e.path().filename() != "slow.txt")
-      after[e.path().string()] = readFile(e.path());
-  EXPECT_EQ(after, before) << "the second run wrote, changed or removed a file";
+  EXPECT_EQ(files(), before) << "the second run wrote, changed or removed a file";
 
   ::kill(a.pid, SIGCONT);
   EXPECT_EQ(wait(a), 0) << readFile(a.log);
@@ -242,9 +249,7 @@ TEST_F(Commit, TheLockOfAKilledRunIsTakenOver) {
   runToEnd("first");
   const Process a = start(dir_.path(), runArgs("killed", {"map.octomap.resolution=1mm"}));
   const fs::path a_staging = dir_ / (".out.staging-" + std::to_string(a.pid));
-  const auto t0 = Clock::now();
-  while (!fs::exists(a_staging) && Clock::now() - t0 < std::chrono::seconds(30))
-    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  ASSERT_TRUE(waitForLock(a, out())) << readFile(a.log);
   ::kill(a.pid, SIGKILL);
   EXPECT_EQ(wait(a), -SIGKILL);
   EXPECT_TRUE(fs::exists(a_staging)) << "the killed run left its staging folder";
