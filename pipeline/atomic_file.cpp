@@ -2,8 +2,10 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -80,8 +82,17 @@ std::string whyWritesFail(const fs::path& folder) {
       folder / (".cellmap-probe" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
   if (fd < 0) return std::strerror(errno);
+  // More than the file system says is free (up to 64 MiB): a writer that failed for want of
+  // space (and may have freed what it had, as PCL's fallocate does) leaves less than that.
+  std::uintmax_t budget = 1u << 20;
+  struct statvfs fs_info {};
+  if (::fstatvfs(fd, &fs_info) == 0)
+    budget = std::min<std::uintmax_t>(
+        64u << 20, static_cast<std::uintmax_t>(fs_info.f_bavail) * fs_info.f_frsize + (1u << 20));
   const std::string block(1 << 20, '\0');
-  int e = writeAll(fd, block);
+  int e = 0;
+  for (std::uintmax_t written = 0; e == 0 && written < budget; written += block.size())
+    e = writeAll(fd, block);
   if (e == 0 && ::fsync(fd) != 0) e = errno;
   if (::close(fd) != 0 && e == 0) e = errno;
   ::unlink(probe.c_str());

@@ -48,8 +48,9 @@ void syncPath(const std::filesystem::path& path);
                                       int error_number);
 
 /// Why writes into `folder` fail, in errno's words ("No space left on device", "Read-only file
-/// system"), found by writing and flushing a probe file of 1 MiB there (then removed); empty if
-/// the probe succeeds. For writers (PCL, OpenCV) that report a failure without saying why.
+/// system"), found by writing and flushing a probe file there (then removed) of a little more
+/// than the free space, at most 64 MiB; empty if the probe succeeds. For writers (PCL, OctoMap's
+/// streams) that report a failure without saying why.
 [[nodiscard]] std::string whyWritesFail(const std::filesystem::path& folder);
 
 }  // namespace cellmap

@@ -14,6 +14,7 @@
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/output_folder.hpp"
+#include "pipeline/progress.hpp"
 #include "pipeline/yaml_io.hpp"
 
 namespace cellmap::import {
@@ -164,12 +165,14 @@ void writeProfiles(const fs::path& path, const VendorPass& pass, std::size_t wid
       for (std::size_t c = 0; c < width; ++c)
         cloud[r * width + c].intensity = c < pass.width ? pass.intensity[pass.index(r, c)] : 0.0f;
     writeAtomically(path, [&](const fs::path& tmp) {
+      const SilenceStderr quiet;  // PCL prints its own line for a full disk
       return pcl::io::savePCDFileBinaryCompressed(tmp.string(), cloud) == 0;
     });
   } else {
     pcl::PointCloud<pcl::PointXYZ> cloud(w, h);
     fill(cloud);
     writeAtomically(path, [&](const fs::path& tmp) {
+      const SilenceStderr quiet;  // PCL prints its own line for a full disk
       return pcl::io::savePCDFileBinaryCompressed(tmp.string(), cloud) == 0;
     });
   }

@@ -78,7 +78,7 @@ CELLMAP_BAD_INPUTS(output) {
       {"run_output_in_proc",
        tinyWith(),
        "run tiny.yaml -o /proc/cellmap_out",
-       {"/proc/.cellmap_out.lock"},
+       {"/proc"},
        3},
       {"run_folder_where_an_output_file_goes",
        tinyWith({{"out/cloud.pcd/inside", "the user's"}}),

@@ -13,6 +13,7 @@
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/output_folder.hpp"
+#include "pipeline/progress.hpp"
 #include "pipeline/yaml_io.hpp"
 
 namespace cellmap::sim {
@@ -239,6 +240,7 @@ void writeProfilesPcd(const fs::path& path, const std::vector<Profile>& profiles
     }
   }
   writeAtomically(path, [&](const fs::path& tmp) {
+    const SilenceStderr quiet;  // PCL prints its own line for a full disk
     return pcl::io::savePCDFileBinaryCompressed(tmp.string(), cloud) == 0;
   });
 }
