@@ -75,11 +75,7 @@ CELLMAP_BAD_INPUTS(output) {
        "run tiny.yaml -o {dir}/out",
        {"{dir}/.out.lock", "Is a directory"},
        3},
-      {"run_output_in_proc",
-       tinyWith(),
-       "run tiny.yaml -o /proc/cellmap_out",
-       {"/proc"},
-       3},
+      {"run_output_in_proc", tinyWith(), "run tiny.yaml -o /proc/cellmap_out", {"/proc"}, 3},
       {"run_folder_where_an_output_file_goes",
        tinyWith({{"out/cloud.pcd/inside", "the user's"}}),
        "run tiny.yaml -o {dir}/out",
@@ -115,6 +111,13 @@ CELLMAP_BAD_INPUTS(output) {
        {{"in.csv", "x,z\n0,1\n"}, {"blocker", "a file"}},
        "import xz-csv in.csv -o blocker/out --row-pitch 1",
        {"-o", "Not a directory", "blocker"},
+       3},
+
+      // --- the standard output (stats, --json) on a full disk
+      {"stats_standard_output_full",
+       {{"map.bt", "# Octomap OcTree binary file\nid OcTree\nsize 0\nres 0.1\ndata\n"}},
+       "--version > /dev/null && sh -c '{cellmap} stats map.bt --json > /dev/full'",
+       {"cannot write the standard output: No space left on device"},
        3},
 
       // --- single files: multimap, render, localize -o

@@ -1,8 +1,11 @@
 #pragma once
 /// Checks of committed output folders (pipeline/output_folder.hpp) shared by the commit tests: a
 /// folder against its manifest, byte for byte, and a small tmpfs for disk-full and read-only tests.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/mount.h>
+
+#include <cstdio>
 
 #include <algorithm>
 #include <cerrno>
@@ -59,6 +62,18 @@ inline ::testing::AssertionResult matchesItsManifest(const std::filesystem::path
     if (!listed.count(name))
       return ::testing::AssertionFailure() << name << " is in the folder but not in its manifest";
   return ::testing::AssertionSuccess();
+}
+
+/// Whether the file system of `dir` swaps two folders with renameat2(RENAME_EXCHANGE) (where it
+/// does not, the commit falls back to two renames).
+inline bool exchangeWorksIn(const std::filesystem::path& dir) {
+  const auto a = dir / ".exchange-probe-a", b = dir / ".exchange-probe-b";
+  std::filesystem::create_directories(a);
+  std::filesystem::create_directories(b);
+  const bool ok = ::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0;
+  std::filesystem::remove(a);
+  std::filesystem::remove(b);
+  return ok;
 }
 
 /// A tmpfs of `bytes` mounted at `dir` for the test's lifetime (unmounted at the end), or none

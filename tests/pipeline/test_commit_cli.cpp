@@ -176,6 +176,10 @@ TEST_F(Commit, SurvivesSigkillsAtRandomMomentsOfWholeRuns) {
 
 TEST_F(Commit, SurvivesASigkillAtEveryStepOfTheCommit) {
   for (const bool fallback : {false, true}) {
+    if (!fallback && !exchangeWorksIn(dir_.path())) {
+      std::printf("[          ] this file system cannot exchange two folders: two renames only\n");
+      continue;
+    }
     const std::string mode = fallback ? "two renames" : "exchange";
     std::string previous = mode + " start";
     runToEnd(previous);

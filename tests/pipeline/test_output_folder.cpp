@@ -231,6 +231,8 @@ class KilledCommit : public ::testing::TestWithParam<bool> {};
 TEST_P(KilledCommit, LeavesTheOldSetOrTheNewOneAtEveryStep) {
   const bool fallback = GetParam();
   test::TempDir dir;
+  if (!fallback && !test::exchangeWorksIn(dir.path()))
+    GTEST_SKIP() << "this file system cannot exchange two folders; the two renames are tested";
   const fs::path out = dir / "out";
   commitFiles(out, {{"map.bt", "run 0"}, {"map.ot", "run 0run 0"}, {"user.txt", "mine"}});
   std::string previous = "run 0";

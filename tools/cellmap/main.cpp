@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -543,15 +545,25 @@ int main(int argc, char** argv) {
   }
   setUpLogging(quiet);
   try {
-    if (*run) return runPipeline(config, sets, output, quiet);
-    if (*stages) return listStages(stages_json);
-    if (*stats) return printStats(map, stats_json);
-    if (*sim) return simulate(scene, sim_out, quiet);
-    if (*mm) return multimapCommand(margs);
-    if (*rd) return renderCommand(rargs);
-    if (*lc) return localizeCommand(largs);
-    if (import_command.chosen()) return import_command.run();
-    if (check_command.chosen()) return check_command.run();
+    const int code = [&] {
+      if (*run) return runPipeline(config, sets, output, quiet);
+      if (*stages) return listStages(stages_json);
+      if (*stats) return printStats(map, stats_json);
+      if (*sim) return simulate(scene, sim_out, quiet);
+      if (*mm) return multimapCommand(margs);
+      if (*rd) return renderCommand(rargs);
+      if (*lc) return localizeCommand(largs);
+      if (import_command.chosen()) return import_command.run();
+      if (check_command.chosen()) return check_command.run();
+      return static_cast<int>(cellmap::Exit::BadInput);
+    }();
+    // What a command prints (stats, --json) is an output too: lost to a full disk behind a
+    // redirection, the command has failed.
+    errno = 0;
+    if (!(std::cout << std::flush) || std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw cellmap::OutputError(std::string("cannot write the standard output: ") +
+                                 std::strerror(errno != 0 ? errno : EIO));
+    return code;
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return cellmap::exitCode(e);
