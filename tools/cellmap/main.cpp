@@ -6,8 +6,10 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -175,6 +177,7 @@ int multimapCommand(const MultimapArgs& a) {
   if (ext != ".bt" && ext != ".ot")
     throw cellmap::ConfigError("the output must end in .bt or .ot",
                                cellmap::Location{a.out, std::nullopt, "-o"});
+  cellmap::checkWritable(out, "-o");
   const auto tree = cellmap::readOctree(a.map);
   const cellmap::ProcessPath path = cellmap::readProcessPath(a.path);
   if (path.frame != cellmap::ProcessPath::Frame::World)
@@ -209,6 +212,7 @@ struct RenderArgs {
 };
 
 int renderCommand(RenderArgs a) {
+  cellmap::checkWritable(a.out, "-o");
   if (a.model.empty() != a.pose.empty())
     throw cellmap::ConfigError(
         "--model and --pose go together: the mesh and where it sits",
@@ -274,6 +278,7 @@ struct LocalizeArgs {
 };
 
 int localizeCommand(const LocalizeArgs& a) {
+  cellmap::checkWritable(a.out, "-o");
   const double scale = a.units == "mm" ? 1e-3 : 1.0;
   cellmap::LocalizeIcpConfig config;
   if (!a.config.empty()) {
@@ -372,6 +377,7 @@ int localizeCommand(const LocalizeArgs& a) {
 }
 
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
+  cellmap::checkWritable(out, "-o", true);
   cellmap::ProgressLine line("simulate", !quiet);
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
   spdlog::info(
@@ -539,15 +545,25 @@ int main(int argc, char** argv) {
   }
   setUpLogging(quiet);
   try {
-    if (*run) return runPipeline(config, sets, output, quiet);
-    if (*stages) return listStages(stages_json);
-    if (*stats) return printStats(map, stats_json);
-    if (*sim) return simulate(scene, sim_out, quiet);
-    if (*mm) return multimapCommand(margs);
-    if (*rd) return renderCommand(rargs);
-    if (*lc) return localizeCommand(largs);
-    if (import_command.chosen()) return import_command.run();
-    if (check_command.chosen()) return check_command.run();
+    const int code = [&] {
+      if (*run) return runPipeline(config, sets, output, quiet);
+      if (*stages) return listStages(stages_json);
+      if (*stats) return printStats(map, stats_json);
+      if (*sim) return simulate(scene, sim_out, quiet);
+      if (*mm) return multimapCommand(margs);
+      if (*rd) return renderCommand(rargs);
+      if (*lc) return localizeCommand(largs);
+      if (import_command.chosen()) return import_command.run();
+      if (check_command.chosen()) return check_command.run();
+      return static_cast<int>(cellmap::Exit::BadInput);
+    }();
+    // What a command prints (stats, --json) is an output too: lost to a full disk behind a
+    // redirection, the command has failed.
+    errno = 0;
+    if (!(std::cout << std::flush) || std::fflush(stdout) != 0 || std::ferror(stdout))
+      throw cellmap::OutputError(std::string("cannot write the standard output: ") +
+                                 std::strerror(errno != 0 ? errno : EIO));
+    return code;
   } catch (const cellmap::Error& e) {
     spdlog::error("{}", e.what());
     return cellmap::exitCode(e);
