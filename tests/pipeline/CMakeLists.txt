@@ -4,7 +4,8 @@ cellmap_test(test_pipeline
   DEPS cellmap::pipeline GTest::gmock)
 
 # Whole `cellmap run`s killed, run concurrently and run on a full disk (the commit's promises).
-cellmap_test(test_commit_cli
+# 200 kills of whole runs take ~330 process starts: minutes on a loaded machine.
+cellmap_test(test_commit_cli TIMEOUT 1500
   SOURCES test_commit_cli.cpp
   DEPS cellmap::pipeline GTest::gmock)
 target_compile_definitions(test_commit_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
