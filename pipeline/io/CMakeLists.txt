@@ -1,8 +1,15 @@
 # cellmap's own readers of file formats that need no heavy dependency (core, Eigen, liblzf): the
-# bytes are checked here before any library or allocation sees them.
+# bytes are checked here before any library or allocation sees them. PCD; meshes (STL, PLY, OBJ:
+# mesh.hpp, the one mesh reader of every command) and PLY clouds.
 cellmap_library(io
   SOURCES
+    file_bytes.cpp
+    mesh.cpp
+    obj.cpp
     pcd.cpp
+    ply.cpp
+    stl.cpp
+    text_scan.cpp
   PUBLIC_DEPS cellmap::core)
 if(CELLMAP_FUZZ)
   # LZF compiled in, with the fuzzer's sanitizers, so an overrun inside it is seen too; it is

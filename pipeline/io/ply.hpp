@@ -1,0 +1,39 @@
+#pragma once
+/// PLY (ascii, binary_little_endian, binary_big_endian 1.0), read by cellmap itself: any elements
+/// and properties, the ones not needed skipped; `vertex` x y z of any scalar type; `face` lists
+/// (`vertex_indices` or `vertex_index`) of any count and integer index type, with any properties
+/// before or after the list. Every declared count is checked against the bytes after the header
+/// before anything is allocated from it, every list count against the bytes left, every index
+/// against the vertices, every coordinate for being finite; one message names the file (and the
+/// line, for ascii) and what was expected.
+#include <Eigen/Core>
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "pipeline/io/mesh.hpp"
+
+namespace cellmap::io {
+
+/// A PLY file's vertices as a point cloud.
+struct PlyCloud {
+  /// The vertices whose x y z are all finite; a vertex with a NaN coordinate is a missing return
+  /// and is dropped (an infinite one is refused).
+  std::vector<Eigen::Vector3d> points;
+  /// Each kept point's sensor origin, where the vertex has vp_x vp_y vp_z (as export.cloud writes
+  /// them); empty otherwise.
+  std::vector<Eigen::Vector3d> origins;
+  std::size_t dropped = 0;  ///< vertices dropped for a NaN coordinate
+};
+
+/// The vertices of a PLY file (its faces, if any, are read and skipped). Throws InputError naming
+/// the file for everything readMesh() refuses, and for a kept point whose origin is not finite.
+[[nodiscard]] PlyCloud readPlyCloud(const std::filesystem::path& file);
+[[nodiscard]] PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file);
+
+/// A PLY file's vertices and faces as a mesh (io::parseMesh() for .ply).
+[[nodiscard]] Mesh parsePlyMesh(std::string_view bytes, const std::string& file);
+
+}  // namespace cellmap::io
