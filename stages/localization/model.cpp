@@ -1,8 +1,5 @@
 #include "stages/localization/model.hpp"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-
 #include <embree3/rtcore.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -11,8 +8,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
-#include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -22,6 +19,7 @@
 
 #include "pipeline/core/embree_ray.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/mesh.hpp"
 
 namespace cellmap {
 
@@ -29,34 +27,28 @@ TriangleModel loadModel(const std::filesystem::path& path, double scale) {
   if (!(std::isfinite(scale) && scale > 0.0))
     throw ConfigError("must be a positive finite number, got " + std::to_string(scale),
                       Location{path.string(), std::nullopt, "scale"});
-  const Location where{path.string(), std::nullopt, ""};
-  if (!std::filesystem::is_regular_file(path)) throw InputError("mesh file not found", where);
-
-  Assimp::Importer importer;
-  // PreTransformVertices bakes the node transforms in, so every mesh is in the file's frame.
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices);
-  if (scene == nullptr)
-    throw InputError(std::string("cannot read mesh: ") + importer.GetErrorString(), where);
-
+  io::Mesh mesh = io::readMesh(path);
   TriangleModel model;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene->mMeshes[m];
-    const int base = static_cast<int>(model.vertices.size());
-    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
-      const aiVector3D& p = mesh.mVertices[v];
-      model.vertices.emplace_back(scale * p.x, scale * p.y, scale * p.z);
-    }
-    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-      const aiFace& face = mesh.mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines left by the triangulation
-      model.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
-                                   base + static_cast<int>(face.mIndices[1]),
-                                   base + static_cast<int>(face.mIndices[2]));
-    }
-  }
-  if (model.triangles.empty()) throw InputError("mesh holds no triangles", where);
+  model.vertices = std::move(mesh.vertices);
+  model.triangles = std::move(mesh.triangles);
+  model.file = path.string();
+  for (Eigen::Vector3d& v : model.vertices) v *= scale;
   return model;
+}
+
+void checkModel(const TriangleModel& model) {
+  const Location at{model.file, std::nullopt, {}};
+  const auto n = static_cast<long long>(model.vertices.size());
+  for (std::size_t f = 0; f < model.triangles.size(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (model.triangles[f][k] < 0 || model.triangles[f][k] >= n)
+        throw InputError("triangle " + std::to_string(f) + " indexes vertex " +
+                             std::to_string(model.triangles[f][k]) + ", which does not exist (" +
+                             std::to_string(n) + " vertices)",
+                         at);
+  for (std::size_t i = 0; i < model.vertices.size(); ++i)
+    if (!model.vertices[i].allFinite())
+      throw InputError("vertex " + std::to_string(i) + " is not finite", at);
 }
 
 namespace {
@@ -147,6 +139,7 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   if (!(std::isfinite(cell_m) && cell_m > 0.0))
     throw ConfigError("must be > 0, got " + std::to_string(cell_m),
                       Location{"", std::nullopt, "fill_openings cell"});
+  checkModel(model);
   OpeningFill fill;
   TriangleModel closed = model;
   Eigen::AlignedBox3d box;
@@ -252,7 +245,7 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
 void SamplingOptions::validate() const {
   if (!(std::isfinite(spacing_m) && spacing_m > 0.0))
     throw ConfigError("must be > 0, got " + std::to_string(spacing_m),
-                      Location{"", std::nullopt, "sampling.spacing_m"});
+                      Location{"", std::nullopt, spacing_key});
   if (view_directions) {
     if (view_directions->empty())
       throw ConfigError("must hold at least one direction when set",
@@ -266,7 +259,7 @@ void SamplingOptions::validate() const {
 
 SampledModel sampleSurface(const TriangleModel& model, const SamplingOptions& options) {
   options.validate();
-  const auto n_vertices = static_cast<int>(model.vertices.size());
+  checkModel(model);
 
   // The faces to sample, with their cumulative area for area-weighted selection.
   std::vector<int> faces;
@@ -275,8 +268,6 @@ SampledModel sampleSurface(const TriangleModel& model, const SamplingOptions& op
   double area = 0.0;
   for (std::size_t f = 0; f < model.triangles.size(); ++f) {
     const Eigen::Vector3i& t = model.triangles[f];
-    if ((t.array() < 0).any() || (t.array() >= n_vertices).any())
-      throw InputError("triangle " + std::to_string(f) + " indexes a vertex that does not exist");
     const Eigen::Vector3d cross = (model.vertices[t[1]] - model.vertices[t[0]])
                                       .cross(model.vertices[t[2]] - model.vertices[t[0]]);
     const double twice_area = cross.norm();
@@ -295,9 +286,19 @@ SampledModel sampleSurface(const TriangleModel& model, const SamplingOptions& op
     cumulative_area.push_back(area);
   }
 
+  // The count before anything is allocated: a fine spacing on a large mesh would make billions.
+  const double planned = std::round(area / (options.spacing_m * options.spacing_m));
+  if (!(planned <= static_cast<double>(kMaxModelSamples))) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "%g m on the mesh's %g m^2 would make %.3g surface samples, more than the %zu "
+                  "cellmap makes: choose a larger spacing (or check the mesh's units)",
+                  options.spacing_m, area, planned, kMaxModelSamples);
+    throw ConfigError(text, Location{model.file, std::nullopt, options.spacing_key});
+  }
   SampledModel samples;
-  const auto count =
-      static_cast<std::size_t>(std::llround(area / (options.spacing_m * options.spacing_m)));
+  samples.area_m2 = area;
+  const auto count = static_cast<std::size_t>(planned);
   samples.points.reserve(count);
   samples.normals.reserve(count);
   std::mt19937 rng(options.seed);

@@ -1,24 +1,39 @@
 #pragma once
-/// The part's CAD model: a triangle mesh loaded through Assimp, and an area-weighted uniform sample
-/// of its surface with face normals, which is what ICP aligns the scan to.
+/// The part's CAD model: a triangle mesh read by cellmap's own mesh reader (pipeline/io/mesh.hpp),
+/// and an area-weighted uniform sample of its surface with face normals, which is what ICP aligns
+/// the scan to.
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace cellmap {
+
+/// The most surface samples one sampling makes (10 million, 480 MB of points and normals): a
+/// spacing that would make more — a fine spacing on a large mesh, or a mesh in mm read as m — is
+/// refused naming the spacing's key and the count it would have made.
+inline constexpr std::size_t kMaxModelSamples = 10'000'000;
 
 /// A triangle mesh in the part frame (m). Triangles index `vertices`; their winding gives the
 /// outward normal (counter-clockwise seen from outside).
 struct TriangleModel {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
+  std::string file;  ///< the file it was read from, for messages; empty if made in memory
 };
 
-/// Loads every triangle of an STL, PLY or OBJ file, multiplying coordinates by `scale` (e.g. 1e-3
-/// for a mesh in millimetres). Throws InputError naming the file if it is missing, unreadable or
-/// holds no triangles, and ConfigError if scale is not a positive finite number.
+/// Loads every triangle of an STL, PLY or OBJ file (io::readMesh: any other format is refused),
+/// multiplying coordinates by `scale` (e.g. 1e-3 for a mesh in millimetres). Throws InputError
+/// naming the file if it is missing, unreadable, malformed, holds no triangles, or is degenerate
+/// (no triangle has an area: every one's corners coincide or lie on a line), and ConfigError if
+/// scale is not a positive finite number.
 [[nodiscard]] TriangleModel loadModel(const std::filesystem::path& path, double scale = 1.0);
+
+/// Throws InputError naming model.file if a triangle indexes a vertex that does not exist or a
+/// vertex is not finite: what every algorithm on a model relies on.
+void checkModel(const TriangleModel& model);
 
 /// What fillOpenings() added to a mesh.
 struct OpeningFill {
@@ -38,7 +53,8 @@ struct OpeningFill {
 /// where it meets nothing, it went through a hole of the part (a pipe's end), which stays open. The
 /// pieces lie on the hull, so an opening is closed by the plane spanned by its rim, not by whatever
 /// surface the CAD part has. A flat mesh comes back unchanged. Throws ConfigError if cell_m is not
-/// positive.
+/// positive, and what checkModel() throws. The work is bounded by the floor on the pieces: a hull
+/// of diameter d has at most pi d^2 of surface, so at most about 1.6 million pieces of d / 256.
 [[nodiscard]] TriangleModel fillOpenings(const TriangleModel& model, double cell_m,
                                          OpeningFill* report = nullptr);
 
@@ -51,6 +67,8 @@ struct SamplingOptions {
   /// at least one of them (outward normal . ray < 0) are sampled: a scan from above never sees the
   /// bottom, and samples there would bias ICP.
   std::optional<std::vector<Eigen::Vector3d>> view_directions;
+  /// The key or option that set spacing_m, named when it is refused.
+  std::string spacing_key = "sample_spacing";
 
   /// Throws ConfigError naming the key if a value is out of range.
   void validate() const;
@@ -60,10 +78,13 @@ struct SamplingOptions {
 struct SampledModel {
   std::vector<Eigen::Vector3d> points;
   std::vector<Eigen::Vector3d> normals;
+  double area_m2 = 0.0;  ///< the area of the faces sampled (the visible ones)
 };
 
 /// Area-weighted uniform samples of the model's surface; round(area / spacing^2) of them, where
-/// area counts the sampled (visible) faces only. Degenerate faces are never sampled.
+/// area counts the sampled (visible) faces only. Degenerate faces are never sampled. The count is
+/// estimated before anything is allocated: more than kMaxModelSamples is a ConfigError naming
+/// options.spacing_key, the count and model.file. Throws what checkModel() throws.
 [[nodiscard]] SampledModel sampleSurface(const TriangleModel& model,
                                          const SamplingOptions& options);
 

@@ -1,5 +1,5 @@
-# Reading a recorded scan: dataset.yaml, and the passes into a world-frame SensorCloud. PCDs are
-# read by cellmap::io; PCL (PLY reading) stays private: the public headers speak SensorCloud.
+# Reading a recorded scan: dataset.yaml, and the passes into a world-frame SensorCloud. PCDs and
+# PLYs are read by cellmap::io: no PCL here.
 cellmap_library(profiles
   SOURCES
     dataset.cpp
@@ -7,5 +7,4 @@ cellmap_library(profiles
     point_file.cpp
     profiles_stages.cpp
   PUBLIC_DEPS cellmap::pipeline
-  PRIVATE_DEPS cellmap::io pcl_io pcl_common)
-target_include_directories(cellmap_profiles SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  PRIVATE_DEPS cellmap::io)

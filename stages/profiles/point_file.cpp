@@ -1,16 +1,11 @@
 #include "stages/profiles/point_file.hpp"
 
-#include <pcl/console/print.h>
-#include <pcl/conversions.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <cmath>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/io/pcd.hpp"
+#include "pipeline/io/ply.hpp"
 
 namespace cellmap {
 namespace {
@@ -59,33 +54,14 @@ PointFile readPcdPoints(const std::filesystem::path& file, double scale, const L
       [&](std::size_t i) { return Eigen::Vector3d((*vx)[i], (*vy)[i], (*vz)[i]); }, scale, at);
 }
 
-/// A PLY through PCL.
+/// A PLY through cellmap's own reader (pipeline/io/ply.hpp; PCL's aborts on some hostile
+/// headers): its vertices' x y z of any type, and vp_x vp_y vp_z where all three are there.
 PointFile readPlyPoints(const std::filesystem::path& file, double scale, const Location& at) {
-  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
-  pcl::PCLPointCloud2 blob;
-  if (pcl::io::loadPLYFile(file.string(), blob) < 0)
-    throw InputError("not a readable point cloud", at);
-  const auto has = [&blob](const char* name) {
-    for (const auto& f : blob.fields)
-      if (f.name == name) return true;
-    return false;
-  };
-  if (!has("x") || !has("y") || !has("z")) throw InputError("has no fields x y z", at);
-  const bool with_origins = has("vp_x") && has("vp_y") && has("vp_z");
-  pcl::PointCloud<pcl::PointWithViewpoint> cloud;
-  pcl::fromPCLPointCloud2(blob, cloud);
+  const io::PlyCloud ply = io::readPlyCloud(file);
+  const bool with_origins = !ply.origins.empty();
   return finitePoints(
-      cloud.size(),
-      [&](std::size_t i) {
-        const auto& p = cloud.points[i];
-        return Eigen::Vector3d(p.x, p.y, p.z);
-      },
-      with_origins,
-      [&](std::size_t i) {
-        const auto& p = cloud.points[i];
-        return Eigen::Vector3d(p.vp_x, p.vp_y, p.vp_z);
-      },
-      scale, at);
+      ply.points.size(), [&](std::size_t i) { return ply.points[i]; }, with_origins,
+      [&](std::size_t i) { return ply.origins[i]; }, scale, at);
 }
 
 }  // namespace

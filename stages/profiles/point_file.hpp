@@ -18,10 +18,11 @@ struct PointFile {
 [[nodiscard]] PointFile readPointFile(const std::filesystem::path& file, double scale = 1.0);
 
 /// The points of a .pcd or .ply file (fields x y z), times `scale` (1e-3 for mm). A point with a
-/// NaN coordinate is no return and dropped; an infinite coordinate is refused. A .pcd is read by
-/// cellmap's own reader (pipeline/io/pcd.hpp: x y z of any numeric type, COUNT 1). Throws
-/// InputError naming the file if it is missing, unreadable or malformed, not .pcd/.ply, or holds
-/// no finite point.
+/// NaN coordinate is no return and dropped; an infinite coordinate is refused. Both are read by
+/// cellmap's own readers: a .pcd by pipeline/io/pcd.hpp (x y z of any numeric type, COUNT 1), a
+/// .ply by pipeline/io/ply.hpp (its vertices' x y z of any type, vp_x vp_y vp_z where all three
+/// are there; faces and other elements read past). Throws InputError naming the file if it is
+/// missing, unreadable or malformed, not .pcd/.ply, or holds no finite point.
 [[nodiscard]] std::vector<Eigen::Vector3d> readPoints(const std::filesystem::path& file,
                                                       double scale = 1.0);
 

@@ -1,4 +1,4 @@
-# The robot model of issue 6: URDF chain (liburdfdom) with convex collision meshes (Assimp),
+# The robot model of issue 6: URDF chain (liburdfdom) with convex collision meshes (cellmap::io),
 # forward kinematics, OPW inverse kinematics, ROBOT.yaml, and self-collision (FCL).
 cellmap_library(robot
   SOURCES
@@ -9,4 +9,4 @@ cellmap_library(robot
     robot_yaml.cpp
     self_collision.cpp
   PUBLIC_DEPS cellmap::core cellmap::collision_shapes
-  PRIVATE_DEPS cellmap::pipeline urdfdom::urdfdom_model assimp::assimp fcl)
+  PRIVATE_DEPS cellmap::pipeline urdfdom::urdfdom_model cellmap::io fcl)

@@ -1,16 +1,13 @@
 #include "stages/robot/convex_mesh.hpp"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-
 #include <algorithm>
 #include <array>
-#include <assimp/Importer.hpp>
 #include <cmath>
 #include <map>
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/mesh.hpp"
 
 namespace cellmap::robot {
 
@@ -57,32 +54,28 @@ std::string makeOutwardConvex(collision::ConvexHull& hull, double tolerance) {
 collision::ConvexHull readConvexMesh(const std::filesystem::path& file,
                                      const Eigen::Vector3d& scale) {
   const Location at{file.string(), std::nullopt, {}};
-  if (!std::filesystem::is_regular_file(file)) throw InputError("mesh file does not exist", at);
-  Assimp::Importer importer;
-  const aiScene* scene =
-      importer.ReadFile(file.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices);
-  if (scene == nullptr)
-    throw InputError(std::string("cannot read the mesh: ") + importer.GetErrorString(), at);
-  // STL repeats a vertex for every triangle (and Assimp keeps the copies apart where the face
-  // normals differ): one index per position, so that shared edges are shared.
+  if (!(scale.allFinite() && (scale.array() != 0.0).all()))
+    throw InputError("the mesh's scale must be finite and non-zero on every axis, got " +
+                         std::to_string(scale.x()) + " " + std::to_string(scale.y()) + " " +
+                         std::to_string(scale.z()),
+                     at);
+  const io::Mesh mesh = io::readMesh(file);
+  // STL repeats a vertex for every triangle: one index per position (in float, as the file
+  // holds it), so that shared edges are shared.
   collision::ConvexHull hull;
   std::map<std::array<float, 3>, int> index_of;
-  const auto vertex = [&](const aiVector3D& p) {
+  std::vector<int> joined(mesh.vertices.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    const Eigen::Vector3d& p = mesh.vertices[i];
     const auto [it, added] =
-        index_of.emplace(std::array<float, 3>{p.x, p.y, p.z}, static_cast<int>(index_of.size()));
-    if (added) hull.vertices.push_back(Eigen::Vector3d(p.x, p.y, p.z).cwiseProduct(scale));
-    return it->second;
-  };
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // stray points and lines
-      hull.triangles.push_back({vertex(mesh->mVertices[face.mIndices[0]]),
-                                vertex(mesh->mVertices[face.mIndices[1]]),
-                                vertex(mesh->mVertices[face.mIndices[2]])});
-    }
+        index_of.emplace(std::array<float, 3>{static_cast<float>(p.x()), static_cast<float>(p.y()),
+                                              static_cast<float>(p.z())},
+                         static_cast<int>(index_of.size()));
+    if (added) hull.vertices.push_back(p.cwiseProduct(scale));
+    joined[i] = it->second;
   }
+  for (const Eigen::Vector3i& t : mesh.triangles)
+    hull.triangles.push_back({joined[t[0]], joined[t[1]], joined[t[2]]});
   if (hull.triangles.empty()) throw InputError("the mesh has no triangles", at);
   Eigen::Vector3d lo = hull.vertices.front(), hi = lo;
   for (const auto& v : hull.vertices) {
@@ -91,6 +84,17 @@ collision::ConvexHull readConvexMesh(const std::filesystem::path& file,
   }
   const std::string why = makeOutwardConvex(hull, 1e-4 * (hi - lo).norm());
   if (!why.empty()) throw InputError("the collision mesh " + why, at);
+  // Closed and outward, it encloses its volume; a flat or line-like one encloses none and would
+  // collide as nothing.
+  double volume = 0.0;
+  for (const auto& t : hull.triangles)
+    volume +=
+        (hull.vertices[t[0]] - lo).dot((hull.vertices[t[1]] - lo).cross(hull.vertices[t[2]] - lo)) /
+        6.0;
+  const double extent = (hi - lo).maxCoeff();
+  if (!(std::abs(volume) > 1e-9 * extent * extent * extent))
+    throw InputError(
+        "the collision mesh encloses no volume (its vertices lie on a plane or a line)", at);
   return hull;
 }
 

@@ -212,7 +212,10 @@ class UrdfReader {
     try {
       return readConvexMesh(path, Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z));
     } catch (const InputError& e) {
-      fail("mesh " + path.string() + ": " + e.message(), key);
+      // The mesh's own file:line where its reader names one.
+      fail(
+          "mesh " + (e.where().file.empty() ? path.string() : e.where().str()) + ": " + e.message(),
+          key);
     }
   }
 

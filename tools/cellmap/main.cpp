@@ -251,12 +251,16 @@ int renderCommand(RenderArgs a) {
     const double el = a.options.elevation_deg * M_PI / 180.0;
     const Eigen::Vector3d ray_world(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
                                     -std::sin(el));
-    const cellmap::SamplingOptions seen{
+    cellmap::SamplingOptions seen{
         a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
+    seen.spacing_key = "--model-spacing";
     cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
     if (a.fill_openings) mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
     for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
       a.options.points.push_back(T * p);
+    if (a.options.points.empty())
+      spdlog::warn("{}: the faces seen from the camera hold no dot at --model-spacing {} m",
+                   a.model, a.model_spacing_m);
   }
   a.options.solids = cellmap::cli::robotSolids(a.robot, path ? &*path : nullptr);
   const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);

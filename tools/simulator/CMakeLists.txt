@@ -11,5 +11,5 @@ cellmap_library(simulator
     scene_config.cpp
     simulate.cpp
   PUBLIC_DEPS cellmap::pipeline
-  PRIVATE_DEPS embree assimp::assimp pcl_io pcl_common Threads::Threads)
+  PRIVATE_DEPS embree cellmap::io pcl_io pcl_common Threads::Threads)
 target_include_directories(cellmap_simulator SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

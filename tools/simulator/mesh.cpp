@@ -1,15 +1,13 @@
 #include "tools/simulator/mesh.hpp"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-#include <assimp/Importer.hpp>
-
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/mesh.hpp"
 
 namespace cellmap::sim {
 
@@ -42,33 +40,23 @@ double TriangleMesh::area() const {
 }
 
 TriangleMesh loadMesh(const std::filesystem::path& path, double scale) {
-  const Location at{path.string(), std::nullopt, {}};
-  if (!std::filesystem::is_regular_file(path)) throw InputError("mesh file does not exist", at);
-  Assimp::Importer importer;
-  // Flatten the node hierarchy into the vertices, so every format ends up in one frame.
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices |
-                                           aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (scene == nullptr)
-    throw InputError(std::string("cannot read the mesh: ") + importer.GetErrorString(), at);
+  if (!(std::isfinite(scale) && scale > 0.0))
+    throw InputError(
+        "the mesh's scale must be a positive finite number, got " + std::to_string(scale),
+        Location{path.string(), std::nullopt, {}});
+  const io::Mesh in = io::readMesh(path);
   TriangleMesh mesh;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* in = scene->mMeshes[m];
-    const int offset = static_cast<int>(mesh.vertices.size());
-    for (unsigned v = 0; v < in->mNumVertices; ++v) {
-      const aiVector3D& p = in->mVertices[v];
-      mesh.vertices.emplace_back(static_cast<float>(p.x * scale), static_cast<float>(p.y * scale),
-                                 static_cast<float>(p.z * scale));
-    }
-    for (unsigned f = 0; f < in->mNumFaces; ++f) {
-      const aiFace& face = in->mFaces[f];
-      if (face.mNumIndices != 3) continue;  // points and lines left over by SortByPType
-      mesh.triangles.emplace_back(offset + static_cast<int>(face.mIndices[0]),
-                                  offset + static_cast<int>(face.mIndices[1]),
-                                  offset + static_cast<int>(face.mIndices[2]));
-    }
+  mesh.vertices.reserve(in.vertices.size());
+  for (const Eigen::Vector3d& p : in.vertices) {
+    const Eigen::Vector3d v = scale * p;
+    // The ray caster works in float: a vertex beyond float's range would be no vertex.
+    if (!(v.cwiseAbs().maxCoeff() <= 1e30))
+      throw InputError("a vertex scaled by " + std::to_string(scale) +
+                           " is beyond the range the ray caster works in",
+                       Location{path.string(), std::nullopt, {}});
+    mesh.vertices.push_back(v.cast<float>());
   }
-  if (mesh.empty()) throw InputError("the mesh has no triangles", at);
+  mesh.triangles = in.triangles;
   return mesh;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-/// Triangle meshes for the simulator: an indexed triangle list, read through Assimp (STL, PLY,
-/// OBJ, ...) and written as binary STL.
+/// Triangle meshes for the simulator: an indexed triangle list, read by cellmap's mesh reader
+/// (STL, PLY, OBJ: pipeline/io/mesh.hpp) and written as binary STL.
 #include <Eigen/Core>
 #include <filesystem>
 #include <vector>
@@ -26,9 +26,9 @@ struct TriangleMesh {
   [[nodiscard]] double area() const;
 };
 
-/// Reads a mesh file through Assimp and scales its vertices by `scale` (0.001 for a mesh in mm).
-/// Node transforms of formats that have them are applied. Throws InputError naming the file if
-/// it is missing, unreadable or holds no triangles.
+/// Reads a mesh file (io::readMesh) and scales its vertices by `scale` (0.001 for a mesh in mm).
+/// Throws InputError naming the file if it is missing, unreadable, holds no triangles or is
+/// degenerate (what io::readMesh refuses), or if scale is not a positive finite number.
 [[nodiscard]] TriangleMesh loadMesh(const std::filesystem::path& path, double scale = 1.0);
 
 /// Writes a binary STL atomically (pipeline/atomic_file.hpp); facet normals from the winding.

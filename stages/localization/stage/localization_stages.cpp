@@ -193,6 +193,23 @@ class LocalizeGicpStage final : public Stage {
   LocalizeIcpStage inner_;
 };
 
+/// The model's samples, or an InputError naming the mesh where there are none: ICP has nothing
+/// to align to.
+SampledModel samplesOf(const TriangleModel& model, const SamplingOptions& sampling) {
+  SampledModel samples = sampleSurface(model, sampling);
+  if (!samples.points.empty()) return samples;
+  std::ostringstream why;
+  if (samples.area_m2 > 0.0)
+    why << (sampling.view_directions ? "the faces of the mesh seen from the start pose ("
+                                     : "the mesh (")
+        << samples.area_m2 << " m^2) hold no sample at " << sampling.spacing_key << " "
+        << sampling.spacing_m * 1e3 << " mm: lower it, or check the mesh's units";
+  else
+    why << "no face of the mesh is seen from the sensors at the start pose (visible_only): "
+           "nothing to align the scan to";
+  throw InputError(why.str(), Location{model.file, std::nullopt, {}});
+}
+
 }  // namespace
 
 std::optional<std::string> gateFailure(const Localization& r, const LocalizeIcpConfig& config) {
@@ -242,15 +259,18 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
     const PreparedScene prepared =
         prepareScene(cropped ? points : scan.points, prep, cropped ? origins : scan.origins);
     SamplingOptions sampling = config.sampling;
-    sampling.spacing_m = std::min(sampling.spacing_m, config.global.voxel_m / 4.0);
+    if (config.global.voxel_m / 4.0 < sampling.spacing_m) {
+      sampling.spacing_m = config.global.voxel_m / 4.0;
+      sampling.spacing_key = "global_voxel (its quarter samples the model)";
+    }
     GlobalOptions global = config.global;
     global.scene_viewpoint = scan.viewpoint;
     global.method =
         config.global_method == "segments" ? GlobalMethod::Segments : GlobalMethod::Features;
     global.support_plane = prepared.plane;
     support_plane = prepared.plane;
-    pose.global = alignGlobal(prepared.points, sampleSurface(model, sampling), global, nominal,
-                              prepared.origins);
+    pose.global =
+        alignGlobal(prepared.points, samplesOf(model, sampling), global, nominal, prepared.origins);
     if (stats) {
       (*stats)["global_scene_points"] = prepared.points.size();
       (*stats)["global_support_plane_points_removed"] = prepared.plane_points_removed;
@@ -299,7 +319,7 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
         views.push_back(T_start.rotation().transpose() * d);
       sampling.view_directions = views;
     }
-    const SampledModel samples = sampleSurface(model, sampling);
+    const SampledModel samples = samplesOf(model, sampling);
     ScenePrepOptions prep;
     prep.T_world_part = T_start;
     prep.part_box = partBox(model);

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "pipeline/core/error.hpp"
 #include "stages/localization/model.hpp"
@@ -53,6 +55,24 @@ TEST(Model, FileWithoutTrianglesIsAnError) {
   }
 }
 
+TEST(Model, DegenerateAndForeignMeshesAreRefusedNamingTheFile) {
+  const test::TempDir dir;
+  // Every triangle's corners on one line: no surface to sample or align to.
+  const auto line = test::writeFile(dir / "line.obj", "v 0 0 0\nv 1 1 1\nv 2 2 2\nf 1 2 3\n");
+  const auto collada = test::writeFile(dir / "part.dae", "<COLLADA/>");
+  for (const auto& [path, expected] :
+       {std::pair{line, "degenerate"},
+        std::pair{collada, "STL (.stl), PLY (.ply) or OBJ (.obj)"}}) {
+    try {
+      (void)loadModel(path);
+      ADD_FAILURE() << "accepted " << path;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where().file, path.string());
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Model, BadScaleNamesTheKey) {
   const test::TempDir dir;
   EXPECT_THROW((void)loadLShape(dir, -1.0), ConfigError);
@@ -97,8 +117,43 @@ TEST(Sampling, BadOptionsNameTheKey) {
     (void)sampleSurface(model, {0.0, test::kSeed, std::nullopt});
     FAIL() << "expected a ConfigError";
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("spacing_m"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sample_spacing"), std::string::npos) << e.what();
   }
+}
+
+TEST(Sampling, ACountBeyondTheLimitIsRefusedBeforeAnythingIsAllocated) {
+  // A 10 km square sampled every millimetre would be 2e14 samples.
+  TriangleModel model;
+  model.vertices = {{0, 0, 0}, {1e4, 0, 0}, {1e4, 1e4, 0}, {0, 1e4, 0}};
+  model.triangles = {{0, 1, 2}, {0, 2, 3}};
+  model.file = "field.stl";
+  SamplingOptions options{0.001, test::kSeed, std::nullopt};
+  options.spacing_key = "--model-spacing";
+  try {
+    (void)sampleSurface(model, options);
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "--model-spacing");
+    EXPECT_EQ(e.where().file, "field.stl");
+    EXPECT_NE(e.message().find("would make 1e+14 surface samples, more than the 10000000"),
+              std::string::npos)
+        << e.what();
+  }
+  // At the limit's scale it samples.
+  options.spacing_m = 10.0;
+  EXPECT_EQ(sampleSurface(model, options).points.size(), 1000000U);
+}
+
+TEST(Sampling, AModelIndexingAbsentVerticesIsRefusedEverywhere) {
+  TriangleModel model;
+  model.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  model.triangles = {{0, 1, 3}};
+  model.file = "made.ply";
+  EXPECT_THROW((void)sampleSurface(model, {0.1, test::kSeed, std::nullopt}), InputError);
+  EXPECT_THROW((void)fillOpenings(model, 0.1), InputError);
+  model.triangles = {{0, 1, 2}};
+  model.vertices[1].x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW((void)fillOpenings(model, 0.1), InputError);
 }
 
 /// The L-shape's triangles as a model (every triangle with its own corners, as an STL has them),

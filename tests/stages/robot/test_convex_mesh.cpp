@@ -79,6 +79,26 @@ TEST(ConvexMesh, AnOpenOrMissingMeshIsRefused) {
   EXPECT_THROW((void)readConvexMesh(dir / "absent.stl"), InputError);
 }
 
+TEST(ConvexMesh, AFlatMeshOrAZeroScaleEnclosesNoVolumeAndIsRefused) {
+  test::TempDir dir;
+  // A tetrahedron flattened into z = 0: closed, convex, and no volume.
+  const std::vector<Eigen::Vector3d> flat = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.25, 0.25, 0}};
+  const auto path =
+      test::writeStl(dir / "flat.stl", flat, {{0, 1, 2}, {0, 3, 1}, {1, 3, 2}, {2, 3, 0}});
+  try {
+    (void)readConvexMesh(path);
+    FAIL() << "a flat mesh was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(e.message().find("encloses no volume"), std::string::npos) << e.what();
+  }
+  const auto cube = unitCube();
+  const auto cube_file = test::writeStl(dir / "cube.stl", cube.vertices, cube.triangles);
+  EXPECT_THROW((void)readConvexMesh(cube_file, Eigen::Vector3d(1, 0, 1)), InputError);
+  EXPECT_THROW((void)readConvexMesh(cube_file, Eigen::Vector3d(1, std::nan(""), 1)), InputError);
+  EXPECT_EQ(readConvexMesh(cube_file, Eigen::Vector3d(-1, 1, 1)).triangles.size(), 12U)
+      << "a mirroring scale is a mesh";
+}
+
 TEST(ConvexMesh, TheCylinderPrismContainsTheCylinderAndTouchesIt) {
   const double radius = 0.07, length = 0.3;
   auto prism = cylinderPrism(radius, length);

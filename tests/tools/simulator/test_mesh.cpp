@@ -1,4 +1,4 @@
-// The generated meshes, mesh files through Assimp, and ray casting against a scene.
+// The generated meshes, mesh files through cellmap's mesh reader, and ray casting against a scene.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -97,7 +97,7 @@ TEST(MeshGen, OpenBoxIsClosedOutwardAndHasItsFeatures) {
   EXPECT_NEAR(corner->normal.dot(Vector3d(1, 1, 0).normalized()), 1.0, 1e-6);
 }
 
-TEST(MeshIo, StlRoundTripsThroughAssimpWithUnits) {
+TEST(MeshIo, StlRoundTripsWithUnits) {
   TempDir dir;
   const TriangleMesh box = makeOpenBox();
   writeStl(dir / "box.stl", box);
@@ -132,6 +132,9 @@ TEST(MeshIo, MissingOrBrokenFileNamesIt) {
   }
   cellmap::test::writeFile(dir / "junk.stl", "solid junk\nthis is not an stl\n");
   EXPECT_THROW((void)loadMesh(dir / "junk.stl"), InputError);
+  writeStl(dir / "box.stl", makeOpenBox());
+  EXPECT_THROW((void)loadMesh(dir / "box.stl", 0.0), InputError);
+  EXPECT_THROW((void)loadMesh(dir / "box.stl", 1e300), InputError) << "beyond float";
 }
 
 TEST(Scene, IntersectReportsDistanceNormalAndMesh) {
