@@ -43,5 +43,10 @@ cellmap_fuzz_target(dataset SOURCES dataset_fuzz.cpp DEPS cellmap::profiles cell
 cellmap_fuzz_target(stamps SOURCES stamps_fuzz.cpp DEPS cellmap::profiles cellmap_fuzz_support)
 cellmap_fuzz_target(tum SOURCES tum_fuzz.cpp DEPS cellmap::profiles cellmap_fuzz_support)
 
+# Meshes and PLY clouds, through cellmap's own readers (pipeline/io).
+cellmap_fuzz_target(ply SOURCES ply_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
+cellmap_fuzz_target(stl SOURCES stl_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
+cellmap_fuzz_target(obj SOURCES obj_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
+
 # Every target at once: cmake --build build-fuzz --target fuzz_all
 add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})
