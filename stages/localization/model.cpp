@@ -54,12 +54,14 @@ void checkModel(const TriangleModel& model) {
 namespace {
 
 /// Edges used by exactly one triangle, with vertices welded where they coincide to within
-/// `weld_m` (an STL stores every triangle's corners apart).
-std::size_t openEdges(const TriangleModel& model, double weld_m) {
+/// `weld_m` (an STL stores every triangle's corners apart); positions taken from `corner` (the
+/// bounding box's, so that the weld grid's indices stay within the model's size over weld_m).
+std::size_t openEdges(const TriangleModel& model, const Eigen::Vector3d& corner, double weld_m) {
   std::map<std::tuple<long long, long long, long long>, int> ids;
   std::vector<int> welded;
   welded.reserve(model.vertices.size());
-  for (const Eigen::Vector3d& v : model.vertices) {
+  for (const Eigen::Vector3d& p : model.vertices) {
+    const Eigen::Vector3d v = p - corner;
     const auto key = std::make_tuple(std::llround(v.x() / weld_m), std::llround(v.y() / weld_m),
                                      std::llround(v.z() / weld_m));
     welded.push_back(ids.emplace(key, static_cast<int>(ids.size())).first->second);
@@ -135,11 +137,17 @@ Eigen::Vector3d unitNormal(const TriangleModel& model, const Eigen::Vector3i& t)
 
 }  // namespace
 
-TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFill* report) {
+TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFill* report,
+                           const std::string& key) {
   if (!(std::isfinite(cell_m) && cell_m > 0.0))
     throw ConfigError("must be > 0, got " + std::to_string(cell_m),
                       Location{"", std::nullopt, "fill_openings cell"});
   checkModel(model);
+  if (model.triangles.size() > kMaxFillTriangles)
+    throw ConfigError("the mesh's " + std::to_string(model.triangles.size()) +
+                          " triangles are more than the " + std::to_string(kMaxFillTriangles) +
+                          " whose openings cellmap closes: close the mesh in CAD, or decimate it",
+                      Location{model.file, std::nullopt, key});
   OpeningFill fill;
   TriangleModel closed = model;
   Eigen::AlignedBox3d box;
@@ -148,7 +156,9 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   // A hull of diameter d has at most pi d^2 of surface: with pieces of d / 256 or more, at most
   // about 1.6 million of them.
   cell_m = std::max(cell_m, diameter / 256.0);
-  fill.open_edges = openEdges(model, 1e-7 * diameter + std::numeric_limits<double>::min());
+  fill.open_edges =
+      openEdges(model, box.isEmpty() ? Eigen::Vector3d(Eigen::Vector3d::Zero()) : box.min(),
+                1e-7 * diameter + std::numeric_limits<double>::min());
   // Hull and rays in float about the box's centre: a part far from its file's origin keeps its
   // precision.
   const Eigen::Vector3d origin =
@@ -192,6 +202,7 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
   const FirstHit first_hit(centred);
   const double offset = 1e-5 * diameter;
   std::vector<std::array<Eigen::Vector3d, 3>> pending;
+  std::size_t pieces = 0;
   for (const pcl::Vertices& facet : facets) {
     if (facet.vertices.size() != 3) continue;
     Eigen::Vector3d a = corner(facet, 0), b = corner(facet, 1), c = corner(facet, 2);
@@ -224,6 +235,11 @@ TriangleModel fillOpenings(const TriangleModel& model, double cell_m, OpeningFil
         pending.push_back({p, m, r});
         continue;
       }
+      if (++pieces > kMaxFillPieces)
+        throw ConfigError("would cut the mesh's convex hull into more than " +
+                              std::to_string(kMaxFillPieces) +
+                              " pieces: close the mesh in CAD, or decimate it",
+                          Location{model.file, std::nullopt, key});
       const Eigen::Vector3d mid = (t[0] + t[1] + t[2]) / 3.0;
       const long long hit = first_hit(mid + offset * normal, -normal, 2.0 * diameter + offset);
       // Meeting nothing, the ray went through a hole of the part (a pipe's end): left open.

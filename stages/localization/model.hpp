@@ -53,10 +53,19 @@ struct OpeningFill {
 /// where it meets nothing, it went through a hole of the part (a pipe's end), which stays open. The
 /// pieces lie on the hull, so an opening is closed by the plane spanned by its rim, not by whatever
 /// surface the CAD part has. A flat mesh comes back unchanged. Throws ConfigError if cell_m is not
-/// positive, and what checkModel() throws. The work is bounded by the floor on the pieces: a hull
-/// of diameter d has at most pi d^2 of surface, so at most about 1.6 million pieces of d / 256.
+/// positive, and what checkModel() throws. The work is bounded: a mesh of more than
+/// kMaxFillTriangles, or a hull cut into more than kMaxFillPieces pieces (the floor on their size
+/// keeps a hull of diameter d, at most pi d^2 of surface, to about 1.6 million plus one per hull
+/// facet), is a ConfigError naming `key` (the option that asked for the fill), the mesh and the
+/// count.
 [[nodiscard]] TriangleModel fillOpenings(const TriangleModel& model, double cell_m,
-                                         OpeningFill* report = nullptr);
+                                         OpeningFill* report = nullptr,
+                                         const std::string& key = "fill_openings");
+
+/// The most triangles fillOpenings() closes (its open-edge count and hull grow with them), and
+/// the most hull pieces it casts a ray from.
+inline constexpr std::size_t kMaxFillTriangles = 2'000'000;
+inline constexpr std::size_t kMaxFillPieces = 4'000'000;
 
 struct SamplingOptions {
   /// Mean distance between samples (m): a face of area A gets A / spacing_m^2 samples on average.

@@ -255,7 +255,8 @@ int renderCommand(RenderArgs a) {
         a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
     seen.spacing_key = "--model-spacing";
     cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
-    if (a.fill_openings) mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m);
+    if (a.fill_openings)
+      mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m, nullptr, "--fill-openings");
     for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
       a.options.points.push_back(T * p);
     if (a.options.points.empty())

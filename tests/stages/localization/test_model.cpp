@@ -232,6 +232,21 @@ TEST(FillOpenings, AnOpenMeshFromAFileIsClosedLikeTheSameMeshInMemory) {
   EXPECT_NEAR(from_file.added_area_m2, in_memory.added_area_m2, 0.067 * 0.002);
 }
 
+TEST(FillOpenings, AMeshBeyondTheLimitIsRefusedNamingTheOption) {
+  TriangleModel model;
+  model.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  model.triangles.assign(kMaxFillTriangles + 1, Eigen::Vector3i(0, 1, 2));
+  model.file = "huge.stl";
+  try {
+    (void)fillOpenings(model, 0.01, nullptr, "--fill-openings");
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "--fill-openings");
+    EXPECT_EQ(e.where().file, "huge.stl");
+    EXPECT_NE(e.message().find("2000001 triangles"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FillOpenings, BadCellNamesTheKey) {
   EXPECT_THROW((void)fillOpenings(lShapeModel(onTop), 0.0), ConfigError);
 }
