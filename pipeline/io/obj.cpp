@@ -1,6 +1,7 @@
 #include "pipeline/io/obj.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -13,17 +14,22 @@ namespace {
 
 bool isBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
-std::vector<std::string_view> words(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && isBlank(line[i])) ++i;
-    const std::size_t start = i;
-    while (i < line.size() && !isBlank(line[i])) ++i;
-    if (i > start) out.push_back(line.substr(start, i - start));
+/// The words of a line, one at a time: a line of any length is never split into a list.
+class Words {
+ public:
+  explicit Words(std::string_view line) : line_(line) {}
+  /// The next word, empty at the end.
+  std::string_view next() {
+    while (i_ < line_.size() && isBlank(line_[i_])) ++i_;
+    const std::size_t start = i_;
+    while (i_ < line_.size() && !isBlank(line_[i_])) ++i_;
+    return line_.substr(start, i_ - start);
   }
-  return out;
-}
+
+ private:
+  std::string_view line_;
+  std::size_t i_ = 0;
+};
 
 bool oneOf(std::string_view word, std::initializer_list<const char*> names) {
   return std::any_of(names.begin(), names.end(), [&](const char* n) { return word == n; });
@@ -42,8 +48,7 @@ Mesh parseObj(std::string_view bytes, const std::string& file) {
   Mesh mesh;
   std::size_t texture_coordinates = 0, normals = 0;
   Reference forward[3];  // v, vt, vn
-  std::vector<int> polygon;
-  std::string joined;  // a line continued with backslashes
+  std::string joined;    // a line continued with backslashes
   std::size_t pos = 0;
   int line = 0;
   const auto fail = [&](int at, const std::string& message) {
@@ -76,47 +81,56 @@ Mesh parseObj(std::string_view bytes, const std::string& file) {
     }
     if (const std::size_t hash = text.find('#'); hash != std::string_view::npos)
       text = text.substr(0, hash);
-    const std::vector<std::string_view> w = words(text);
-    if (w.empty()) continue;
-    const std::string_view keyword = w[0];
+    Words w(text);
+    const std::string_view keyword = w.next();
+    if (keyword.empty()) continue;
+    // The numbers after the keyword, at_least to at_most of them; the first three returned.
     const auto numbers = [&](std::size_t at_least, std::size_t at_most, const char* what) {
-      if (w.size() - 1 < at_least || w.size() - 1 > at_most)
+      std::array<double, 3> first{};
+      std::size_t n = 0;
+      for (std::string_view word = w.next(); !word.empty(); word = w.next()) {
+        if (++n > at_most) break;
+        const auto value = parseNumber(word);
+        if (!value)
+          throw fail(first_line, std::string(keyword) + ": expected a number, got " + quoted(word));
+        if (n <= 3) first[n - 1] = *value;
+      }
+      if (n < at_least || n > at_most)
         throw fail(first_line, std::string(keyword) + " needs " + std::to_string(at_least) +
                                    (at_most > at_least ? " to " + std::to_string(at_most) : "") +
-                                   " numbers (" + what + "), got " + std::to_string(w.size() - 1));
-      for (std::size_t i = 1; i < w.size(); ++i)
-        if (!parseNumber(w[i]))
-          throw fail(first_line, std::string(keyword) + ": expected a number, got " + quoted(w[i]));
+                                   " numbers (" + what + "), got " +
+                                   (n > at_most ? "more" : std::to_string(n)));
+      return first;
     };
     if (keyword == "v") {
-      numbers(3, 7, "x y z, and a weight or a colour");
-      const Eigen::Vector3d p(*parseNumber(w[1]), *parseNumber(w[2]), *parseNumber(w[3]));
+      const auto xyz = numbers(3, 7, "x y z, and a weight or a colour");
+      const Eigen::Vector3d p(xyz[0], xyz[1], xyz[2]);
       if (!p.allFinite()) throw fail(first_line, "a vertex coordinate is not finite");
       if (mesh.vertices.size() >= kMaxVertices)
         throw fail(first_line,
                    "more than the " + std::to_string(kMaxVertices) + " vertices cellmap reads");
       mesh.vertices.push_back(p);
     } else if (keyword == "vt") {
-      numbers(1, 3, "u [v [w]]");
+      (void)numbers(1, 3, "u [v [w]]");
       ++texture_coordinates;
     } else if (keyword == "vn") {
-      numbers(3, 3, "x y z");
+      (void)numbers(3, 3, "x y z");
       ++normals;
     } else if (keyword == "vp") {
-      numbers(1, 3, "u [v [w]]");
+      (void)numbers(1, 3, "u [v [w]]");
     } else if (keyword == "f") {
-      if (w.size() < 4)
-        throw fail(first_line,
-                   "a face needs at least 3 vertices, got " + std::to_string(w.size() - 1));
-      polygon.clear();
-      for (std::size_t i = 1; i < w.size(); ++i) {
+      // Fanned from the first corner as the references come: nothing is held but the first and
+      // the previous corner.
+      std::size_t corners = 0;
+      int first = 0, previous = 0;
+      for (std::string_view ref = w.next(); !ref.empty(); ref = w.next()) {
         // v, v/vt, v//vn or v/vt/vn
         std::string_view part[3];
         std::size_t parts = 0;
-        std::string_view rest = w[i];
+        std::string_view rest = ref;
         for (;;) {
           const std::size_t slash = rest.find('/');
-          if (parts == 3) throw fail(first_line, "bad vertex reference " + quoted(w[i]));
+          if (parts == 3) throw fail(first_line, "bad vertex reference " + quoted(ref));
           part[parts++] = rest.substr(0, slash);
           if (slash == std::string_view::npos) break;
           rest.remove_prefix(slash + 1);
@@ -128,32 +142,37 @@ Mesh parseObj(std::string_view bytes, const std::string& file) {
           const auto index = parseInteger(part[k]);
           if (!index || *index == 0)
             throw fail(first_line,
-                       "bad vertex reference " + quoted(w[i]) +
+                       "bad vertex reference " + quoted(ref) +
                            ": expected v, v/vt, v//vn or v/vt/vn with indices from 1 (or negative, "
                            "counted back)");
           std::int64_t r = *index;
           const auto n = static_cast<std::int64_t>(defined[k]);
           if (r < 0) {
             if (-r > n)
-              throw fail(first_line, "vertex reference " + quoted(w[i]) + " points back " +
+              throw fail(first_line, "vertex reference " + quoted(ref) + " points back " +
                                          std::to_string(-r) + " but only " + std::to_string(n) +
                                          " are defined before it");
             r = n + 1 + r;
           } else if (r > n) {
             if (r > static_cast<std::int64_t>(kMaxVertices))
-              throw fail(first_line, "vertex reference " + quoted(w[i]) + " is out of range");
+              throw fail(first_line, "vertex reference " + quoted(ref) + " is out of range");
             if (r > forward[k].index) forward[k] = {r, first_line};
           }
           resolved[k] = r;
         }
-        polygon.push_back(static_cast<int>(resolved[0] - 1));
+        const int corner = static_cast<int>(resolved[0] - 1);
+        if (corners >= 2) {
+          if (mesh.triangles.size() >= kMaxTriangles)
+            throw fail(first_line, "more than the " + std::to_string(kMaxTriangles) +
+                                       " triangles cellmap reads");
+          mesh.triangles.emplace_back(first, previous, corner);
+        }
+        if (corners == 0) first = corner;
+        previous = corner;
+        ++corners;
       }
-      for (std::size_t j = 2; j < polygon.size(); ++j) {
-        if (mesh.triangles.size() >= kMaxTriangles)
-          throw fail(first_line,
-                     "more than the " + std::to_string(kMaxTriangles) + " triangles cellmap reads");
-        mesh.triangles.emplace_back(polygon[0], polygon[j - 1], polygon[j]);
-      }
+      if (corners < 3)
+        throw fail(first_line, "a face needs at least 3 vertices, got " + std::to_string(corners));
     } else if (oneOf(keyword, {"l", "p", "o", "g", "s", "mg", "usemtl", "mtllib", "maplib",
                                "usemap", "lod", "bevel", "c_interp", "d_interp", "shadow_obj",
                                "trace_obj", "ctech", "stech"})) {

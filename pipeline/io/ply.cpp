@@ -362,7 +362,6 @@ Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
 
   Contents out;
   Body body(bytes, h, file);
-  std::vector<int> polygon;
   for (const Element& e : h.elements) {
     if (e.name == "vertex") {
       out.has_vertex_element = true;
@@ -429,22 +428,25 @@ Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
           body.skip(p);
           continue;
         }
+        // A polygon fanned from its first corner as its indices come (fewer than 3 corners make
+        // no triangle): nothing is held but the first and the previous corner.
         const std::uint64_t n = body.count(p);
-        polygon.clear();
+        int first = 0, previous = 0;
         for (std::uint64_t j = 0; j < n; ++j) {
           const double index = body.value(p);
           if (index < 0.0 || index >= static_cast<double>(vertex_count))
             throw body.error("vertex index " + std::to_string(std::llround(index)) +
                              " is out of range: the file declares " + std::to_string(vertex_count) +
                              " vertices");
-          polygon.push_back(static_cast<int>(index));
-        }
-        // A polygon fanned from its first corner; fewer than 3 corners make no triangle.
-        for (std::size_t j = 2; j < polygon.size(); ++j) {
-          if (out.triangles.size() >= kMaxTriangles)
-            throw body.error("more than the " + std::to_string(kMaxTriangles) +
-                             " triangles cellmap reads");
-          out.triangles.emplace_back(polygon[0], polygon[j - 1], polygon[j]);
+          const int corner = static_cast<int>(index);
+          if (j >= 2) {
+            if (out.triangles.size() >= kMaxTriangles)
+              throw body.error("more than the " + std::to_string(kMaxTriangles) +
+                               " triangles cellmap reads");
+            out.triangles.emplace_back(first, previous, corner);
+          }
+          if (j == 0) first = corner;
+          previous = corner;
         }
       }
     }

@@ -117,6 +117,9 @@ Mesh parseAscii(std::string_view bytes, const std::string& file) {
           if (std::abs(v) > FLT_MAX) throw in.error("a vertex coordinate is beyond float's range");
           p[k] = static_cast<double>(static_cast<float>(v));
         }
+        if (3 * loop.size() >= kMaxVertices)
+          throw in.error("a facet's loop of more than " + std::to_string(kMaxVertices / 3) +
+                         " vertices");
         loop.push_back(p);
       }
       if (loop.size() < 3)
