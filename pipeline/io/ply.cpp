@@ -109,6 +109,13 @@ Header parseHeader(std::string_view bytes, const std::string& file) {
       if (text != "ply") throw fail("not a PLY file: it does not start with a line 'ply'");
       continue;
     }
+    // A header is text: a control byte means a binary body without its end_header line, or no
+    // PLY at all (and would garble the names messages give).
+    if (std::any_of(text.begin(), text.end(), [](char c) {
+          const auto u = static_cast<unsigned char>(c);
+          return (u < 0x20 && c != '\t') || u == 0x7f;
+        }))
+      throw fail("the header holds a byte that is not text (before end_header)");
     const std::vector<std::string_view> w = splitWords(text);
     if (w.empty()) continue;
     const std::string_view keyword = w[0];

@@ -85,6 +85,20 @@ BadInput simulateScene(std::string name, const std::string& file, std::string me
           std::move(expect)};
 }
 
+/// `cellmap run` of the shipped dataset's profiles into localize.icp against the mesh `file`,
+/// with the stage's further `keys`.
+BadInput runLocalize(std::string name, const std::string& file, std::string mesh,
+                     std::vector<std::string> expect, const std::string& keys = "") {
+  return {"run_" + std::move(name),
+          {{"run.yaml", "stages:\n  - stage: profiles.load\n  - stage: localize.icp\n    mesh: " +
+                            file + "\n    transform_path: false\n" + keys},
+           {file, std::move(mesh)}},
+          "run run.yaml --set dataset={src}/datasets/box_on_pallet --output {dir}/out",
+          std::move(expect),
+          2,
+          {"out", "out/report.failed.json"}};
+}
+
 /// A tetrahedron flattened into a plane (its fourth corner inside the other three): closed, with
 /// an area, and no volume.
 std::string flatStl() {
@@ -167,6 +181,15 @@ CELLMAP_BAD_INPUTS(mesh) {
                    " --config config.yaml"),
       localizeMesh("mesh_smaller_than_one_sample", "part.stl", binaryStl(cubeTimes(1e-5)),
                    {"part.stl", "the mesh (6e-10 m^2) hold no sample at sample_spacing 1 mm"}),
+      // cellmap run: localize.icp's mesh.
+      runLocalize("localize_mesh_ply_list_x", "part.ply", listXPly(),
+                  {"stages[1] (localize.icp)", "part.ply:4", "not a list"}),
+      runLocalize("localize_mesh_10km_at_sample_spacing", "part.stl", binaryStl(cubeTimes(1e4)),
+                  {"stages[1] (localize.icp)", "sample_spacing", "part.stl", "surface samples"}),
+      runLocalize("localize_fill_openings_out_of_range", "part.ply",
+                  v3 + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n",
+                  {"stages[1] (localize.icp)", "part.ply:13", "out of range"},
+                  "    fill_openings: true\n"),
       // render --model (and --fill-openings, which crashed on out-of-range indices).
       renderModel("ply_out_of_range_fill_openings", "part.ply",
                   v3 + "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n",

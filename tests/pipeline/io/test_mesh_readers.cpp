@@ -41,6 +41,20 @@ template <typename Parse>
   return ::testing::AssertionFailure() << "accepted";
 }
 
+/// A hostile file and what its refusal must say.
+struct Refusal {
+  const char* name;
+  std::string bytes;
+  const char* expected;
+  std::optional<int> line;
+};
+
+template <typename Parse>
+void expectEachRefused(const std::vector<Refusal>& cases, Parse&& parse) {
+  for (const Refusal& c : cases)
+    EXPECT_TRUE(refuses([&] { parse(c.bytes); }, c.expected, c.line)) << c.name;
+}
+
 /// The cube's expected triangles: quads fanned from their first corner.
 std::vector<Eigen::Vector3i> cubeTriangleIndices() {
   std::vector<Eigen::Vector3i> out;
@@ -110,18 +124,16 @@ TEST(PlyMesh, HostileHeadersAndBodiesAreRefusedNamingTheFileAndLine) {
       "property float y\nproperty float z\n";
   const std::string face = "element face 1\nproperty list uchar int vertex_indices\n";
   const std::string verts = "0 0 0\n1 0 0\n0 1 0\n";
-  struct Case {
-    const char* name;
-    std::string bytes;
-    const char* expected;
-    std::optional<int> line;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<Refusal> cases = {
       {"empty", "", "is empty", std::nullopt},
       {"not ply", "PLY\nformat ascii 1.0\n", "not a PLY file", 1},
       {"no end_header", "ply\nformat ascii 1.0\nelement vertex 0\n", "no end_header", std::nullopt},
       {"no format", "ply\nelement vertex 0\nend_header\n", "no format line", std::nullopt},
       {"version", "ply\nformat ascii 2.0\nend_header\n", "version 1.0", 2},
+      {"control byte",
+       "ply\nformat ascii 1.0\nelement vert\x01"
+       "ex 3\nend_header\n",
+       "not text", 3},
       {"unknown format", "ply\nformat binary 1.0\nend_header\n", "format ascii", 2},
       {"unknown line", "ply\nformat ascii 1.0\nvertex 3\nend_header\n", "unknown header line", 3},
       {"property first", "ply\nformat ascii 1.0\nproperty float x\nend_header\n",
@@ -180,9 +192,7 @@ TEST(PlyMesh, HostileHeadersAndBodiesAreRefusedNamingTheFileAndLine) {
        "the 36 bytes after the header hold at most 3", 3},
       {"2^64 faces", head + "element face 18446744073709551615\n", "expected a count", 7},
   };
-  for (const Case& c : cases)
-    EXPECT_TRUE(refuses([&] { (void)parsePlyMesh(c.bytes, "bad.ply"); }, c.expected, c.line))
-        << c.name;
+  expectEachRefused(cases, [](const std::string& bytes) { (void)parsePlyMesh(bytes, "bad.ply"); });
 }
 
 TEST(PlyMesh, BinaryTruncationsAndTrailingBytesAreRefused) {
@@ -260,13 +270,7 @@ TEST(Stl, HostileFilesAreRefusedNamingTheFileAndLine) {
   const std::uint32_t huge = 4000000000U;
   std::memcpy(lying.data() + 80, &huge, 4);
   const std::string ascii = test::asciiStl(cube);
-  struct Case {
-    const char* name;
-    std::string bytes;
-    const char* expected;
-    std::optional<int> line;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<Refusal> cases = {
       {"empty", "", "is empty", std::nullopt},
       {"short", "not an stl", "too short for a binary STL", std::nullopt},
       {"truncated", binary.substr(0, binary.size() - 1),
@@ -288,8 +292,7 @@ TEST(Stl, HostileFilesAreRefusedNamingTheFileAndLine) {
        "has 2 vertices", 6},
       {"text after", ascii + "garbage\n", "expected 'solid', got 'garbage'", 87},
   };
-  for (const Case& c : cases)
-    EXPECT_TRUE(refuses([&] { (void)parseStl(c.bytes, "bad.stl"); }, c.expected, c.line)) << c.name;
+  expectEachRefused(cases, [](const std::string& bytes) { (void)parseStl(bytes, "bad.stl"); });
 }
 
 TEST(Obj, ReferencesOfEveryFormNegativeAndForwardPolygonsFanned) {
@@ -309,13 +312,7 @@ TEST(Obj, ReferencesOfEveryFormNegativeAndForwardPolygonsFanned) {
 
 TEST(Obj, HostileFilesAreRefusedWithTheirLine) {
   const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
-  struct Case {
-    const char* name;
-    std::string bytes;
-    const char* expected;
-    int line;
-  };
-  const std::vector<Case> cases = {
+  const std::vector<Refusal> cases = {
       {"index 0", v + "f 0 1 2\n", "indices from 1", 4},
       {"out of range", v + "f 1 2 4\n", "vertex 4 is referenced, but the file defines 3", 4},
       {"too far back", v + "f -1 -2 -4\n", "points back 4 but only 3", 4},
@@ -331,8 +328,7 @@ TEST(Obj, HostileFilesAreRefusedWithTheirLine) {
       {"free-form", v + "cstype bspline\n", "free-form geometry (cstype) is not read", 4},
       {"unknown", v + "\n\nvertex 1 2 3\n", "unknown statement 'vertex'", 6},
   };
-  for (const Case& c : cases)
-    EXPECT_TRUE(refuses([&] { (void)parseObj(c.bytes, "bad.obj"); }, c.expected, c.line)) << c.name;
+  expectEachRefused(cases, [](const std::string& bytes) { (void)parseObj(bytes, "bad.obj"); });
 }
 
 TEST(ReadMesh, OnlyStlPlyAndObjAreReadAndEveryOtherIsRefusedUnread) {
