@@ -349,7 +349,7 @@ class Body {
   std::uint64_t index_ = 0;
 };
 
-/// What the body holds: vertices (NaN kept: clouds drop them), origins, triangles.
+/// What the body holds: vertices (as the file has them), origins, triangles.
 struct Contents {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3d> origins;
@@ -480,34 +480,7 @@ Mesh parsePlyMesh(std::string_view bytes, const std::string& file) {
 PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file) {
   Contents c = readPly(bytes, file, false);
   if (!c.has_vertex_element) throw InputError("has no element vertex", Location{file, {}, {}});
-  PlyCloud cloud;
-  const bool origins = !c.origins.empty();
-  std::size_t kept = 0;
-  for (std::size_t i = 0; i < c.vertices.size(); ++i) {
-    const Eigen::Vector3d& p = c.vertices[i];
-    if (p.array().isNaN().any()) {
-      ++cloud.dropped;
-      continue;
-    }
-    if (!p.allFinite())
-      throw InputError("vertex " + std::to_string(i) +
-                           " has an infinite coordinate (NaN marks a missing return; infinity is "
-                           "no position)",
-                       Location{file, {}, {}});
-    if (origins && !c.origins[i].allFinite())
-      throw InputError("point " + std::to_string(kept) + " (vertex " + std::to_string(i) +
-                           ") has a non-finite sensor origin (vp_x vp_y vp_z)",
-                       Location{file, {}, {}});
-    // Compacted in place: the kept ones move forward, no second copy of the cloud.
-    c.vertices[kept] = p;
-    if (origins) c.origins[kept] = c.origins[i];
-    ++kept;
-  }
-  c.vertices.resize(kept);
-  if (origins) c.origins.resize(kept);
-  cloud.points = std::move(c.vertices);
-  cloud.origins = std::move(c.origins);
-  return cloud;
+  return {std::move(c.vertices), std::move(c.origins)};
 }
 
 PlyCloud readPlyCloud(const std::filesystem::path& file) {

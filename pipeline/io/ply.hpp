@@ -17,19 +17,18 @@
 
 namespace cellmap::io {
 
-/// A PLY file's vertices as a point cloud.
+/// A PLY file's vertices as a point cloud, as the file holds them: what a NaN or an infinite
+/// coordinate means is for the caller to say (readPointFile: NaN is no return, infinity refused).
 struct PlyCloud {
-  /// The vertices whose x y z are all finite; a vertex with a NaN coordinate is a missing return
-  /// and is dropped (an infinite one is refused).
-  std::vector<Eigen::Vector3d> points;
-  /// Each kept point's sensor origin, where the vertex has vp_x vp_y vp_z (as export.cloud writes
+  std::vector<Eigen::Vector3d> points;  ///< every vertex's x y z
+  /// Every vertex's sensor origin where the element has vp_x vp_y vp_z (as export.cloud writes
   /// them); empty otherwise.
   std::vector<Eigen::Vector3d> origins;
-  std::size_t dropped = 0;  ///< vertices dropped for a NaN coordinate
 };
 
-/// The vertices of a PLY file (its faces, if any, are read and skipped). Throws InputError naming
-/// the file for everything readMesh() refuses, and for a kept point whose origin is not finite.
+/// The vertices of a PLY file (its faces and other elements, if any, are read and skipped).
+/// Throws InputError naming the file (and the line, for ascii) for everything readMesh() refuses
+/// in a PLY, and if it has no element vertex.
 [[nodiscard]] PlyCloud readPlyCloud(const std::filesystem::path& file);
 [[nodiscard]] PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file);
 

@@ -139,7 +139,7 @@ TEST(MeshesAsAssimpReadThem, ObjPolygonsAndSharedVertices) {
   EXPECT_NEAR(ours.area, 2 * (2 * 1 + 2 * 3 + 1 * 3), 1e-12);
 }
 
-/// PCL's finite x y z of a PLY, in float.
+/// PCL's x y z of a PLY's vertices, in float.
 std::vector<Eigen::Vector3f> pclPoints(const fs::path& file) {
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);  // "property not handled", for each
   pcl::PCLPointCloud2 blob;
@@ -147,19 +147,35 @@ std::vector<Eigen::Vector3f> pclPoints(const fs::path& file) {
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::fromPCLPointCloud2(blob, cloud);
   std::vector<Eigen::Vector3f> out;
-  for (const auto& p : cloud.points)
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z))
-      out.emplace_back(p.x, p.y, p.z);
+  for (const auto& p : cloud.points) out.emplace_back(p.x, p.y, p.z);
   return out;
 }
 
+/// Equal, NaN equal to NaN.
+bool same(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  for (int k = 0; k < 3; ++k)
+    if (!(a[k] == b[k] || (std::isnan(a[k]) && std::isnan(b[k])))) return false;
+  return true;
+}
+
+/// The points with no NaN, in order.
+std::vector<Eigen::Vector3f> withoutNaN(const std::vector<Eigen::Vector3f>& points) {
+  std::vector<Eigen::Vector3f> out;
+  for (const auto& p : points)
+    if (!p.hasNaN()) out.push_back(p);
+  return out;
+}
+
+/// The same points as PCL reads, where either has one (PCL lays a Cyberware scan out on its
+/// range_grid, NaN where the grid has no vertex: readPointFile drops NaN points either way).
 void expectSameAsPcl(const fs::path& file) {
   SCOPED_TRACE(file.string());
-  const std::vector<Eigen::Vector3f> theirs = pclPoints(file);
-  const PlyCloud ours = readPlyCloud(file);
-  ASSERT_EQ(ours.points.size(), theirs.size());
-  for (std::size_t i = 0; i < theirs.size(); ++i)
-    ASSERT_EQ(ours.points[i].cast<float>(), theirs[i]) << "point " << i;
+  const std::vector<Eigen::Vector3f> theirs = withoutNaN(pclPoints(file));
+  std::vector<Eigen::Vector3f> ours;
+  for (const auto& p : readPlyCloud(file).points) ours.push_back(p.cast<float>());
+  ours = withoutNaN(ours);
+  ASSERT_EQ(ours.size(), theirs.size());
+  for (std::size_t i = 0; i < theirs.size(); ++i) ASSERT_EQ(ours[i], theirs[i]) << "point " << i;
 }
 
 TEST(PlyCloudsAsPclReadThem, TheRealScansAndMeshes) {
@@ -194,15 +210,12 @@ TEST(PlyCloudsAsPclReadThem, WhatPclWritesWithViewpointsInBothEncodings) {
     pcl::PointCloud<pcl::PointWithViewpoint> theirs;
     pcl::fromPCLPointCloud2(blob, theirs);
     const PlyCloud ours = readPlyCloud(file);
-    EXPECT_EQ(ours.dropped, 10U);
-    ASSERT_EQ(ours.origins.size(), ours.points.size());
-    std::size_t k = 0;
-    for (const auto& p : theirs.points) {
-      if (!std::isfinite(p.z)) continue;
-      ASSERT_LT(k, ours.origins.size());
-      EXPECT_EQ(ours.origins[k++].cast<float>(), Eigen::Vector3f(p.vp_x, p.vp_y, p.vp_z));
+    ASSERT_EQ(ours.origins.size(), theirs.size());
+    for (std::size_t i = 0; i < theirs.size(); ++i) {
+      const auto& p = theirs.points[i];
+      EXPECT_TRUE(same(ours.origins[i].cast<float>(), Eigen::Vector3f(p.vp_x, p.vp_y, p.vp_z)))
+          << i;
     }
-    EXPECT_EQ(k, ours.origins.size());
   }
 }
 

@@ -208,27 +208,25 @@ TEST(PlyMesh, BinaryTruncationsAndTrailingBytesAreRefused) {
                       "1 bytes after the last element"));
 }
 
-TEST(PlyCloud, NanPointsAreDroppedInfinityRefusedAndOriginsRead) {
+TEST(PlyCloud, VerticesAsTheFileHoldsThemWithTheirOrigins) {
   const std::string head =
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
       "property float z\nproperty float vp_x\nproperty float vp_y\nproperty float vp_z\n"
       "end_header\n";
-  const PlyCloud c = parsePlyCloud(head + "1 2 3 0 0 9\nnan 0 0 0 0 9\n4 5 6 0 1 9\n", "s.ply");
-  ASSERT_EQ(c.points.size(), 2U);
-  EXPECT_EQ(c.dropped, 1U);
-  EXPECT_EQ(c.points[1], Eigen::Vector3d(4, 5, 6));
-  ASSERT_EQ(c.origins.size(), 2U);
-  EXPECT_EQ(c.origins[1], Eigen::Vector3d(0, 1, 9));
-  EXPECT_TRUE(refuses(
-      [&] { (void)parsePlyCloud(head + "1 2 3 0 0 9\ninf 0 0 0 0 9\n4 5 6 0 1 9\n", "s.ply"); },
-      "vertex 1 has an infinite coordinate"));
-  EXPECT_TRUE(refuses(
-      [&] { (void)parsePlyCloud(head + "1 2 3 0 0 9\n1 0 0 0 nan 9\n4 5 6 0 1 9\n", "s.ply"); },
-      "point 1 (vertex 1) has a non-finite sensor origin"));
+  // NaN and infinity are values here; readPointFile says what they mean.
+  const PlyCloud c = parsePlyCloud(head + "1 2 3 0 0 9\nnan 0 0 0 0 9\n4 5 inf 0 1 nan\n", "s.ply");
+  ASSERT_EQ(c.points.size(), 3U);
+  EXPECT_EQ(c.points[0], Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(std::isnan(c.points[1].x()));
+  EXPECT_TRUE(std::isinf(c.points[2].z()));
+  ASSERT_EQ(c.origins.size(), 3U);
+  EXPECT_EQ(c.origins[1], Eigen::Vector3d(0, 0, 9));
   // A mesh's faces are read past; its vertices are the cloud.
   PlyLayout l;
   l.format = "binary_big_endian";
-  EXPECT_EQ(parsePlyCloud(test::cubePly(l), "cube.ply").points.size(), 8U);
+  const PlyCloud cube = parsePlyCloud(test::cubePly(l), "cube.ply");
+  EXPECT_EQ(cube.points.size(), 8U);
+  EXPECT_TRUE(cube.origins.empty());
   EXPECT_TRUE(refuses([&] { (void)parsePlyCloud("ply\nformat ascii 1.0\nend_header\n", "s.ply"); },
                       "has no element vertex"));
 }

@@ -52,7 +52,11 @@ TEST(PointFilePly, HostilePlysAreRefusedNamingTheFile) {
        "property float z\nend_header\n1 1 0 0\n",
        "must be a scalar, not a list"},
       {head + "nan 0 0\n0 nan 0\n", "holds no finite point"},
-      {head + "inf 0 0\n0 0 0\n", "infinite"},
+      {head + "0 0 0\n-inf 0 0\n", "point 1 has an infinite coordinate"},
+      {"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+       "property float z\nproperty float vp_x\nproperty float vp_y\nproperty float vp_z\n"
+       "end_header\nnan 0 0 nan 0 0\n1 0 0 0 inf 0\n",
+       "point 1 has a non-finite sensor origin"},
       {"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\n"
        "property float y\nproperty float z\nend_header\n",
        "declares 4000000000 vertices"},
