@@ -8,6 +8,7 @@
 #include "pipeline/core/error.hpp"
 #include "stages/export/cloud_writer.hpp"
 #include "stages/profiles/point_file.hpp"
+#include "tests/stages/profiles/tiny_dataset.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -63,13 +64,8 @@ TEST(PointFilePly, HostilePlysAreRefusedNamingTheFile) {
   };
   for (const auto& [bytes, expected] : cases) {
     const auto path = test::writeFile(dir / "scan.ply", bytes);
-    try {
-      (void)readPointFile(path);
-      ADD_FAILURE() << "accepted: " << expected;
-    } catch (const InputError& e) {
-      EXPECT_EQ(e.where().file, path.string());
-      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
-    }
+    EXPECT_TRUE(test::throwsWith<InputError>([&] { (void)readPointFile(path); },
+                                             {path.string(), expected}));
   }
 }
 
