@@ -106,6 +106,8 @@ TEST(BadInputCatalogue, HasUniqueCasesInEveryArea) {
   std::set<std::string> names;
   for (const auto& c : all) EXPECT_TRUE(names.insert(c.name).second) << "twice: " << c.name;
   for (const auto& [area, cases] : registry()) EXPECT_FALSE(cases().empty()) << area;
+  // Issue 13: one case per class, reader and command, at least 150 in all.
+  EXPECT_GE(all.size(), 150u);
 }
 
 }  // namespace
