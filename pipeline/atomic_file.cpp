@@ -1,6 +1,7 @@
 #include "pipeline/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
@@ -122,6 +123,37 @@ void checkWritable(const fs::path& target, const std::string& option, bool folde
     throw OutputError("cannot write into " + above.string() + ": " + std::strerror(errno), at);
 }
 
+namespace {
+
+/// Removes the temporaries of `target` that a killed writer left behind: files named as
+/// writeAtomically names them (".<stem>.tmp<pid>_<n><ext>") whose process no longer exists. A
+/// temporary of a running process (another writer of the same file) is left alone.
+void removeStaleTemporaries(const fs::path& folder, const fs::path& target) {
+  const std::string prefix = "." + target.stem().string() + ".tmp";
+  const std::string ext = target.extension().string();
+  std::error_code ec;
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() + ext.size() || name.compare(0, prefix.size(), prefix) != 0 ||
+        name.compare(name.size() - ext.size(), ext.size(), ext) != 0)
+      continue;
+    const std::string middle =
+        name.substr(prefix.size(), name.size() - prefix.size() - ext.size());  // "<pid>_<n>"
+    const auto underscore = middle.find('_');
+    if (underscore == 0 || underscore == std::string::npos || underscore > 9 ||
+        middle.find_first_not_of("0123456789_") != std::string::npos ||
+        middle.find('_', underscore + 1) != std::string::npos || underscore + 1 == middle.size())
+      continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(middle.substr(0, underscore)));
+    if (pid <= 0 || pid == ::getpid()) continue;
+    if (::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::error_code remove_ec;
+    fs::remove(it->path(), remove_ec);
+  }
+}
+
+}  // namespace
+
 void writeAtomically(const fs::path& target,
                      const std::function<bool(const fs::path& tmp)>& write) {
   static std::atomic<unsigned> counter{0};
@@ -133,6 +165,7 @@ void writeAtomically(const fs::path& target,
     fs::create_directories(folder, ec);
     if (ec) throw OutputError("cannot create the folder " + folder.string() + ": " + ec.message());
   }
+  removeStaleTemporaries(folder, target);
   // Keep the extension last: some writers (PCL, OctoMap) pick the format from it.
   const fs::path tmp =
       folder / ("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + "_" +

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <gmock/gmock.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <fstream>
@@ -43,6 +45,31 @@ TEST(AtomicFile, TemporaryKeepsTheExtension) {
     return true;
   });
   EXPECT_EQ(test::readFile(dir / "cloud.pcd"), "x");
+}
+
+TEST(AtomicFile, TemporariesOfKilledWritersAreRemovedOthersKept) {
+  test::TempDir dir;
+  // A process that has exited: its pid names no process now (reuse within the test is unlikely).
+  const pid_t dead = ::fork();
+  ASSERT_GE(dead, 0);
+  if (dead == 0) ::_exit(0);
+  ASSERT_EQ(::waitpid(dead, nullptr, 0), dead);
+  const std::string d = std::to_string(dead);
+  const auto make = [&](const std::string& name) { std::ofstream(dir / name) << "x"; };
+  make(".map.tmp" + d + "_0.bt");                            // a killed writer's
+  make(".map.tmp" + d + "_7.bt");                            // another of its
+  make(".map.tmp" + std::to_string(::getppid()) + "_0.bt");  // a running writer's
+  make(".map.tmp" + d + "_0.ot");                            // another file's
+  make(".other.tmp" + d + "_0.bt");                          // another file's
+  make(".map.tmpx_0.bt");                                    // not one of ours
+  writeTextAtomically(dir / "map.bt", "new");
+  EXPECT_EQ(test::readFile(dir / "map.bt"), "new");
+  EXPECT_FALSE(fs::exists(dir / (".map.tmp" + d + "_0.bt")));
+  EXPECT_FALSE(fs::exists(dir / (".map.tmp" + d + "_7.bt")));
+  EXPECT_TRUE(fs::exists(dir / (".map.tmp" + std::to_string(::getppid()) + "_0.bt")));
+  EXPECT_TRUE(fs::exists(dir / (".map.tmp" + d + "_0.ot")));
+  EXPECT_TRUE(fs::exists(dir / (".other.tmp" + d + "_0.bt")));
+  EXPECT_TRUE(fs::exists(dir / ".map.tmpx_0.bt"));
 }
 
 TEST(AtomicFile, DiskFullAndReadOnlyGiveErrnosWordsAndKeepTheOldFile) {
