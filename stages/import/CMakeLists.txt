@@ -1,10 +1,11 @@
-# Vendor-format importers: a sensor's export -> a dataset folder (datasets/README.md). OpenCV reads
-# range images and FileStorage profiles, finds laser stripes and checkerboards; PCL (private)
-# writes the organized PCDs.
+# Vendor-format importers: a sensor's export -> a dataset folder (datasets/README.md). cellmap
+# checks every file itself first (image headers, counts, sizes); OpenCV then decodes the checked
+# image bytes, finds laser stripes and checkerboards; PCL (private) writes the organized PCDs.
 cellmap_library(import
   SOURCES
     dataset_folder.cpp
     gocator_csv.cpp
+    image_file.cpp
     import.cpp
     json_file.cpp
     laser_images.cpp
@@ -17,5 +18,6 @@ cellmap_library(import
     text_table.cpp
     xz_csv.cpp
   PUBLIC_DEPS cellmap::profiles cellmap::pipeline Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d pcl_io pcl_common yaml-cpp)
+  PRIVATE_DEPS cellmap::io opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d pcl_io
+    pcl_common yaml-cpp)
 target_include_directories(cellmap_import SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})

@@ -48,6 +48,10 @@ struct FrameOptions {
   std::optional<double> standoff_mm;
   std::optional<double> valid_z_min_mm;  ///< vendor z below this is a missing return
   std::optional<double> valid_z_max_mm;  ///< vendor z above this is a missing return
+  /// The sensor's range window (--range MIN MAX): every valid point must lie in front of the
+  /// sensor (sensor-frame z > 0) at a distance within it, or the import is refused; written into
+  /// dataset.yaml's sensor.range when given. Default: kDefaultRange, as profiles.load's.
+  std::optional<RangeWindow> range;
 };
 
 /// Folder-level choices.

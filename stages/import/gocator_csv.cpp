@@ -208,6 +208,7 @@ VendorPass readGocatorCsv(const std::filesystem::path& file, const GocatorOption
 
   const bool with_intensity = frames.front().i != nullptr;
   VendorPass pass;
+  (void)checkedPointCount(frames.size(), width, options.max_points, at_file);
   pass.resize(frames.size(), width, with_intensity);
   for (std::size_t r = 0; r < frames.size(); ++r) {
     const Frame& f = frames[r];

@@ -1,5 +1,7 @@
 #include "stages/import/import.hpp"
 
+#include <cmath>
+
 #include "pipeline/core/error.hpp"
 #include "stages/import/text_table.hpp"
 
@@ -20,19 +22,27 @@ void requireFile(const fs::path& file) {
                      Location{file.string(), {}, {}});
 }
 
-/// robot-profiles: a folder becomes its *.yml/*.yaml files, and supplies the pose list and the
-/// hand-eye calibration when they are not given.
+/// robot-profiles: a folder becomes its *.yml/*.yaml files; the folder, or the one folder the
+/// given profile files lie in, supplies the pose list and the hand-eye calibration when they are
+/// not given.
 void expandProfileFolder(ImportRequest& r) {
-  if (r.inputs.size() != 1 || !fs::is_directory(r.inputs.front())) return;
-  const fs::path dir = r.inputs.front();
-  r.inputs.clear();
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string ext = lowerCase(entry.path().extension().string());
-    if (entry.is_regular_file() && (ext == ".yml" || ext == ".yaml"))
-      r.inputs.push_back(entry.path());
+  fs::path dir;
+  if (r.inputs.size() == 1 && fs::is_directory(r.inputs.front())) {
+    dir = r.inputs.front();
+    r.inputs.clear();
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string ext = lowerCase(entry.path().extension().string());
+      if (entry.is_regular_file() && (ext == ".yml" || ext == ".yaml"))
+        r.inputs.push_back(entry.path());
+    }
+    if (r.inputs.empty())
+      throw InputError("the folder holds no profile files (*.yml)", Location{dir.string(), {}, {}});
+  } else {
+    dir = r.inputs.front().parent_path();
+    for (const auto& f : r.inputs)
+      if (f.parent_path() != dir) return;  // files from several folders: no default beside them
+    if (dir.empty()) dir = ".";
   }
-  if (r.inputs.empty())
-    throw InputError("the folder holds no profile files (*.yml)", Location{dir.string(), {}, {}});
   if (!r.profile_poses)
     for (const char* name : {"RobPoses.rob", "robpose.txt"})
       if (fs::is_regular_file(dir / name)) {
@@ -41,6 +51,58 @@ void expandProfileFolder(ImportRequest& r) {
       }
   if (!r.motion.hand_eye && fs::is_regular_file(dir / "calibration.sec"))
     r.motion.hand_eye = dir / "calibration.sec";
+}
+
+void requireFinite(const char* option, double v) {
+  if (!std::isfinite(v))
+    throw optionError(option, "expected a finite number, got " + std::to_string(v));
+}
+
+/// Every number of the request: finite, and in its range; named by its option.
+void checkOptions(const ImportRequest& r) {
+  if (r.max_points == 0) throw optionError("--max-points", "must be > 0");
+  if (!(std::isfinite(r.xz.to_mm) && r.xz.to_mm > 0))
+    throw optionError("--units", "the scale to mm must be > 0");
+  const RangeImageOptions& i = r.image;
+  if (r.format == Format::RangeImage) {
+    if (!(std::isfinite(i.x_pitch_mm) && i.x_pitch_mm > 0))
+      throw optionError("--x-pitch", "must be a finite number > 0 (mm per column)");
+    if (!(std::isfinite(i.z_scale_mm) && i.z_scale_mm != 0.0))
+      throw optionError("--z-scale", "must be a finite number, not 0 (mm per count)");
+  }
+  requireFinite("--x-offset", i.x_offset_mm);
+  requireFinite("--z-offset", i.z_offset_mm);
+  requireFinite("--value-offset", i.value_offset);
+  if (i.invalid < 0 || i.invalid > 65535)
+    throw optionError("--invalid",
+                      "expected a 16-bit pixel value 0 to 65535, got " + std::to_string(i.invalid));
+  const FrameOptions& f = r.frame;
+  if (f.standoff_mm) requireFinite("--standoff", *f.standoff_mm);
+  if (f.valid_z_min_mm) requireFinite("--valid-z", *f.valid_z_min_mm);
+  if (f.valid_z_max_mm) requireFinite("--valid-z", *f.valid_z_max_mm);
+  if (f.valid_z_min_mm && f.valid_z_max_mm && !(*f.valid_z_min_mm < *f.valid_z_max_mm))
+    throw optionError("--valid-z", "expected MIN < MAX");
+  if (f.range && !(std::isfinite(f.range->min_m) && std::isfinite(f.range->max_m) &&
+                   f.range->min_m >= 0.0 && f.range->min_m < f.range->max_m))
+    throw optionError("--range", "expected 0 <= MIN < MAX, finite (mm)");
+  const MotionOptions& m = r.motion;
+  if (m.mm_per_tick && !(std::isfinite(*m.mm_per_tick) && *m.mm_per_tick != 0.0))
+    throw optionError("--mm-per-tick", "must be a finite number, not 0");
+  if (m.row_pitch_mm && !(std::isfinite(*m.row_pitch_mm) && *m.row_pitch_mm != 0.0))
+    throw optionError("--row-pitch", "must be a finite number, not 0");
+  if (!m.axis.allFinite() || !(m.axis.norm() > 0))
+    throw optionError("--axis", "expected a finite direction X Y Z, not zero");
+  if (!m.T_world_start.matrix().allFinite())
+    throw optionError("--start-pose", "expected finite numbers");
+  requireFinite("--time-offset", m.time_offset_s);
+  if (m.rate_hz && !(std::isfinite(*m.rate_hz) && *m.rate_hz > 0))
+    throw optionError("--rate", "must be a finite number > 0 (profiles per second)");
+  requireFinite("--start-time", m.start_time_s);
+  const StripeOptions& s = r.laser.stripe;
+  if (!(s.threshold >= 0 && s.threshold <= 255))
+    throw optionError("--threshold", "expected a grey value 0 to 255");
+  if (!(std::isfinite(r.laser.board.square_m) && r.laser.board.square_m > 0))
+    throw optionError("--square", "must be a finite number > 0 (mm)");
 }
 
 }  // namespace
@@ -76,6 +138,7 @@ std::string formatNames() {
 
 ImportSummary importRecording(ImportRequest r) {
   if (r.inputs.empty()) throw optionError("INPUT", "give at least one input file");
+  checkOptions(r);
   if (r.format == Format::RobotProfiles) expandProfileFolder(r);
   std::vector<fs::path> all = r.inputs;
   for (const auto& f : r.intensity_images) all.push_back(f);
@@ -90,21 +153,27 @@ ImportSummary importRecording(ImportRequest r) {
   if (r.folder.format_name.empty()) r.folder.format_name = formatName(r.format);
 
   VendorRecording rec;
-  const auto addPass = [&rec](VendorPass pass, const fs::path& from) {
+  // The point budget over every pass: each reader gets what the passes before it left.
+  std::size_t used = 0;
+  const auto left = [&] { return r.max_points - used; };
+  const auto addPass = [&rec, &used](VendorPass pass, const fs::path& from) {
     pass.name = from.stem().string();
+    used += pass.rows * pass.width;
     rec.passes.push_back(std::move(pass));
   };
+  r.xz.max_points = r.image.max_points = r.gocator.max_points = r.laser.max_points = r.max_points;
   switch (r.format) {
     case Format::XzCsv:
       rec.vendor = "generic XZ CSV";
       rec.z_direction = ZDirection::Range;
-      for (const auto& f : r.inputs) addPass(readXzCsv(f, r.xz), f);
+      for (const auto& f : r.inputs) {
+        r.xz.max_points = left();
+        addPass(readXzCsv(f, r.xz), f);
+      }
       rec.notes.push_back("XZ CSV rows `profile, point, x, z[, intensity]`, values × " +
                           std::to_string(r.xz.to_mm) + " to mm.");
       break;
     case Format::RangeImage: {
-      if (!(r.image.x_pitch_mm > 0)) throw optionError("--x-pitch", "must be > 0 (mm per column)");
-      if (r.image.z_scale_mm == 0.0) throw optionError("--z-scale", "must not be 0 (mm per count)");
       if (!r.intensity_images.empty() && r.intensity_images.size() != r.inputs.size())
         throw optionError("--intensity", "give one intensity image per range image (" +
                                              std::to_string(r.inputs.size()) + ")");
@@ -115,6 +184,7 @@ ImportSummary importRecording(ImportRequest r) {
       rec.z_direction = ZDirection::Height;
       for (std::size_t i = 0; i < r.inputs.size(); ++i) {
         RangeImageOptions o = r.image;
+        o.max_points = left();
         if (!r.intensity_images.empty()) o.intensity = r.intensity_images[i];
         if (!r.encoder_files.empty()) o.encoder = r.encoder_files[i];
         addPass(readRangeImage(r.inputs[i], o), r.inputs[i]);
@@ -131,7 +201,7 @@ ImportSummary importRecording(ImportRequest r) {
       rec.vendor = "SICK";
       rec.model = "AppEngine height map";
       rec.z_direction = ZDirection::Height;
-      for (const auto& f : r.inputs) addPass(readSickJson(f), f);
+      for (const auto& f : r.inputs) addPass(readSickJson(f, left()), f);
       rec.notes.push_back(
           "SICK height map JSON: physical = Origin + pixel × PixelSize (mm), pixel 0 = no return "
           "(HandleZeroPixels: MissingData), the reflectance image as intensity, EncoderValue as "
@@ -141,7 +211,10 @@ ImportSummary importRecording(ImportRequest r) {
       rec.vendor = "LMI";
       rec.model = "Gocator";
       rec.z_direction = ZDirection::Height;
-      for (const auto& f : r.inputs) addPass(readGocatorCsv(f, r.gocator), f);
+      for (const auto& f : r.inputs) {
+        r.gocator.max_points = left();
+        addPass(readGocatorCsv(f, r.gocator), f);
+      }
       rec.notes.push_back(
           std::string("Gocator CSV export, values in ") +
           (r.gocator.counts ? "counts × the Info resolutions + the offsets" : "mm") +
@@ -154,9 +227,15 @@ ImportSummary importRecording(ImportRequest r) {
             "--poses", "give the robot pose of every profile (RobPoses.rob or x y z W P R lines)");
       rec.vendor = "line profiles with robot poses";
       rec.z_direction = ZDirection::Range;
-      VendorPass pass = readRobotProfiles(r.inputs, *r.profile_poses);
+      VendorPass pass = readRobotProfiles(r.inputs, *r.profile_poses, r.max_points);
       pass.name = "pass_0";
       rec.passes.push_back(std::move(pass));
+      // The profile frame's origin is not the emitter: without it every ray is made up.
+      if (!r.frame.standoff_mm)
+        throw optionError("--standoff",
+                          "robot-profiles: the profile files say nothing of where the laser's "
+                          "emitter is (the sensor origin); give --standoff MM, its distance "
+                          "before the profile frame's z = 0");
       rec.notes.push_back(
           "OpenCV YAML profiles (`scan_line`: x, y, z in mm, sensor frame) in name order, one "
           "flange pose `x y z W P R` (mm, deg, R = Rz·Ry·Rx) per profile.");

@@ -46,11 +46,16 @@ struct ImportRequest {
   MotionOptions motion;
   FrameOptions frame;
   FolderOptions folder;
+  /// The points the import may make over every pass (--max-points): each reader checks its
+  /// counts against it before anything is sized from them.
+  std::size_t max_points = kDefaultMaxPoints;
 };
 
-/// Reads the inputs and writes the dataset folder. Checks the output folder first (not empty:
-/// an error unless folder.force). Throws InputError / ConfigError naming the file and line, key
-/// or option; nothing is written then.
+/// Reads the inputs and writes the dataset folder. Checks the options first (every number finite
+/// and in its range, a ConfigError naming the option), then the output folder (not empty: an
+/// error unless folder.force). robot-profiles needs frame.standoff_mm (--standoff): its files do
+/// not say where the laser's emitter is. Throws InputError / ConfigError naming the file and line,
+/// key or option; nothing is written then.
 ImportSummary importRecording(ImportRequest request);
 
 }  // namespace cellmap::import

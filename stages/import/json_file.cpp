@@ -1,10 +1,12 @@
 #include "stages/import/json_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iterator>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/file_bytes.hpp"
 
 namespace cellmap::import {
 
@@ -52,15 +54,27 @@ void JsonAt::fail(const std::string& message) const {
 }
 
 nlohmann::json readJsonFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open the file", Location{path.string(), {}, {}});
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = io::readFileBytes(path, "JSON file", kMaxJsonBytes);
+  const auto lineAt = [&text](std::size_t byte) {
+    const std::size_t end = std::min<std::size_t>(byte, text.size());
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + end, '\n'));
+  };
+  // Nesting is bounded before the document is built (no format read here nests deeper than 8).
+  const nlohmann::json::parser_callback_t depth_limit =
+      [&](int depth, nlohmann::json::parse_event_t, nlohmann::json&) {
+        if (depth > kMaxJsonDepth)
+          throw InputError("nests deeper than " + std::to_string(kMaxJsonDepth) +
+                               " levels: not one of the JSON files cellmap reads",
+                           Location{path.string(), {}, {}});
+        return true;
+      };
   try {
-    return nlohmann::json::parse(text);
+    return nlohmann::json::parse(text, depth_limit);
   } catch (const nlohmann::json::parse_error& e) {
-    const std::size_t end = std::min<std::size_t>(e.byte, text.size());
-    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + end, '\n'));
-    throw InputError(std::string("not valid JSON: ") + e.what(), Location{path.string(), line, {}});
+    throw InputError(std::string("not valid JSON: ") + e.what(),
+                     Location{path.string(), lineAt(e.byte), {}});
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(std::string("not valid JSON: ") + e.what(), Location{path.string(), {}, {}});
   }
 }
 

@@ -3,6 +3,7 @@
 /// name the file and the key path ("[0].data.Data.Width").
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -37,7 +38,13 @@ class JsonAt {
   std::string key_;
 };
 
-/// Parses a JSON file; a syntax error names the file and its line.
+/// The largest JSON file read (a SICK height map of --max-points pixels in base64 is ~110 MB).
+inline constexpr std::uintmax_t kMaxJsonBytes = std::uintmax_t{512} << 20;
+/// The deepest nesting of a JSON file read.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Parses a JSON file; a syntax error names the file and its line; larger than kMaxJsonBytes or
+/// nested deeper than kMaxJsonDepth is refused.
 [[nodiscard]] nlohmann::json readJsonFile(const std::filesystem::path& path);
 
 }  // namespace cellmap::import

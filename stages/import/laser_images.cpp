@@ -9,6 +9,7 @@
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/yaml_io.hpp"
+#include "stages/import/image_file.hpp"
 #include "stages/import/poses_io.hpp"
 #include "stages/import/readers.hpp"
 
@@ -23,14 +24,9 @@ namespace {
 /// A frame as 8-bit grey; every frame must have the first one's size.
 cv::Mat readFrame(const fs::path& file, cv::Size& size, const fs::path& first) {
   const Location at{file.string(), {}, {}};
-  if (!fs::is_regular_file(file)) throw InputError("file does not exist", at);
   cv::Mat grey;
-  try {
-    grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception& e) {
-    throw InputError(std::string("OpenCV could not read the image: ") + e.what(), at);
-  }
-  if (grey.empty()) throw InputError("not a readable image (expected a PNG camera frame)", at);
+  (void)readImageFile(file, cv::IMREAD_GRAYSCALE, kMaxFramePixels, "the frame limit", grey);
+  if (grey.type() != CV_8UC1) grey.convertTo(grey, CV_8U);
   if (size.empty()) {
     size = grey.size();
   } else if (grey.size() != size) {
@@ -121,20 +117,25 @@ VendorRecording readLaserImages(std::vector<fs::path> frames, const LaserImagesO
 
   VendorPass pass;
   pass.name = "pass_0";
+  // One frame at a time: only the first is held while the pass is sized from it.
   cv::Size size;
-  std::vector<cv::Mat> images;
-  for (const auto& f : frames) images.push_back(readFrame(f, size, frames.front()));
-  const std::size_t width =
-      static_cast<std::size_t>(options.stripe.along_rows ? size.height : size.width);
-  pass.resize(frames.size(), width, true);
   for (std::size_t r = 0; r < frames.size(); ++r) {
-    const auto stripe = stripeOf(images[r], frames[r], options.stripe);
+    const cv::Mat image = readFrame(frames[r], size, frames.front());
+    if (r == 0) {
+      const std::size_t width =
+          static_cast<std::size_t>(options.stripe.along_rows ? size.height : size.width);
+      (void)checkedPointCount(frames.size(), width, options.max_points,
+                              Location{frames.front().string(), {}, {}});
+      pass.resize(frames.size(), width, true);
+    }
+    const auto stripe = stripeOf(image, frames[r], options.stripe);
     const auto rays = cameraRays(camera, stripe);
     for (std::size_t k = 0; k < stripe.size(); ++k) {
       const auto hit = intersect({rays[k]}, plane);
       if (hit.empty()) continue;
       const std::size_t column = static_cast<std::size_t>(
           std::lround(options.stripe.along_rows ? stripe[k].y() : stripe[k].x()));
+      if (column >= pass.width) continue;
       const std::size_t i = pass.index(r, column);
       const Eigen::Vector3d p_mm = hit.front() * 1e3;
       pass.x[i] = static_cast<float>(p_mm.x());
@@ -142,7 +143,7 @@ VendorRecording readLaserImages(std::vector<fs::path> frames, const LaserImagesO
       pass.z[i] = static_cast<float>(p_mm.z());
       const int px = std::clamp(static_cast<int>(std::lround(stripe[k].x())), 0, size.width - 1);
       const int py = std::clamp(static_cast<int>(std::lround(stripe[k].y())), 0, size.height - 1);
-      pass.intensity[i] = images[r].at<std::uint8_t>(py, px);
+      pass.intensity[i] = image.at<std::uint8_t>(py, px);
     }
   }
   pass.sources = frames;
@@ -152,7 +153,11 @@ VendorRecording readLaserImages(std::vector<fs::path> frames, const LaserImagesO
   rec.vendor = "laser-line camera";
   rec.model = std::to_string(size.width) + "x" + std::to_string(size.height) + " frames";
   rec.z_direction = ZDirection::Range;
-  rec.T_vendor_sensor = laserSensorFrame(plane);
+  try {
+    rec.T_vendor_sensor = laserSensorFrame(plane);
+  } catch (const Error& e) {
+    throw InputError(e.message(), Location{options.laser_plane->string(), {}, {}});
+  }
   rec.extra_sources = {*options.camera, *options.laser_plane};
   rec.passes.push_back(std::move(pass));
   const Eigen::Vector3d n = plane.n;

@@ -11,6 +11,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/yaml_io.hpp"
+#include "stages/import/text_table.hpp"
 
 namespace cellmap::import {
 
@@ -46,6 +47,7 @@ std::vector<Eigen::Vector2d> detectStripe(const cv::Mat& grey, const StripeOptio
 }
 
 Camera readCameraYaml(const std::filesystem::path& path) {
+  checkYamlText(path, "camera file");
   const YamlNode root = YamlNode::loadFile(path);
   Camera camera;
   const YamlNode mat = root["mat"];
@@ -55,9 +57,16 @@ Camera readCameraYaml(const std::filesystem::path& path) {
     for (std::size_t c = 0; c < 3; ++c) camera.K(static_cast<int>(r), static_cast<int>(c)) = row[c];
   }
   const YamlNode coef = root["coef"];
+  const Eigen::Matrix3d& K = camera.K;
+  if (!(K(0, 0) > 0 && K(1, 1) > 0) || K(1, 0) != 0 || K(2, 0) != 0 || K(2, 1) != 0 || K(2, 2) != 1)
+    mat.fail("expected a camera matrix [[fx, s, cx], [0, fy, cy], [0, 0, 1]] with fx, fy > 0");
   camera.distortion =
       (coef.size() == 1 && coef[0].isSequence()) ? coef[0].asDoubles() : coef.asDoubles();
-  if (camera.distortion.size() < 4) coef.fail("expected at least 4 distortion coefficients");
+  // OpenCV's models: k1 k2 p1 p2 [k3 [k4 k5 k6 [s1 s2 s3 s4 [tx ty]]]].
+  const std::size_t n = camera.distortion.size();
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14)
+    coef.fail("expected 4, 5, 8, 12 or 14 distortion coefficients (OpenCV's models), got " +
+              std::to_string(n));
   return camera;
 }
 
@@ -312,6 +321,7 @@ Pose laserSensorFrame(const Plane& laser_plane) {
 }
 
 Plane readLaserPlane(const std::filesystem::path& path) {
+  checkYamlText(path, "laser plane file");
   const YamlNode root = YamlNode::loadFile(path);
   if (!root.isMap()) root.fail("expected `laser_plane: {normal: [nx, ny, nz], d: D}`");
   Plane plane;

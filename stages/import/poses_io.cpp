@@ -1,10 +1,9 @@
 #include "stages/import/poses_io.hpp"
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/file_bytes.hpp"
 #include "pipeline/yaml_io.hpp"
 #include "stages/import/json_file.hpp"
 #include "stages/import/text_table.hpp"
@@ -27,6 +26,16 @@ Pose poseFromMm(const Eigen::Vector3d& position_mm, const Eigen::Matrix3d& R) {
 /// x y z W P R (mm, degrees) -> pose.
 Pose fromXyzwpr(const double* v) {
   return poseFromMm({v[0], v[1], v[2]}, rotationZYX(v[5], v[4], v[3]));
+}
+
+/// A quaternion of a pose file must be a unit one (to 1e-3: files round to 6 digits or more);
+/// throws Error saying what its length is.
+Eigen::Vector4d unitQuaternion(const Eigen::Vector4d& q) {
+  const double n = q.norm();
+  if (!(std::abs(n - 1.0) <= 1e-3))
+    throw Error("the quaternion has length " + std::to_string(n) +
+                ", expected a unit quaternion (length 1)");
+  return q;
 }
 
 bool startsWithNumber(const TextRow& row) {
@@ -79,10 +88,11 @@ std::vector<StampedPose> readPoseLog(const fs::path& path, PoseFormat format) {
     try {
       switch (format) {
         case PoseFormat::Tum:
-          T = makePose({v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]});
+          T = makePose({v[1], v[2], v[3]}, unitQuaternion({v[4], v[5], v[6], v[7]}));
           break;
         case PoseFormat::Abb:
-          T = makePose(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3, {v[5], v[6], v[7], v[4]});
+          T = makePose(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3,
+                       unitQuaternion({v[5], v[6], v[7], v[4]}));
           break;
         case PoseFormat::Kuka:
           T = poseFromMm({v[1], v[2], v[3]}, rotationZYX(v[4], v[5], v[6]));
@@ -132,9 +142,8 @@ std::vector<Pose> readPoseList(const fs::path& path) {
 
 Pose readTuplePose(const fs::path& path) {
   const Location at{path.string(), {}, {}};
-  std::ifstream in(path);
-  if (!in) throw InputError("cannot read the file", at);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One pose of 7 numbers: a few hundred bytes.
+  const std::string text = io::readFileBytes(path, "pose file", 4096);
   // The numbers between the brackets and commas, in order; anything else is malformed.
   std::vector<double> v;
   std::string cell;
@@ -153,6 +162,11 @@ Pose readTuplePose(const fs::path& path) {
       flush();
       cell.clear();
       depth += c == '(' ? 1 : c == ')' ? -1 : 0;
+      if (depth < 0 || depth > 2)
+        throw InputError(
+            "expected one pose ((x, y, z), (qx, qy, qz, qw)) in m: unbalanced "
+            "parentheses",
+            at);
     } else {
       cell += c;
     }
@@ -163,7 +177,7 @@ Pose readTuplePose(const fs::path& path) {
                          std::to_string(v.size()) + " numbers",
                      at);
   try {
-    return makePose({v[0], v[1], v[2]}, {v[3], v[4], v[5], v[6]});
+    return makePose({v[0], v[1], v[2]}, unitQuaternion({v[3], v[4], v[5], v[6]}));
   } catch (const Error& e) {
     throw InputError(e.message(), at);
   }
@@ -172,6 +186,7 @@ Pose readTuplePose(const fs::path& path) {
 Pose readHandEye(const fs::path& path) {
   const std::string ext = lowerCase(path.extension().string());
   if (ext == ".yaml" || ext == ".yml") {
+    checkYamlText(path, "hand-eye file");
     const YamlNode root = YamlNode::loadFile(path);
     root.expectOnlyKeys({"T_flange_sensor", "units"});
     double scale = 1.0;
@@ -180,7 +195,16 @@ Pose readHandEye(const fs::path& path) {
       if (u != "m" && u != "mm") root["units"].fail("expected m or mm, got '" + u + "'");
       scale = u == "mm" ? 1e-3 : 1.0;
     }
-    return root["T_flange_sensor"].asPose(scale);
+    const YamlNode T = root["T_flange_sensor"];
+    if (T.has("orientation")) {
+      const auto q = T["orientation"].asDoubles(4);
+      try {
+        (void)unitQuaternion({q[0], q[1], q[2], q[3]});
+      } catch (const Error& e) {
+        T["orientation"].fail(e.message());
+      }
+    }
+    return T.asPose(scale);
   }
   const nlohmann::json doc = readJsonFile(path);
   const JsonAt htm = JsonAt(doc, path.string(), "")["Solution"]["HTM"];

@@ -1,61 +1,62 @@
 // 16-bit range images (Keyence LJ-X height PNG/TIFF, SICK exports): rows = profiles.
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdint>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/import/image_file.hpp"
 #include "stages/import/readers.hpp"
+#include "stages/import/text_table.hpp"
 
 namespace cellmap::import {
 
 namespace {
 
-cv::Mat readImage(const std::filesystem::path& file) {
-  const Location at{file.string(), {}, {}};
-  if (!std::filesystem::is_regular_file(file)) throw InputError("file does not exist", at);
+/// A range or intensity image, its header checked first: single-channel, 8 or 16 bits
+/// (`depths`), at most max_pixels.
+cv::Mat readChecked(const std::filesystem::path& file, const std::vector<int>& depths,
+                    std::size_t max_pixels, const char* what) {
+  const auto refuse = [&](const ImageHeader& h) {
+    throw InputError(std::string("expected ") + what + ", the " + h.format + " holds " +
+                         std::to_string(h.channels) + " channel(s) of " +
+                         std::to_string(h.bit_depth) + "-bit values",
+                     Location{file.string(), {}, {}});
+  };
   cv::Mat image;
-  try {
-    image = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(std::string("OpenCV could not read the image: ") + e.what(), at);
-  }
-  if (image.empty()) throw InputError("not a readable image (expected a 16-bit PNG or TIFF)", at);
+  const ImageHeader h =
+      readImageFile(file, cv::IMREAD_UNCHANGED, max_pixels, "--max-points", image,
+                    [&](const ImageHeader& header) {
+                      if (header.channels != 1 ||
+                          std::find(depths.begin(), depths.end(), header.bit_depth) == depths.end())
+                        refuse(header);
+                    });
+  const int depth = image.depth() == CV_16U ? 16 : image.depth() == CV_8U ? 8 : 0;
+  if (image.channels() != 1 || depth != h.bit_depth) refuse(h);
   return image;
 }
 
 /// One encoder count per row, from a text file (see RangeImageOptions::encoder).
 std::vector<std::int64_t> readEncoderCounts(const std::filesystem::path& file, int rows) {
-  if (!std::filesystem::is_regular_file(file))
-    throw InputError("file does not exist", Location{file.string(), {}, {}});
-  std::ifstream in(file);
+  const TextTable table(file, Separator::Whitespace, true);
   std::vector<std::int64_t> counts;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.erase(hash);
-    std::istringstream fields(line);
-    std::string word, extra;
-    if (!(fields >> word)) continue;
-    if (counts.empty() && word == "encoder") continue;
-    std::size_t used = 0;
-    std::int64_t value = 0;
-    try {
-      value = std::stoll(word, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != word.size() || (fields >> extra))
-      throw InputError("expected one integer encoder count, got '" + line + "'",
-                       Location{file.string(), number, {}});
-    counts.push_back(value);
+  for (const TextRow& row : table.rows()) {
+    if (counts.empty() && row.cells.size() == 1 && row.cells[0] == "encoder") continue;
+    if (row.cells.size() != 1)
+      throw InputError("expected one integer encoder count per line, got " +
+                           std::to_string(row.cells.size()) + " values",
+                       table.at(row));
+    counts.push_back(table.integer(row, 0, "encoder"));
+    if (counts.size() > static_cast<std::size_t>(rows)) break;
   }
   if (static_cast<int>(counts.size()) != rows)
-    throw InputError("holds " + std::to_string(counts.size()) + " encoder counts for an image of " +
-                         std::to_string(rows) + " rows",
+    throw InputError("holds " +
+                         std::string(counts.size() > static_cast<std::size_t>(rows)
+                                         ? "more"
+                                         : std::to_string(counts.size())) +
+                         " encoder counts for an image of " + std::to_string(rows) + " rows",
                      Location{file.string(), {}, {}});
   return counts;
 }
@@ -63,21 +64,12 @@ std::vector<std::int64_t> readEncoderCounts(const std::filesystem::path& file, i
 }  // namespace
 
 VendorPass readRangeImage(const std::filesystem::path& file, const RangeImageOptions& options) {
-  const Location at{file.string(), {}, {}};
-  const cv::Mat image = readImage(file);
-  if (image.channels() != 1 || image.depth() != CV_16U)
-    throw InputError(
-        "expected a single-channel 16-bit image, got " + std::to_string(image.channels()) +
-            " channel(s) of " +
-            (image.depth() == CV_8U ? "8-bit" : "depth " + std::to_string(image.depth())) +
-            " values",
-        at);
+  const cv::Mat image =
+      readChecked(file, {16}, options.max_points, "a single-channel 16-bit range image");
   cv::Mat intensity;
   if (options.intensity) {
-    intensity = readImage(*options.intensity);
-    if (intensity.channels() != 1 || (intensity.depth() != CV_8U && intensity.depth() != CV_16U))
-      throw InputError("expected a single-channel 8- or 16-bit intensity image",
-                       Location{options.intensity->string(), {}, {}});
+    intensity = readChecked(*options.intensity, {8, 16}, options.max_points,
+                            "a single-channel 8- or 16-bit intensity image");
     if (intensity.size() != image.size())
       throw InputError("the intensity image is " + std::to_string(intensity.cols) + "x" +
                            std::to_string(intensity.rows) + " but the range image " +
@@ -88,6 +80,9 @@ VendorPass readRangeImage(const std::filesystem::path& file, const RangeImageOpt
   }
 
   VendorPass pass;
+  (void)checkedPointCount(static_cast<std::uint64_t>(image.rows),
+                          static_cast<std::uint64_t>(image.cols), options.max_points,
+                          Location{file.string(), {}, {}});
   pass.resize(static_cast<std::size_t>(image.rows), static_cast<std::size_t>(image.cols),
               options.intensity.has_value());
   for (int r = 0; r < image.rows; ++r) {

@@ -1,6 +1,8 @@
 #pragma once
 /// The format readers: each turns a vendor's export into VendorPasses (recording.hpp), checking
 /// every value on the way; a malformed file throws InputError naming the file and the line or key.
+#include <Eigen/Core>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -18,6 +20,7 @@ namespace cellmap::import {
 /// `encoder` column the profile number serves as the encoder count.
 struct XzCsvOptions {
   double to_mm = 1.0;  ///< scale from the file's units to mm (1 for mm, 1000 for m)
+  std::size_t max_points = kDefaultMaxPoints;  ///< profiles × points per profile (--max-points)
 };
 [[nodiscard]] VendorPass readXzCsv(const std::filesystem::path& file, const XzCsvOptions& options);
 
@@ -35,6 +38,8 @@ struct RangeImageOptions {
   /// A text file of the rows' encoder counts, one integer per line in row order (blank lines and
   /// `#` comments skipped; a first line `encoder` is a header): for `--mm-per-tick`.
   std::optional<std::filesystem::path> encoder;
+  /// Pixels of the image (checked in its header before it is decoded): --max-points.
+  std::size_t max_points = kDefaultMaxPoints;
 };
 [[nodiscard]] VendorPass readRangeImage(const std::filesystem::path& file,
                                         const RangeImageOptions& options);
@@ -43,7 +48,9 @@ struct RangeImageOptions {
 /// reflectance), SensorData(MetaData EncoderValue per row)]; pixels base64 in the endianness the
 /// file states; physical = Origin + pixel * PixelSize; 0 = missing where HandleZeroPixels is
 /// MissingData. Rows lie Origin.y + row * PixelSize.y along the motion (y_mm).
-[[nodiscard]] VendorPass readSickJson(const std::filesystem::path& file);
+/// Width × Height is checked for overflow and against `max_points` before anything is decoded.
+[[nodiscard]] VendorPass readSickJson(const std::filesystem::path& file,
+                                      std::size_t max_points = kDefaultMaxPoints);
 
 /// A Gocator CSV export (LMI's recorded-data export): the `Info` section (XResolution,
 /// ZResolution), and a `Profile` (resampled: the header row's x positions) or `RawProfile`
@@ -55,6 +62,7 @@ struct GocatorOptions {
   bool counts = false;
   std::string section;  ///< "Profile" or "RawProfile"; empty: the one the file has
   int source = 0;       ///< the Source to import (0 = top)
+  std::size_t max_points = kDefaultMaxPoints;  ///< frames × columns (--max-points)
 };
 [[nodiscard]] VendorPass readGocatorCsv(const std::filesystem::path& file,
                                         const GocatorOptions& options);
@@ -64,7 +72,18 @@ struct GocatorOptions {
 /// (poses_io.hpp readPoseList). The profiles are taken in the natural order of their names
 /// (p1, p2, ..., p10). Rows are padded with NaN to the longest profile.
 [[nodiscard]] VendorPass readRobotProfiles(std::vector<std::filesystem::path> files,
-                                           const std::filesystem::path& poses);
+                                           const std::filesystem::path& poses,
+                                           std::size_t max_points = kDefaultMaxPoints);
+
+/// The largest profile file read: 64 MB (RobCalibrator's hold 2048 points in ~100 kB).
+inline constexpr std::uintmax_t kMaxProfileFileBytes = std::uintmax_t{64} << 20;
+
+/// One RobCalibrator profile file, read by cellmap itself (not OpenCV's FileStorage): an optional
+/// `%YAML:1.0` line and `---`, then `scan_line: [x, y, z, ...]`, a flow list of numbers over any
+/// number of lines (mm; `.Nan` = no return). Any other key, a control character, a non-number,
+/// infinity, or a count that is not a multiple of 3 is refused naming the file and line.
+[[nodiscard]] std::vector<Eigen::Vector3f> parseScanLine(const std::string& text,
+                                                         const std::string& file);
 
 /// Raw laser-line camera frames (PNG, grey or colour read as grey), one profile each: per image
 /// row the stripe's centre (laser_line.hpp detectStripe), its camera ray met with the laser plane.
@@ -78,8 +97,12 @@ struct LaserImagesOptions {
   /// poseNNNN.txt beside each frame.
   std::optional<std::filesystem::path> poses;
   StripeOptions stripe;
-  Board board;  ///< for calibrateLaserCamera
+  Board board;                                 ///< for calibrateLaserCamera
+  std::size_t max_points = kDefaultMaxPoints;  ///< frames × image rows (--max-points)
 };
+
+/// The largest camera frame: 64 million pixels (checked in its header before it is decoded).
+inline constexpr std::uint64_t kMaxFramePixels = std::uint64_t{1} << 26;
 
 /// The frames in natural name order as one pass (width = image rows, NaN where a row has no
 /// stripe), the peak grey value as intensity. Throws InputError naming the frame when it is not a

@@ -8,9 +8,21 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/core/error.hpp"
 #include "pipeline/core/geometry.hpp"
 
 namespace cellmap::import {
+
+/// The default of --max-points: the points (profiles × points per profile, over every pass) one
+/// import may make. An import holds about 80 bytes per point on its way to the dataset (the
+/// vendor's x, y, z, intensity, a filtered copy and PCL's cloud), so 40 million keep it under
+/// ~4 GB.
+inline constexpr std::size_t kDefaultMaxPoints = 40'000'000;
+
+/// rows × width, refused before anything is sized from it: an InputError at `at` if the product
+/// overflows or exceeds `max_points` (naming --max-points and the count it would have made).
+[[nodiscard]] std::size_t checkedPointCount(std::uint64_t rows, std::uint64_t width,
+                                            std::size_t max_points, const Location& at);
 
 /// Which way the vendor's z points.
 enum class ZDirection {

@@ -1,15 +1,17 @@
-// RobCalibrator-style profiles: OpenCV FileStorage YAML per profile (scan_line: x, y, z, ...) and
-// one robot flange pose per profile.
-#include <opencv2/core.hpp>
-
+// RobCalibrator-style profiles: OpenCV FileStorage YAML per profile (scan_line: x, y, z, ...),
+// read by cellmap itself, and one robot flange pose per profile.
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <string_view>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/file_bytes.hpp"
+#include "pipeline/io/text_scan.hpp"
 #include "stages/import/poses_io.hpp"
 #include "stages/import/readers.hpp"
-#include "stages/import/text_table.hpp"
 
 namespace cellmap::import {
 
@@ -44,54 +46,109 @@ bool naturalLess(const std::string& a, const std::string& b) {
   return a.size() - i < b.size() - j;
 }
 
-/// OpenCV's parser reports "<file>(<line>): <what>" (in `func` on OpenCV 4.6, in `err` on
-/// others): the error names the line.
-InputError parseError(const cv::Exception& e, const fs::path& file) {
-  for (const std::string& text : {e.func, e.err}) {
-    const auto close = text.rfind("): ");
-    const auto open = close == std::string::npos ? close : text.rfind('(', close);
-    if (open == std::string::npos) continue;
-    std::int64_t line = 0;
-    if (!parseInteger(std::string_view(text).substr(open + 1, close - open - 1), line)) continue;
-    return InputError("not valid OpenCV YAML: " + text.substr(close + 3),
-                      Location{file.string(), static_cast<int>(line), {}});
-  }
-  return InputError(std::string("OpenCV could not parse the file: ") + e.what(),
-                    Location{file.string(), {}, {}});
+/// A scan_line element: a number, .Nan / nan (no return) or OpenCV's .Inf (refused by the caller);
+/// nullopt for anything else.
+std::optional<float> scanValue(std::string_view token) {
+  if (token == ".Nan" || token == ".NaN" || token == ".nan" || token == "nan" || token == "NaN")
+    return std::numeric_limits<float>::quiet_NaN();
+  std::string_view unsigned_token = token;
+  if (!token.empty() && (token[0] == '-' || token[0] == '+')) unsigned_token.remove_prefix(1);
+  if (unsigned_token == ".Inf" || unsigned_token == ".inf" || unsigned_token == "inf")
+    return std::numeric_limits<float>::infinity();
+  const auto v = io::parseNumber(token);
+  if (!v || std::isnan(*v)) return std::nullopt;
+  return static_cast<float>(*v);
 }
+
+}  // namespace
+
+std::vector<Eigen::Vector3f> parseScanLine(const std::string& text, const std::string& file) {
+  const auto fail = [&file](int line, const std::string& message) {
+    throw InputError(message, Location{file, line, "scan_line"});
+  };
+  std::vector<float> values;
+  bool seen = false;  // scan_line read
+  std::size_t i = 0;
+  int line = 1;
+  const auto atLineEnd = [&] { return i >= text.size() || text[i] == '\n'; };
+  while (i < text.size()) {
+    // One top-level line: blank, a comment, a directive, the document marker, or `scan_line: [`.
+    const std::size_t eol = std::min(text.find('\n', i), text.size());
+    const std::string_view l(text.data() + i, eol - i);
+    for (const char c : l)
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r')
+        throw InputError("holds a control character (byte " +
+                             std::to_string(static_cast<unsigned char>(c)) +
+                             "): expected a profile file (OpenCV YAML text)",
+                         Location{file, line, {}});
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || l[first] == '#' || (first == 0 && l[0] == '%') ||
+        l.substr(0, 3) == "---") {
+      i = eol + 1;
+      ++line;
+      continue;
+    }
+    const std::string_view key = l.substr(0, l.find(':'));
+    if (first != 0 || key != "scan_line" || key.size() == l.size())
+      fail(line,
+           "expected `scan_line: [x, y, z, ...]` (mm), the only key of a profile file, got '" +
+               std::string(l.substr(0, 40)) + "'");
+    if (seen) fail(line, "the key appears twice");
+    seen = true;
+    i += key.size() + 1;
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+    if (i >= text.size() || text[i] != '[')
+      fail(line, "expected a flow list `[x, y, z, ...]` of numbers (mm) after `scan_line:`");
+    ++i;
+    // The list: numbers separated by commas, over any number of lines, up to `]`.
+    bool closed = false;
+    while (!closed) {
+      while (i < text.size() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r' ||
+                                 text[i] == '\n' || text[i] == ',')) {
+        if (text[i] == '\n') ++line;
+        ++i;
+      }
+      if (i >= text.size()) fail(line, "the list `[` is not closed by `]`");
+      if (text[i] == ']') {
+        closed = true;
+        ++i;
+        break;
+      }
+      const std::size_t begin = i;
+      while (i < text.size() && text[i] != ',' && text[i] != ']' && text[i] != ' ' &&
+             text[i] != '\t' && text[i] != '\r' && text[i] != '\n')
+        ++i;
+      const std::string_view token(text.data() + begin, i - begin);
+      const auto v = scanValue(token);
+      if (!v)
+        fail(line, "element " + std::to_string(values.size()) +
+                       " is not a number (mm, or .Nan for no return): " + io::quoted(token));
+      if (std::isinf(*v))
+        fail(line, "point " + std::to_string(values.size() / 3) + " is infinite (" +
+                       io::quoted(token) + ")");
+      values.push_back(*v);
+    }
+    // Nothing but blanks or a comment after `]` on its line.
+    while (!atLineEnd() && (text[i] == ' ' || text[i] == '\t' || text[i] == '\r')) ++i;
+    if (!atLineEnd() && text[i] != '#') fail(line, "unexpected text after the list's `]`");
+  }
+  if (!seen) throw InputError("missing key 'scan_line'", Location{file, {}, {}});
+  if (values.empty() || values.size() % 3 != 0)
+    throw InputError("expected x, y, z triplets, got " + std::to_string(values.size()) + " values",
+                     Location{file, {}, "scan_line"});
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(values.size() / 3);
+  for (std::size_t k = 0; k < values.size(); k += 3)
+    points.emplace_back(values[k], values[k + 1], values[k + 2]);
+  return points;
+}
+
+namespace {
 
 /// The x, y, z triplets of one profile file (mm).
 std::vector<Eigen::Vector3f> readScanLine(const fs::path& file) {
-  const Location at{file.string(), {}, "scan_line"};
-  if (!fs::is_regular_file(file))
-    throw InputError("file does not exist", Location{file.string(), {}, {}});
-  std::vector<double> values;
-  try {
-    cv::FileStorage storage(file.string(), cv::FileStorage::READ);
-    if (!storage.isOpened())
-      throw InputError("not an OpenCV FileStorage file", Location{file.string(), {}, {}});
-    const cv::FileNode node = storage["scan_line"];
-    if (node.empty()) throw InputError("missing key 'scan_line'", Location{file.string(), {}, {}});
-    if (!node.isSeq()) throw InputError("expected a list of x, y, z values (mm)", at);
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      if (!(*it).isReal() && !(*it).isInt())
-        throw InputError("element " + std::to_string(values.size()) + " is not a number", at);
-      values.push_back(static_cast<double>(*it));
-    }
-  } catch (const cv::Exception& e) {
-    throw parseError(e, file);
-  }
-  if (values.empty() || values.size() % 3 != 0)
-    throw InputError("expected x, y, z triplets, got " + std::to_string(values.size()) + " values",
-                     at);
-  std::vector<Eigen::Vector3f> points;
-  for (std::size_t i = 0; i < values.size(); i += 3) {
-    const Eigen::Vector3d p(values[i], values[i + 1], values[i + 2]);
-    if (std::isinf(p.x()) || std::isinf(p.y()) || std::isinf(p.z()))
-      throw InputError("point " + std::to_string(i / 3) + " is infinite", at);
-    points.push_back(p.cast<float>());
-  }
-  return points;
+  return parseScanLine(io::readFileBytes(file, "profile file", kMaxProfileFileBytes),
+                       file.string());
 }
 
 }  // namespace
@@ -102,7 +159,8 @@ void sortNaturally(std::vector<fs::path>& files) {
   });
 }
 
-VendorPass readRobotProfiles(std::vector<fs::path> files, const fs::path& poses) {
+VendorPass readRobotProfiles(std::vector<fs::path> files, const fs::path& poses,
+                             std::size_t max_points) {
   sortNaturally(files);
   const std::vector<Pose> flange = readPoseList(poses);
   if (flange.size() != files.size())
@@ -116,6 +174,7 @@ VendorPass readRobotProfiles(std::vector<fs::path> files, const fs::path& poses)
   for (const auto& f : files) {
     profiles.push_back(readScanLine(f));
     width = std::max(width, profiles.back().size());
+    (void)checkedPointCount(profiles.size(), width, max_points, Location{f.string(), {}, {}});
   }
   VendorPass pass;
   pass.resize(files.size(), width, false);

@@ -52,7 +52,8 @@ struct SickImage {
   std::vector<std::uint16_t> pixels;
 };
 
-SickImage readImage(const JsonAt& element, const std::string& expected_type) {
+SickImage readImage(const JsonAt& element, const std::string& expected_type,
+                    std::size_t max_points) {
   if (element["class"].string() != "Image") element["class"].fail("expected \"Image\"");
   const JsonAt data = element["data"];
   SickImage image;
@@ -73,7 +74,13 @@ SickImage readImage(const JsonAt& element, const std::string& expected_type) {
   image.width = static_cast<std::size_t>(w);
   image.height = static_cast<std::size_t>(h);
   const JsonAt px = d["Pixels"];
-  const std::size_t n = image.width * image.height;
+  // Before anything is sized from them: 2^32 x 2^32 must not wrap to 0.
+  std::size_t n = 0;
+  try {
+    n = checkedPointCount(image.height, image.width, max_points, {});
+  } catch (const InputError& e) {
+    d["Width"].fail("Width x Height: " + e.message());
+  }
   if (px["numOfElems"].integer() != static_cast<long long>(n))
     px["numOfElems"].fail("expected Width * Height = " + std::to_string(n));
   const std::size_t elem = expected_type == "uint16" ? 2 : 1;
@@ -118,12 +125,12 @@ std::vector<std::int64_t> readEncoder(const JsonAt& element, std::size_t rows) {
 
 }  // namespace
 
-VendorPass readSickJson(const std::filesystem::path& file) {
+VendorPass readSickJson(const std::filesystem::path& file, std::size_t max_points) {
   const nlohmann::json doc = readJsonFile(file);
   const JsonAt root(doc, file.string(), "");
   const std::size_t n = root.arraySize();
   if (n == 0) root.fail("expected a list [Image(uint16 range), Image(uint8), SensorData]");
-  const SickImage range = readImage(root[0], "uint16");
+  const SickImage range = readImage(root[0], "uint16", max_points);
 
   VendorPass pass;
   std::optional<SickImage> reflectance;
@@ -131,10 +138,10 @@ VendorPass readSickJson(const std::filesystem::path& file) {
     const JsonAt element = root[i];
     const std::string cls = element["class"].string();
     if (cls == "Image" && !reflectance) {
-      reflectance = readImage(element, "uint8");
+      reflectance = readImage(element, "uint8", max_points);
       if (reflectance->width != range.width || reflectance->height != range.height)
         element["data"]["Data"].fail("the reflectance image's size differs from the range image's");
-    } else if (cls == "SensorData") {
+    } else if (cls == "SensorData" && pass.encoder.empty()) {
       pass.encoder = readEncoder(element, range.height);
     }
   }

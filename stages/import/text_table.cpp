@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fstream>
 
+#include "pipeline/io/file_bytes.hpp"
+
 namespace cellmap::import {
 
 namespace {
@@ -62,15 +64,23 @@ std::string lowerCase(std::string text) {
 
 TextTable::TextTable(const std::filesystem::path& path, Separator separator, bool hash_comments)
     : file_(path.string()) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open the file", Location{file_, {}, {}});
+  // Bounded before it is read: a row costs its cells' strings, several times its bytes.
+  const std::string text = io::readFileBytes(path, "text file", kMaxTextBytes);
   char sep = separator == Separator::Comma ? ',' : ' ';
   bool detect = separator == Separator::Detect;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
-    std::string_view view(line);
+  std::size_t begin = 0;
+  for (int number = 1; begin < text.size(); ++number) {
+    const std::size_t end = std::min(text.find('\n', begin), text.size());
+    std::string_view view(text.data() + begin, end - begin);
+    begin = end + 1;
     if (number == 1 && view.substr(0, 3) == "\xEF\xBB\xBF") view.remove_prefix(3);  // UTF-8 BOM
     if (hash_comments) view = view.substr(0, view.find('#'));
+    for (const char c : view)
+      if (c == '\0' || (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r'))
+        throw InputError("holds a control character (byte " +
+                             std::to_string(static_cast<unsigned char>(c)) +
+                             "): expected a text file",
+                         Location{file_, number, {}});
     if (trimmed(view).empty()) continue;
     if (detect) {
       sep = ',';
@@ -83,8 +93,42 @@ TextTable::TextTable(const std::filesystem::path& path, Separator separator, boo
     }
     rows_.push_back({number, cellsOf(view, sep)});
   }
-  if (in.bad()) throw InputError("could not read the file", Location{file_, {}, {}});
   if (rows_.empty()) throw InputError("the file holds no data", Location{file_, {}, {}});
+}
+
+void checkYamlText(const std::filesystem::path& path, const char* what) {
+  const std::string text = io::readFileBytes(path, what, kMaxCalibrationBytes);
+  int line = 1, depth = 0;
+  std::size_t column = 0;
+  bool indent = true;
+  char quote = 0;
+  for (const char c : text) {
+    const Location at{path.string(), line, {}};
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      indent = true;
+      quote = 0;
+      continue;
+    }
+    if (static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r')
+      throw InputError("holds a control character (byte " +
+                           std::to_string(static_cast<unsigned char>(c)) + "): expected a " + what +
+                           " (YAML text)",
+                       at);
+    if (indent && c == ' ' && ++column > 64)
+      throw InputError(std::string("indented more than 64 columns: not a ") + what, at);
+    if (c != ' ') indent = false;
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '"' || c == '\'') {
+      quote = c;
+    } else if ((c == '[' || c == '{') && ++depth > 16) {
+      throw InputError(std::string("nests lists deeper than 16 levels: not a ") + what, at);
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    }
+  }
 }
 
 void TextTable::failCell(const TextRow& row, std::size_t column, const std::string& what,

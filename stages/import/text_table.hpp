@@ -24,8 +24,12 @@ enum class Separator {
   Comma,
 };
 
+/// The largest text file (CSV dump, pose log) the importers read: 256 MB.
+inline constexpr std::uintmax_t kMaxTextBytes = std::uintmax_t{256} << 20;
+
 /// A whole text file as rows: blank lines and `#` comments (when `hash_comments`) are skipped.
-/// Throws InputError naming the file if it cannot be read or holds no row.
+/// Throws InputError naming the file if it cannot be read, is larger than kMaxTextBytes, holds a
+/// control character (naming the line) or holds no row.
 class TextTable {
  public:
   TextTable(const std::filesystem::path& path, Separator separator, bool hash_comments);
@@ -49,6 +53,15 @@ class TextTable {
   std::string file_;
   std::vector<TextRow> rows_;
 };
+
+/// The largest calibration file (camera, laser plane, hand-eye YAML) read: 1 MB.
+inline constexpr std::uintmax_t kMaxCalibrationBytes = std::uintmax_t{1} << 20;
+
+/// Checks a small YAML file before yaml-cpp parses it (yaml-cpp recurses per nesting level and
+/// has no size limit): at most kMaxCalibrationBytes, no control character, flow brackets nested
+/// at most 16 deep and lines indented at most 64 columns. Throws InputError naming the file (and
+/// line); `what` names the kind of file ("camera file").
+void checkYamlText(const std::filesystem::path& path, const char* what);
 
 /// A finite number, with an optional leading '+'; false for anything else.
 [[nodiscard]] bool parseNumber(std::string_view text, double& value);

@@ -1,5 +1,7 @@
 // Generic XZ CSV: profile, point, x, z[, intensity][, time][, encoder], one row per point.
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <optional>
 
@@ -74,6 +76,11 @@ VendorPass readXzCsv(const std::filesystem::path& file, const XzCsvOptions& opti
     const std::int64_t profile = table.integer(row, c_profile, "profile");
     const std::int64_t point = table.integer(row, c_point, "point");
     if (point < 0) table.failCell(row, c_point, "a point number >= 0", "point");
+    // The point number sizes the profile: bounded before anything is made from it.
+    if (static_cast<std::uint64_t>(point) >= options.max_points)
+      table.failCell(row, c_point,
+                     "a point number below --max-points " + std::to_string(options.max_points),
+                     "point");
     if (profile_numbers.empty() || profile != profile_numbers.back()) {
       if (std::find(profile_numbers.begin(), profile_numbers.end(), profile) !=
           profile_numbers.end())
@@ -104,6 +111,7 @@ VendorPass readXzCsv(const std::filesystem::path& file, const XzCsvOptions& opti
     throw InputError("the file has a header but no point rows", table.at(header));
 
   VendorPass pass;
+  (void)checkedPointCount(profile_numbers.size(), width, options.max_points, table.at(header));
   pass.resize(profile_numbers.size(), width, c_intensity.has_value());
   std::vector<bool> seen(pass.rows * width, false);
   for (std::size_t k = 0; k < cells.size(); ++k) {
@@ -117,6 +125,11 @@ VendorPass readXzCsv(const std::filesystem::path& file, const XzCsvOptions& opti
     if (c.x && c.z) {
       pass.x[i] = static_cast<float>(*c.x * options.to_mm);
       pass.z[i] = static_cast<float>(*c.z * options.to_mm);
+      if (!std::isfinite(pass.x[i]) || !std::isfinite(pass.z[i]))
+        throw InputError("point " + std::to_string(c.point) + " of profile " +
+                             std::to_string(profile_numbers[c.profile_row]) +
+                             " is beyond a float's range in mm",
+                         table.at(table.rows()[k + 1]));
     }
     if (c_intensity) pass.intensity[i] = c.intensity;
   }

@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
@@ -23,7 +25,8 @@ struct ImportCommand::Args {
   double standoff = 0, mm_per_tick = 0, row_pitch = 0, time_offset = 0, rate = 0, start_time = 0,
          square = 10, threshold = 180;
   bool parabola = false;
-  std::vector<double> valid_z, axis, start_pose;
+  std::vector<double> valid_z, axis, start_pose, range;
+  std::size_t max_points = kDefaultMaxPoints;
 };
 
 namespace {
@@ -69,7 +72,10 @@ bool laserImageOptions(const Args& a, ImportRequest& r) {
     throw optionError("--board",
                       "expected COLSxROWS inner corners (e.g. 7x6), got '" + a.board + "'");
   }
-  if (!(a.square > 0)) throw optionError("--square", "must be > 0 (mm)");
+  if (!(a.square > 0 && std::isfinite(a.square)))
+    throw optionError("--square", "must be a finite number > 0 (mm)");
+  if (!(a.threshold >= 0 && a.threshold <= 255))
+    throw optionError("--threshold", "expected a grey value 0 to 255");
   l.board.square_m = a.square * 1e-3;
   if (a.calibrate.empty()) return true;
   const fs::path dir(a.calibrate);
@@ -103,6 +109,55 @@ bool laserImageOptions(const Args& a, ImportRequest& r) {
   return !a.output.empty();
 }
 
+/// The formats an option applies to; every other format refuses it (an option a format does not
+/// use is not silently ignored).
+struct OptionUse {
+  const char* option;
+  std::vector<Format> formats;
+  const char* why;  ///< what the option is for
+};
+
+const std::vector<OptionUse>& optionUses() {
+  using F = Format;
+  static const std::vector<F> pose_log = {F::XzCsv, F::RangeImage, F::SickJson, F::GocatorCsv};
+  static const std::vector<OptionUse> uses = {
+      {"--units", {F::XzCsv}, "the units of an XZ CSV"},
+      {"--preset", {F::RangeImage}, "range images"},
+      {"--x-pitch", {F::RangeImage}, "range images"},
+      {"--x-offset", {F::RangeImage}, "range images"},
+      {"--z-scale", {F::RangeImage}, "range images"},
+      {"--z-offset", {F::RangeImage}, "range images"},
+      {"--value-offset", {F::RangeImage}, "range images"},
+      {"--invalid", {F::RangeImage}, "range images"},
+      {"--intensity", {F::RangeImage}, "range images"},
+      {"--encoder", {F::RangeImage}, "range images"},
+      {"--values", {F::GocatorCsv}, "Gocator exports"},
+      {"--section", {F::GocatorCsv}, "Gocator exports"},
+      {"--source", {F::GocatorCsv}, "Gocator exports"},
+      {"--camera", {F::LaserImages}, "laser-line camera frames"},
+      {"--laser-plane", {F::LaserImages}, "laser-line camera frames"},
+      {"--calibrate", {F::LaserImages}, "laser-line camera frames"},
+      {"--board", {F::LaserImages}, "laser-line camera frames"},
+      {"--square", {F::LaserImages}, "laser-line camera frames"},
+      {"--threshold", {F::LaserImages}, "laser-line camera frames"},
+      {"--parabola", {F::LaserImages}, "laser-line camera frames"},
+      {"--z-direction",
+       {F::XzCsv, F::RangeImage, F::SickJson, F::GocatorCsv, F::RobotProfiles},
+       "formats whose sensor frame is not calibrated"},
+      {"--standoff",
+       {F::XzCsv, F::RangeImage, F::SickJson, F::GocatorCsv, F::RobotProfiles},
+       "formats whose sensor frame is not calibrated"},
+      {"--mm-per-tick", pose_log, "a linear axis"},
+      {"--row-pitch", pose_log, "a linear axis"},
+      {"--axis", pose_log, "a linear axis"},
+      {"--start-pose", pose_log, "a linear axis"},
+      {"--pose-format", pose_log, "a robot pose log with time stamps"},
+      {"--pose-frame", pose_log, "a robot pose log with time stamps"},
+      {"--time-offset", pose_log, "a robot pose log with time stamps"},
+  };
+  return uses;
+}
+
 }  // namespace
 
 ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
@@ -123,9 +178,8 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   sub_->add_flag("-q,--quiet", a.quiet, "only warnings and errors");
   sub_->add_option("--name", a.name, "the dataset's name (default: the folder's)");
   // Formats.
-  sub_->add_option("--units", a.units, "xz-csv: units of x and z")
-      ->check(CLI::IsMember({"mm", "m"}))
-      ->capture_default_str();
+  sub_->add_option("--units", a.units, "xz-csv: units of x and z (default mm)")
+      ->check(CLI::IsMember({"mm", "m"}));
   sub_->add_option("--preset", a.preset,
                    "range-image: keyence-ljx (invalid 0, value offset 32768) or sick (invalid 0)")
       ->check(CLI::IsMember({"keyence-ljx", "sick"}));
@@ -140,13 +194,11 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   sub_->add_option("--encoder", a.encoder,
                    "range-image: per input a text file of the rows' encoder counts, one per line "
                    "(with --mm-per-tick)");
-  sub_->add_option("--values", a.values, "gocator-csv: values in mm or in counts")
-      ->check(CLI::IsMember({"mm", "counts"}))
-      ->capture_default_str();
+  sub_->add_option("--values", a.values, "gocator-csv: values in mm or in counts (default mm)")
+      ->check(CLI::IsMember({"mm", "counts"}));
   sub_->add_option("--section", a.section, "gocator-csv: Profile or RawProfile")
       ->check(CLI::IsMember({"Profile", "RawProfile"}));
-  sub_->add_option("--source", a.source, "gocator-csv: the sensor Source (0 = top)")
-      ->capture_default_str();
+  sub_->add_option("--source", a.source, "gocator-csv: the sensor Source (default 0 = top)");
   sub_->add_option("--camera", a.camera,
                    "laser-images: camera intrinsics (camera.yaml: mat, coef)");
   sub_->add_option("--laser-plane", a.laser_plane,
@@ -154,12 +206,12 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   sub_->add_option("--calibrate", a.calibrate,
                    "laser-images: calibrate from the frames' checkerboard and write camera.yaml "
                    "(without --camera), laser_plane.yaml and hand_eye.yaml (with poses) into DIR");
-  sub_->add_option("--board", a.board, "laser-images --calibrate: inner corners COLSxROWS")
-      ->capture_default_str();
-  sub_->add_option("--square", a.square, "laser-images --calibrate: checkerboard square, mm")
-      ->capture_default_str();
-  sub_->add_option("--threshold", a.threshold, "laser-images: stripe threshold (grey, 8-bit)")
-      ->capture_default_str();
+  sub_->add_option("--board", a.board,
+                   "laser-images --calibrate: inner corners COLSxROWS (default 7x6)");
+  sub_->add_option("--square", a.square,
+                   "laser-images --calibrate: checkerboard square, mm (default 10)");
+  sub_->add_option("--threshold", a.threshold,
+                   "laser-images: stripe threshold (grey, 8-bit, default 180)");
   sub_->add_flag("--parabola", a.parabola,
                  "laser-images: refine the stripe centre by a parabola through the peak");
   // The sensor frame.
@@ -168,9 +220,16 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       ->check(CLI::IsMember({"height", "range"}));
   sub_->add_option("--standoff", a.standoff,
                    "mm between the sensor and the vendor's z = 0 (height default: 100 mm above "
-                   "the highest point)");
+                   "the highest point; range default 0; robot-profiles: required)");
   sub_->add_option("--valid-z", a.valid_z, "MIN MAX: vendor z outside is no return (mm)")
       ->expected(2);
+  sub_->add_option("--range", a.range,
+                   "MIN MAX: the sensor's range, mm (default 10 10000): a point behind the "
+                   "sensor or outside it refuses the import; written to dataset.yaml")
+      ->expected(2);
+  sub_->add_option("--max-points", a.max_points,
+                   "the most points (profiles x points per profile) an import may make; the "
+                   "default, 40000000, keeps it under ~4 GB");
   // Motion.
   sub_->add_option("--mm-per-tick", a.mm_per_tick, "a linear axis driven by the encoder");
   sub_->add_option("--row-pitch", a.row_pitch, "a linear axis with a fixed mm per profile");
@@ -183,12 +242,13 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       "--poses", a.poses,
       "a robot pose log (robot-profiles: the pose of every profile; laser-images: a "
       "folder of poseNNNN.txt or a pose list, default poseNNNN.txt beside the frames)");
-  sub_->add_option("--pose-format", a.pose_format, "tum, kuka, abb or xyzwpr")
-      ->check(CLI::IsMember({"tum", "kuka", "abb", "xyzwpr"}))
-      ->capture_default_str();
-  sub_->add_option("--pose-frame", a.pose_frame, "the log's poses: flange or sensor")
-      ->check(CLI::IsMember({"flange", "sensor"}))
-      ->capture_default_str();
+  sub_->add_option("--pose-format", a.pose_format,
+                   "a pose log of xz-csv, range-image, sick-json, gocator-csv: tum, kuka, abb or "
+                   "xyzwpr (default tum)")
+      ->check(CLI::IsMember({"tum", "kuka", "abb", "xyzwpr"}));
+  sub_->add_option("--pose-frame", a.pose_frame,
+                   "that log's poses: flange or sensor (default flange)")
+      ->check(CLI::IsMember({"flange", "sensor"}));
   sub_->add_option("--hand-eye", a.hand_eye,
                    "T_flange_sensor: YAML (m) or RobCalibrator calibration.sec (mm)");
   sub_->add_option("--time-offset", a.time_offset, "s: robot time = sensor time + offset");
@@ -205,6 +265,15 @@ int ImportCommand::run() const {
   const auto given = [this](const char* option) { return sub_->get_option(option)->count() > 0; };
   ImportRequest r;
   r.format = *formatFromName(a.format);
+  for (const OptionUse& use : optionUses()) {
+    if (!given(use.option)) continue;
+    if (std::find(use.formats.begin(), use.formats.end(), r.format) != use.formats.end()) continue;
+    std::string formats;
+    for (const Format f : use.formats) formats += (formats.empty() ? "" : ", ") + formatName(f);
+    throw optionError(use.option, std::string("does not apply to ") + a.format + ": it is for " +
+                                      use.why + " (" + formats + ")");
+  }
+  r.max_points = a.max_points;
   for (const auto& i : a.inputs) r.inputs.emplace_back(i);
   r.output = a.output;
   r.folder.force = a.force;
@@ -226,6 +295,7 @@ int ImportCommand::run() const {
   if (!a.z_direction.empty())
     r.frame.z_direction = a.z_direction == "height" ? ZDirection::Height : ZDirection::Range;
   if (given("--standoff")) r.frame.standoff_mm = a.standoff;
+  if (!a.range.empty()) r.frame.range = RangeWindow{a.range[0] * 1e-3, a.range[1] * 1e-3};
   if (!a.valid_z.empty()) {
     if (!(a.valid_z[0] < a.valid_z[1])) throw optionError("--valid-z", "expected MIN < MAX");
     r.frame.valid_z_min_mm = a.valid_z[0];
@@ -233,14 +303,8 @@ int ImportCommand::run() const {
   }
 
   MotionOptions& m = r.motion;
-  if (given("--mm-per-tick")) {
-    if (a.mm_per_tick == 0.0) throw optionError("--mm-per-tick", "must not be 0");
-    m.mm_per_tick = a.mm_per_tick;
-  }
-  if (given("--row-pitch")) {
-    if (a.row_pitch == 0.0) throw optionError("--row-pitch", "must not be 0");
-    m.row_pitch_mm = a.row_pitch;
-  }
+  if (given("--mm-per-tick")) m.mm_per_tick = a.mm_per_tick;
+  if (given("--row-pitch")) m.row_pitch_mm = a.row_pitch;
   if (!a.axis.empty()) m.axis = Eigen::Vector3d(a.axis[0], a.axis[1], a.axis[2]);
   if (!a.start_pose.empty()) {
     const auto& p = a.start_pose;

@@ -4,6 +4,7 @@ cellmap_test(test_import
   SOURCES
     test_import_errors.cpp
     test_import_formats.cpp
+    test_import_limits.cpp
     test_import_real.cpp
     test_laser_images.cpp
     test_laser_line.cpp

@@ -32,6 +32,11 @@ inline LoadResult importAndLoad(const ImportRequest& request, const LoadOptions&
   return loadDataset(readDataset(request.output), options);
 }
 
+/// Whether `text` contains `part`.
+inline bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
 /// The message of the cellmap::Error that f throws, or "" (and a test failure) if it throws none.
 template <typename F>
 std::string errorOf(F&& f) {

@@ -11,13 +11,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::errorOf;
+using test::has;
 using test::requestFor;
 using test::TempDir;
 using test::writeFile;
-
-bool has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
 
 /// Nothing but the inputs: no output folder and no temporary one beside it.
 void expectNothingWritten(const TempDir& dir) {
@@ -28,6 +25,7 @@ void expectNothingWritten(const TempDir& dir) {
 ImportRequest xzRequest(const TempDir& dir, const std::string& csv) {
   ImportRequest r = requestFor(Format::XzCsv, {writeFile(dir / "scan.csv", csv)}, dir / "out");
   r.motion.row_pitch_mm = 1.0;
+  r.frame.standoff_mm = 100.0;  // the tests' z of a few mm are then ranges of ~100 mm
   return r;
 }
 
@@ -106,7 +104,7 @@ TEST(ImportErrors, RobotProfilesNeedOnePosePerProfile) {
   writeFile(dir / "scans" / "p2.yml", "%YAML:1.0\n---\nscan_line: [ 1., 0.,\n  3., [0.\n");
   const std::string syntax = errorOf([&] { (void)importRecording(r); });
   EXPECT_TRUE(has(syntax, "p2.yml:4")) << syntax;
-  EXPECT_TRUE(has(syntax, "not valid OpenCV YAML")) << syntax;
+  EXPECT_TRUE(has(syntax, "scan_line: element 3 is not a number")) << syntax;
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 

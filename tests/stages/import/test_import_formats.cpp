@@ -79,7 +79,9 @@ TEST(ImportXzCsv, MetresAndATumPoseLogWithTimeOffset) {
                                 "1 1 0 0 0 0 0.7071067811865476 0.7071067811865476\n");
   r.motion.pose_frame = PoseFrame::Sensor;
   r.motion.time_offset_s = 0.1;
-  // Read as metres the points lie 100 m from the sensor: a range no line laser has.
+  // Read as metres the points lie 100 m from the sensor: a range no line laser has, so the import
+  // and the load are told the sensor's range.
+  r.frame.range = RangeWindow{1.0, 200.0};
   LoadOptions far;
   far.range = RangeWindow{1.0, 200.0};
   const LoadResult result = importAndLoad(r, far);
@@ -368,6 +370,7 @@ TEST(ImportRobotProfiles, FlangePoseTimesHandEyeTimesPointInNameOrder) {
       folder / "calibration.sec",
       R"({"Solution": {"HTM": [[0, -1, 0, 10], [1, 0, 0, 0], [0, 0, 1, 30], [0, 0, 0, 1]]}})");
   ImportRequest r = requestFor(Format::RobotProfiles, {folder}, dir / "out");
+  r.frame.standoff_mm = 0.0;  // the points' z of 50-57 mm are their ranges
   const LoadResult result = importAndLoad(r);
   EXPECT_EQ(result.cloud.size(), 7u);
   Pose hand_eye = Pose::Identity();

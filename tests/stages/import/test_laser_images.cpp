@@ -261,7 +261,7 @@ TEST(LaserImages, BadFramesNameTheirFileAndWriteNothing) {
   inputs = frames;
   inputs.push_back(tmp / "frames" / "frame0005.png");
   const std::string junk = errorOf([&] { (void)importRecording(request(inputs)); });
-  EXPECT_NE(junk.find("not a readable image"), std::string::npos) << junk;
+  EXPECT_NE(junk.find("not a PNG, TIFF or PGM image"), std::string::npos) << junk;
   // A frame without its pose file.
   std::filesystem::remove(tmp / "frames" / "pose0002.txt");
   const std::string pose = errorOf([&] { (void)importRecording(request(frames)); });
