@@ -48,5 +48,21 @@ cellmap_fuzz_target(ply SOURCES ply_fuzz.cpp DEPS cellmap::io cellmap_fuzz_suppo
 cellmap_fuzz_target(stl SOURCES stl_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
 cellmap_fuzz_target(obj SOURCES obj_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
 
+# `cellmap import`: every vendor format, pose file and calibration file, through its reader.
+cellmap_fuzz_target(import_xz_csv SOURCES import_text_fuzz.cpp DEPS cellmap::import cellmap_fuzz_support)
+cellmap_fuzz_target(import_gocator_csv SOURCES import_text_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+target_compile_definitions(fuzz_import_gocator_csv PRIVATE CELLMAP_FUZZ_GOCATOR=1)
+cellmap_fuzz_target(import_sick_json SOURCES import_sick_json_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+cellmap_fuzz_target(import_images SOURCES import_image_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+cellmap_fuzz_target(import_robot_profiles SOURCES import_robot_profiles_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+cellmap_fuzz_target(import_poses SOURCES import_poses_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+cellmap_fuzz_target(import_calibration SOURCES import_calibration_fuzz.cpp
+  DEPS cellmap::import cellmap_fuzz_support)
+
 # Every target at once: cmake --build build-fuzz --target fuzz_all
 add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})
