@@ -180,9 +180,35 @@ VendorRecording readLaserImages(std::vector<fs::path> frames, const LaserImagesO
   return rec;
 }
 
+namespace {
+LaserCalibrationReport calibrateFrames(std::vector<fs::path> frames,
+                                       const LaserImagesOptions& options, const fs::path& folder);
+}  // namespace
+
 LaserCalibrationReport calibrateLaserCamera(std::vector<fs::path> frames,
                                             const LaserImagesOptions& options,
                                             const fs::path& folder) {
+  // What the frames cannot give (too few boards, no pose, OpenCV refusing them) is bad input.
+  const Location at{frames.empty() ? std::string() : frames.front().string(), {}, "--calibrate"};
+  try {
+    return calibrateFrames(std::move(frames), options, folder);
+  } catch (const InputError&) {
+    throw;
+  } catch (const OutputError&) {
+    throw;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const Error& e) {
+    throw InputError(e.message(), at);
+  } catch (const cv::Exception& e) {
+    throw InputError("OpenCV could not calibrate from these frames: " + e.err, at);
+  }
+}
+
+namespace {
+
+LaserCalibrationReport calibrateFrames(std::vector<fs::path> frames,
+                                       const LaserImagesOptions& options, const fs::path& folder) {
   sortNaturally(frames);
   LaserCalibrationReport report;
   report.frames = frames;
@@ -246,5 +272,7 @@ LaserCalibrationReport calibrateLaserCamera(std::vector<fs::path> frames,
   }
   return report;
 }
+
+}  // namespace
 
 }  // namespace cellmap::import

@@ -505,6 +505,8 @@ CELLMAP_BAD_INPUTS(import_laser_images) {
                 {"--standoff", "does not apply to laser-images"}),
       laserCase("pose_format_not_used", {}, kLaserOptions + " --pose-format kuka",
                 {"--pose-format", "does not apply to laser-images"}),
+      laserCase("calibrate_tiny_frame", {}, "--calibrate cal", {"frame0001.pgm", "--calibrate"}),
+      laserCase("board_huge", {}, "--calibrate cal --board 100000x3", {"--board", "2 to 100"}),
       laserCase("max_points_text", {}, kLaserOptions + " --max-points many", {"--max-points"}),
   };
 }

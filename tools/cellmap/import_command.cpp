@@ -66,11 +66,12 @@ bool laserImageOptions(const Args& a, ImportRequest& r) {
     l.board.cols = std::stoi(a.board.substr(0, x), &used_cols);
     l.board.rows = std::stoi(a.board.substr(x + 1), &used_rows);
     if (used_cols != x || used_rows != a.board.size() - x - 1 || l.board.cols < 2 ||
-        l.board.rows < 2)
+        l.board.rows < 2 || l.board.cols > 100 || l.board.rows > 100)
       throw std::invalid_argument("bad");
   } catch (const std::exception&) {
-    throw optionError("--board",
-                      "expected COLSxROWS inner corners (e.g. 7x6), got '" + a.board + "'");
+    throw optionError(
+        "--board",
+        "expected COLSxROWS inner corners, 2 to 100 each (e.g. 7x6), got '" + a.board + "'");
   }
   if (!(a.square > 0 && std::isfinite(a.square)))
     throw optionError("--square", "must be a finite number > 0 (mm)");
