@@ -106,6 +106,16 @@ std::vector<double> stampsOf(const VendorPass& pass, const MotionOptions& motion
   return t;
 }
 
+/// The farthest a linear axis travels from its first row: 10 km.
+constexpr double kMaxTravelMm = 1e7;
+
+/// A length of any size in a few characters (3.2e+300).
+std::string shortNumber(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 /// The linear axis: positions (mm) of the rows along the axis.
 std::vector<double> axisPositions(const VendorPass& pass, const MotionOptions& motion,
                                   std::string& how) {
@@ -114,8 +124,10 @@ std::vector<double> axisPositions(const VendorPass& pass, const MotionOptions& m
     if (pass.encoder.empty())
       throw optionError("--mm-per-tick", "the input " + passLocation(pass, 0).file +
                                              " has no encoder values; use --row-pitch instead");
+    // In double: the difference of two 64-bit counts may not fit in one.
     for (const auto e : pass.encoder)
-      pos.push_back(static_cast<double>(e - pass.encoder.front()) * *motion.mm_per_tick);
+      pos.push_back((static_cast<double>(e) - static_cast<double>(pass.encoder.front())) *
+                    *motion.mm_per_tick);
     how = "encoder ticks x " + fixed(*motion.mm_per_tick, 6) + " mm per tick";
   } else if (motion.row_pitch_mm) {
     for (std::size_t r = 0; r < pass.rows; ++r)
@@ -124,12 +136,26 @@ std::vector<double> axisPositions(const VendorPass& pass, const MotionOptions& m
   } else if (!pass.y_mm.empty()) {
     for (const double y : pass.y_mm) pos.push_back(y - pass.y_mm.front());
     how = "the sensor's own row positions (mm)";
+    for (const double p : pos)
+      if (!(std::abs(p) <= kMaxTravelMm))
+        throw InputError("a row lies " + shortNumber(p) +
+                             " mm along the axis from the first: more " +
+                             "than the 10 km any axis travels",
+                         passLocation(pass, 0));
+    return pos;
   } else {
     throw optionError("--poses",
                       "the input " + passLocation(pass, 0).file +
                           " says nothing about where its profiles were: give a pose log "
                           "(--poses), encoder ticks (--mm-per-tick) or a row pitch (--row-pitch)");
   }
+  // A linear axis of a robot cell travels metres: kilometres are a wrong --mm-per-tick or pitch.
+  for (const double p : pos)
+    if (!(std::abs(p) <= kMaxTravelMm))
+      throw optionError(motion.mm_per_tick ? "--mm-per-tick" : "--row-pitch",
+                        "puts a profile of " + passLocation(pass, 0).file + " " + shortNumber(p) +
+                            " mm along the axis from the first: more than the 10 km any axis "
+                            "travels");
   return pos;
 }
 

@@ -90,7 +90,7 @@ void checkOptions(const ImportRequest& r) {
     throw optionError("--mm-per-tick", "must be a finite number, not 0");
   if (m.row_pitch_mm && !(std::isfinite(*m.row_pitch_mm) && *m.row_pitch_mm != 0.0))
     throw optionError("--row-pitch", "must be a finite number, not 0");
-  if (!m.axis.allFinite() || !(m.axis.norm() > 0))
+  if (!m.axis.allFinite() || !(m.axis.norm() > 0) || !std::isfinite(m.axis.norm()))
     throw optionError("--axis", "expected a finite direction X Y Z, not zero");
   if (!m.T_world_start.matrix().allFinite())
     throw optionError("--start-pose", "expected finite numbers");

@@ -16,6 +16,18 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+/// The farthest a robot pose lies from the robot's base: 10 km (a cell is metres; kilometres are
+/// a wrong unit or a corrupt file).
+constexpr double kMaxPositionM = 1e4;
+
+/// Throws Error if a position (m) is farther than kMaxPositionM.
+const Eigen::Vector3d& plausiblePosition(const Eigen::Vector3d& p_m) {
+  if (!(p_m.norm() <= kMaxPositionM))
+    throw Error("the position lies " + std::to_string(p_m.norm()) +
+                " m from the robot's base: more than the 10 km of any cell (wrong units?)");
+  return p_m;
+}
+
 Pose poseFromMm(const Eigen::Vector3d& position_mm, const Eigen::Matrix3d& R) {
   Pose T = Pose::Identity();
   T.linear() = R;
@@ -88,16 +100,19 @@ std::vector<StampedPose> readPoseLog(const fs::path& path, PoseFormat format) {
     try {
       switch (format) {
         case PoseFormat::Tum:
-          T = makePose({v[1], v[2], v[3]}, unitQuaternion({v[4], v[5], v[6], v[7]}));
+          T = makePose(plausiblePosition({v[1], v[2], v[3]}),
+                       unitQuaternion({v[4], v[5], v[6], v[7]}));
           break;
         case PoseFormat::Abb:
-          T = makePose(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3,
+          T = makePose(plausiblePosition(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3),
                        unitQuaternion({v[5], v[6], v[7], v[4]}));
           break;
         case PoseFormat::Kuka:
+          (void)plausiblePosition(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3);
           T = poseFromMm({v[1], v[2], v[3]}, rotationZYX(v[4], v[5], v[6]));
           break;
         case PoseFormat::Xyzwpr:
+          (void)plausiblePosition(Eigen::Vector3d(v[1], v[2], v[3]) * 1e-3);
           T = fromXyzwpr(v + 1);
           break;
       }
@@ -122,6 +137,11 @@ std::vector<Pose> readPoseList(const fs::path& path) {
       if (p.arraySize() != 6) p.fail("expected 6 numbers x y z W P R (mm, deg)");
       double v[6];
       for (std::size_t k = 0; k < 6; ++k) v[k] = p[k].number();
+      try {
+        (void)plausiblePosition(Eigen::Vector3d(v[0], v[1], v[2]) * 1e-3);
+      } catch (const Error& e) {
+        p.fail(e.message());
+      }
       poses.push_back(fromXyzwpr(v));
     }
     if (poses.empty()) list.fail("expected at least one pose");
@@ -135,6 +155,11 @@ std::vector<Pose> readPoseList(const fs::path& path) {
           table.at(row));
     double v[6];
     for (std::size_t k = 0; k < 6; ++k) v[k] = table.number(row, k);
+    try {
+      (void)plausiblePosition(Eigen::Vector3d(v[0], v[1], v[2]) * 1e-3);
+    } catch (const Error& e) {
+      throw InputError(e.message(), table.at(row));
+    }
     poses.push_back(fromXyzwpr(v));
   }
   return poses;
@@ -177,7 +202,8 @@ Pose readTuplePose(const fs::path& path) {
                          std::to_string(v.size()) + " numbers",
                      at);
   try {
-    return makePose({v[0], v[1], v[2]}, unitQuaternion({v[3], v[4], v[5], v[6]}));
+    return makePose(plausiblePosition({v[0], v[1], v[2]}),
+                    unitQuaternion({v[3], v[4], v[5], v[6]}));
   } catch (const Error& e) {
     throw InputError(e.message(), at);
   }

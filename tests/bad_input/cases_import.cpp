@@ -207,6 +207,12 @@ CELLMAP_BAD_INPUTS(import_xz) {
       xzCase("start_time_inf", kXz, "--row-pitch 1 --start-time inf", {"--start-time", "finite"}),
       xzCase("time_offset_nan", kXz, "--row-pitch 1 --time-offset nan",
              {"--time-offset", "finite"}),
+      xzCase("axis_huge", kXz, "--row-pitch 1 --axis 1e308 1e308 0", {"--axis", "finite"}),
+      xzCase("row_pitch_kilometres", kXz, "--row-pitch 1e12", {"--row-pitch", "10 km"}),
+      xzCase("encoder_int64_extremes",
+             "profile,point,x,z,encoder\n0,0,0,100,-9223372036854775808\n1,0,0,100,"
+             "9223372036854775807\n",
+             "--mm-per-tick 1", {"--mm-per-tick", "10 km"}),
       xzCase("axis_zero", kXz, "--row-pitch 1 --axis 0 0 0", {"--axis"}),
       xzCase("axis_nan", kXz, "--row-pitch 1 --axis nan 0 1", {"--axis", "finite"}),
       xzCase("start_pose_nan", kXz, "--row-pitch 1 --start-pose nan 0 0 0 0 0 1", {"--start-pose"}),
@@ -272,6 +278,10 @@ CELLMAP_BAD_INPUTS(import_poses) {
                   {"robot.log:2", "'W'"}),
       poseLogCase("log_control_character", "tum", std::string("0 0 0 0 0 0 0 1\n\x01\n", 18),
                   {"robot.log:2", "control character"}),
+      poseLogCase("tum_position_far", "tum", "0 1e300 0 0 0 0 0 1\n1 0 0 0 0 0 0 1\n",
+                  {"robot.log:1", "10 km"}),
+      poseLogCase("kuka_position_far", "kuka", "0 1e12 0 0 0 0 0\n1 0 0 0 0 0 0\n",
+                  {"robot.log:1", "10 km"}),
       poseLogCase("log_only_header", "tum", "t x y z qx qy qz qw\n", {"robot.log", "no poses"}),
   };
 }
@@ -441,6 +451,8 @@ CELLMAP_BAD_INPUTS(import_robot_profiles) {
       // The pose list and the hand-eye calibration.
       profilesCase("poses_count", {{"scans/RobPoses.rob", R"({"RobPoses": []})"}}, "--standoff 200",
                    {"RobPoses.rob", "RobPoses", "at least one pose"}),
+      profilesCase("pose_far", {{"scans/RobPoses.rob", R"({"RobPoses": [[1e15, 0, 0, 0, 0, 0]]})"}},
+                   "--standoff 200", {"RobPoses.rob", "RobPoses[0]", "10 km"}),
       profilesCase("pose_five_numbers",
                    {{"scans/RobPoses.rob", R"({"RobPoses": [[1, 2, 3, 4, 5]]})"}}, "--standoff 200",
                    {"RobPoses.rob", "RobPoses[0]", "6 numbers"}),
@@ -493,6 +505,8 @@ CELLMAP_BAD_INPUTS(import_laser_images) {
                 {"frame0001.pgm", "not a PNG, TIFF or PGM"}),
       laserCase("pose_non_unit", {{"pose0001.txt", "((0.1, 0.2, 0.3), (0, 0, 0, 3))\n"}},
                 kLaserOptions, {"pose0001.txt", "unit quaternion"}),
+      laserCase("pose_far", {{"pose0001.txt", "((1e9, 0.2, 0.3), (0, 0, 0, 1))\n"}}, kLaserOptions,
+                {"pose0001.txt", "10 km"}),
       laserCase("pose_unbalanced", {{"pose0001.txt", "((((0.1, 0.2, 0.3), (0, 0, 0, 1))\n"}},
                 kLaserOptions, {"pose0001.txt", "parentheses"}),
       laserCase("pose_huge_file", {{"pose0001.txt", std::string(8192, ' ')}}, kLaserOptions,
