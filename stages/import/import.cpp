@@ -1,6 +1,8 @@
 #include "stages/import/import.hpp"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "pipeline/core/error.hpp"
 #include "stages/import/text_table.hpp"
@@ -53,9 +55,15 @@ void expandProfileFolder(ImportRequest& r) {
     r.motion.hand_eye = dir / "calibration.sec";
 }
 
+/// ", got nan" / ", got 0": what the user gave, in the shortest form.
+std::string got(double v) {
+  std::ostringstream out;
+  out << ", got " << std::setprecision(6) << v;
+  return out.str();
+}
+
 void requireFinite(const char* option, double v) {
-  if (!std::isfinite(v))
-    throw optionError(option, "expected a finite number, got " + std::to_string(v));
+  if (!std::isfinite(v)) throw optionError(option, "expected a finite number" + got(v));
 }
 
 /// Every number of the request: finite, and in its range; named by its option.
@@ -66,9 +74,11 @@ void checkOptions(const ImportRequest& r) {
   const RangeImageOptions& i = r.image;
   if (r.format == Format::RangeImage) {
     if (!(std::isfinite(i.x_pitch_mm) && i.x_pitch_mm > 0))
-      throw optionError("--x-pitch", "must be a finite number > 0 (mm per column)");
+      throw optionError("--x-pitch",
+                        "must be a finite number > 0 (mm per column)" + got(i.x_pitch_mm));
     if (!(std::isfinite(i.z_scale_mm) && i.z_scale_mm != 0.0))
-      throw optionError("--z-scale", "must be a finite number, not 0 (mm per count)");
+      throw optionError("--z-scale",
+                        "must be a finite number other than 0 (mm per count)" + got(i.z_scale_mm));
   }
   requireFinite("--x-offset", i.x_offset_mm);
   requireFinite("--z-offset", i.z_offset_mm);
@@ -87,16 +97,18 @@ void checkOptions(const ImportRequest& r) {
     throw optionError("--range", "expected 0 <= MIN < MAX, finite (mm)");
   const MotionOptions& m = r.motion;
   if (m.mm_per_tick && !(std::isfinite(*m.mm_per_tick) && *m.mm_per_tick != 0.0))
-    throw optionError("--mm-per-tick", "must be a finite number, not 0");
+    throw optionError("--mm-per-tick",
+                      "must be a finite number other than 0" + got(*m.mm_per_tick));
   if (m.row_pitch_mm && !(std::isfinite(*m.row_pitch_mm) && *m.row_pitch_mm != 0.0))
-    throw optionError("--row-pitch", "must be a finite number, not 0");
+    throw optionError("--row-pitch", "must be a finite number other than 0" + got(*m.row_pitch_mm));
   if (!m.axis.allFinite() || !(m.axis.norm() > 0) || !std::isfinite(m.axis.norm()))
     throw optionError("--axis", "expected a finite direction X Y Z, not zero");
   if (!m.T_world_start.matrix().allFinite())
     throw optionError("--start-pose", "expected finite numbers");
   requireFinite("--time-offset", m.time_offset_s);
   if (m.rate_hz && !(std::isfinite(*m.rate_hz) && *m.rate_hz > 0))
-    throw optionError("--rate", "must be a finite number > 0 (profiles per second)");
+    throw optionError("--rate",
+                      "must be a finite number > 0 (profiles per second)" + got(*m.rate_hz));
   requireFinite("--start-time", m.start_time_s);
   const StripeOptions& s = r.laser.stripe;
   if (!(s.threshold >= 0 && s.threshold <= 255))
