@@ -12,6 +12,6 @@ cellmap_library(pipeline
     registry.cpp
     runner.cpp
     yaml_io.cpp
-  PUBLIC_DEPS cellmap::core yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
+  PUBLIC_DEPS cellmap::core cellmap::io yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE_DEPS OpenSSL::Crypto)
 target_compile_definitions(cellmap_pipeline PRIVATE CELLMAP_VERSION="${PROJECT_VERSION}")

@@ -32,6 +32,9 @@ ProcessPath readProcessPath(const std::filesystem::path& file) {
   }
   const YamlNode list = root["waypoints"];
   if (!list.isSequence() || list.size() == 0) list.fail("expected a non-empty list of waypoints");
+  if (list.size() > kMaxWaypoints)
+    list.fail("holds " + std::to_string(list.size()) + " waypoints; a path may have at most " +
+              std::to_string(kMaxWaypoints));
   for (std::size_t i = 0; i < list.size(); ++i) {
     const YamlNode w = list[i];
     w.expectOnlyKeys({"position", "orientation", "tolerance"});
@@ -45,7 +48,7 @@ ProcessPath readProcessPath(const std::filesystem::path& file) {
     }
     if (w.has("tolerance")) {
       wp.tolerance_m = w["tolerance"].asLength(scale == 1.0 ? "" : "mm");
-      if (wp.tolerance_m < 0) w["tolerance"].fail("must be >= 0");
+      if (!(wp.tolerance_m >= 0)) w["tolerance"].fail("must be >= 0");
     }
     path.waypoints.push_back(wp);
   }

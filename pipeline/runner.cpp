@@ -62,13 +62,18 @@ Override parseOverride(const std::string& text) {
   return Override{text.substr(0, eq), text.substr(eq + 1), text};
 }
 
-YAML::Node parseValue(const std::string& value) {
+/// A --set value as YAML (a number, a list, a map), else as the text it is. Checked as a YAML
+/// file is (yaml_io.hpp) before and after yaml-cpp reads it.
+YAML::Node parseValue(const Override& o) {
+  const std::string where = "--set " + o.text;
+  checkYamlText(o.value, where);
   try {
-    YAML::Node n = YAML::Load(value);
+    YAML::Node n = YAML::Load(o.value);
+    checkYamlTree(n, where);
     if (n.IsDefined() && !n.IsNull()) return n;
   } catch (const YAML::Exception&) {
   }
-  return YAML::Node(value);
+  return YAML::Node(o.value);
 }
 
 std::string stageNameOf(const YAML::Node& entry) {
@@ -80,7 +85,7 @@ std::string stageNameOf(const YAML::Node& entry) {
 void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
   const Location at{"--set " + o.text, std::nullopt, o.key};
   if (o.key == "dataset" || o.key == "output" || o.key == "name") {
-    root[o.key] = parseValue(o.value);
+    root[o.key] = parseValue(o);
     source.addOverride(o.key, o.text);
     return;
   }
@@ -140,7 +145,7 @@ void applyOverride(YAML::Node root, const Override& o, ConfigSource& source) {
     throw ConfigError("cannot override the stage name itself; edit the config instead", at);
   YAML::Node entry = stages[index];
   if (!entry.IsMap()) throw ConfigError("stages[" + std::to_string(index) + "] is not a map", at);
-  entry[key] = parseValue(o.value);
+  entry[key] = parseValue(o);
   source.addOverride("stages[" + std::to_string(index) + "]." + key, o.text);
 }
 

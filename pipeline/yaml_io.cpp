@@ -1,14 +1,163 @@
 #include "pipeline/yaml_io.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <sstream>
 
 #include "pipeline/core/units.hpp"
+#include "pipeline/io/file_bytes.hpp"
 
 namespace cellmap {
 
 YamlNode::YamlNode(YAML::Node node, std::string file, std::string key)
     : node_(std::move(node)), file_(std::move(file)), key_(std::move(key)) {}
+
+namespace {
+
+Location lineOf(const std::string& file, int line) { return Location{file, line, {}}; }
+
+/// The YAML text parsed, its bytes checked before and its tree after.
+YAML::Node parseChecked(const std::string& text, const std::string& file) {
+  checkYamlText(text, file);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        "not valid YAML: " + e.msg,
+        Location{file, e.mark.line >= 0 ? std::optional<int>(e.mark.line + 1) : std::nullopt, {}});
+  }
+  checkYamlTree(root, file);
+  return root;
+}
+
+bool isBlank(std::string_view line) {
+  return line.find_first_not_of(" \t\r") == std::string_view::npos;
+}
+
+/// A line's last token (before a comment) is a block scalar's indicator: `|`, `>-`, `|2+`.
+bool endsWithBlockIndicator(std::string_view rest) {
+  const auto end = rest.find_last_not_of(" \t\r");
+  if (end == std::string_view::npos) return false;
+  std::size_t start = end;
+  while (start > 0 && rest[start - 1] != ' ' && rest[start - 1] != '\t') --start;
+  const std::string_view token = rest.substr(start, end + 1 - start);
+  if (token.empty() || (token[0] != '|' && token[0] != '>')) return false;
+  return token.find_first_not_of("+-0123456789", 1) == std::string_view::npos;
+}
+
+}  // namespace
+
+void checkYamlText(std::string_view text, const std::string& file) {
+  if (text.size() > kMaxYamlBytes)
+    throw InputError("is " + std::to_string(text.size()) +
+                         " bytes; cellmap reads a YAML file of at most " +
+                         std::to_string(kMaxYamlBytes) + " bytes",
+                     Location{file, std::nullopt, {}});
+  int line = 1;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') {
+      ++line;
+    } else if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7F) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", c);
+      throw InputError(std::string("holds the control character ") + hex +
+                           (c == 0 ? " (NUL)" : "") + "; a YAML file is text",
+                       lineOf(file, line));
+    }
+  }
+  // Nesting, estimated without parsing: block levels by indentation and `- ` items, flow levels
+  // by brackets outside quotes and comments. yaml-cpp recurses once per level.
+  std::vector<std::size_t> indents;  // the open block levels' columns
+  int flow = 0;
+  char quote = 0;
+  std::optional<std::size_t> block_scalar;  // the indentation its content lies beyond
+  line = 0;
+  for (std::size_t at = 0; at <= text.size();) {
+    const std::size_t eol = std::min(text.find('\n', at), text.size());
+    const std::string_view row = text.substr(at, eol - at);
+    at = eol + 1;
+    ++line;
+    const std::size_t indent = std::min(row.find_first_not_of(' '), row.size());
+    if (block_scalar) {
+      if (isBlank(row) || indent > *block_scalar) continue;
+      block_scalar.reset();
+    }
+    std::size_t pos = 0;
+    if (flow == 0 && quote == 0) {
+      if (isBlank(row) || row[indent] == '#' || row[indent] == '%' ||
+          row.substr(indent, 3) == "---" || row.substr(indent, 3) == "...")
+        continue;
+      while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+      pos = indent;
+      while (pos < row.size() && (row[pos] == '-' || row[pos] == '?') &&
+             (pos + 1 == row.size() || row[pos + 1] == ' ')) {
+        indents.push_back(pos);
+        pos = std::min(row.find_first_not_of(' ', pos + 1), row.size());
+      }
+      if (pos < row.size() && row[pos] != '#') indents.push_back(pos);
+    }
+    for (std::size_t i = pos; i < row.size(); ++i) {
+      const char c = row[i];
+      if (quote != 0) {
+        if (quote == '"' && c == '\\') {
+          ++i;
+        } else if (c == quote) {
+          if (quote == '\'' && i + 1 < row.size() && row[i + 1] == '\'') {
+            ++i;
+          } else {
+            quote = 0;
+          }
+        }
+        continue;
+      }
+      const bool token_start =
+          i == 0 || std::string_view(" \t[{,:").find(row[i - 1]) != std::string_view::npos;
+      if (c == '#' && (i == 0 || row[i - 1] == ' ' || row[i - 1] == '\t')) break;
+      if ((c == '"' || c == '\'') && token_start) {
+        quote = c;
+      } else if (c == '[' || c == '{') {
+        ++flow;
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+      }
+      if (indents.size() + static_cast<std::size_t>(flow) > kMaxYamlDepth)
+        throw InputError("maps and lists nest deeper than " + std::to_string(kMaxYamlDepth) +
+                             " levels; cellmap reads YAML nested at most that deep",
+                         lineOf(file, line));
+    }
+    if (indents.size() > kMaxYamlDepth)
+      throw InputError("maps and lists nest deeper than " + std::to_string(kMaxYamlDepth) +
+                           " levels; cellmap reads YAML nested at most that deep",
+                       lineOf(file, line));
+    if (flow == 0 && quote == 0 && endsWithBlockIndicator(row.substr(pos))) block_scalar = indent;
+  }
+}
+
+void checkYamlTree(const YAML::Node& root, const std::string& file) {
+  std::vector<YAML::Node> todo{root};
+  std::size_t nodes = 0;
+  while (!todo.empty()) {
+    const YAML::Node node = todo.back();
+    todo.pop_back();
+    if (++nodes > kMaxYamlNodes)
+      throw InputError("holds more than " + std::to_string(kMaxYamlNodes) +
+                           " YAML nodes (counting each use of an alias); cellmap reads fewer",
+                       Location{file, std::nullopt, {}});
+    if (node.IsMap()) {
+      for (const auto& kv : node) {
+        if (!kv.first.IsScalar())
+          throw InputError("a key must be a plain name, not a list or a map",
+                           lineOf(file, kv.first.Mark().line + 1));
+        todo.push_back(kv.second);
+      }
+    } else if (node.IsSequence()) {
+      for (const auto& element : node) todo.push_back(element);
+    }
+  }
+}
 
 YamlNode YamlNode::loadFile(const std::filesystem::path& path) {
   if (!std::filesystem::exists(path))
@@ -16,14 +165,12 @@ YamlNode YamlNode::loadFile(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path))
     throw InputError("is not a file (a YAML file was expected here)",
                      Location{path.string(), std::nullopt, {}});
-  try {
-    return YamlNode(YAML::LoadFile(path.string()), path.string());
-  } catch (const YAML::Exception& e) {
-    throw InputError("not valid YAML: " + e.msg,
-                     Location{path.string(),
-                              e.mark.line >= 0 ? std::optional<int>(e.mark.line + 1) : std::nullopt,
-                              {}});
-  }
+  const std::string text = io::readFileBytes(path, "YAML file", kMaxYamlBytes);
+  return YamlNode(parseChecked(text, path.string()), path.string());
+}
+
+YamlNode YamlNode::loadText(const std::string& text, const std::string& file) {
+  return YamlNode(parseChecked(text, file), file);
 }
 
 Location YamlNode::where() const {
@@ -172,6 +319,13 @@ Pose YamlNode::asPose(double scale) const {
   } catch (const Error& e) {
     (*this)["orientation"].fail(e.message());
   }
+}
+
+Pose readPartPose(const std::filesystem::path& file, double scale) {
+  const YamlNode root = YamlNode::loadFile(file);
+  if (!root.isMap()) root.fail("a part pose file must be a map with the key T_world_part");
+  root.expectOnlyKeys({"T_world_part"});
+  return root["T_world_part"].asPose(scale);
 }
 
 void emitPose(YAML::Emitter& out, const Pose& T) {

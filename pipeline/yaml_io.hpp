@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
@@ -19,8 +20,13 @@ class YamlNode {
  public:
   YamlNode(YAML::Node node, std::string file, std::string key = {});
 
-  /// Loads a file; throws InputError naming the file (and line for syntax errors).
+  /// Loads a file; throws InputError naming the file (and line for syntax errors). The bytes are
+  /// checked first (checkYamlText) and the parsed tree after (checkYamlTree), so that yaml-cpp
+  /// never sees a file larger than kMaxYamlBytes, with control characters or nested deeper than
+  /// kMaxYamlDepth, and no reader meets a key that is not a plain name.
   [[nodiscard]] static YamlNode loadFile(const std::filesystem::path& path);
+  /// The same for YAML text that `file` names in messages (a --set value, a test's text).
+  [[nodiscard]] static YamlNode loadText(const std::string& text, const std::string& file);
 
   [[nodiscard]] const YAML::Node& raw() const { return node_; }
   [[nodiscard]] const std::string& file() const { return file_; }
@@ -65,9 +71,31 @@ class YamlNode {
   std::string key_;
 };
 
+/// The largest YAML file cellmap reads (yaml-cpp holds ~100 bytes per node of it in memory).
+constexpr std::size_t kMaxYamlBytes = 8u << 20;
+/// The deepest nesting of maps and lists in a YAML file cellmap reads (yaml-cpp recurses).
+constexpr int kMaxYamlDepth = 64;
+/// The most nodes a YAML tree may hold counting every alias's target again (`*a` repeated).
+constexpr std::size_t kMaxYamlNodes = 4'000'000;
+
+/// Throws InputError naming `file` and the line when the text is larger than kMaxYamlBytes,
+/// holds a NUL or another control character (tab, CR and LF allowed), or nests maps and lists
+/// deeper than kMaxYamlDepth — before yaml-cpp parses it.
+void checkYamlText(std::string_view text, const std::string& file);
+
+/// Throws InputError naming `file` and the line of the first map key that is not a plain name
+/// (`? [a, b]: 1`, `{[a]: 1}`), or when the tree holds more than kMaxYamlNodes nodes with its
+/// aliases expanded. Walks the tree without recursion.
+void checkYamlTree(const YAML::Node& root, const std::string& file);
+
 /// Throws InputError if a key of the map is not a plain name or appears twice (YAML parsers keep
 /// the first and drop the second silently). `label` prefixes the key in the message.
 void checkPlainUniqueKeys(const YamlNode& map, const std::string& label = {});
+
+/// A part pose file: a map with the one key `T_world_part: {position, orientation}` (what
+/// localization writes), the position scaled by `scale`. Throws InputError naming the file, line
+/// and key for anything else in it, a NaN or a zero quaternion (others are normalised).
+[[nodiscard]] Pose readPartPose(const std::filesystem::path& file, double scale = 1.0);
 
 /// Writes a pose as {position: [...], orientation: [qx, qy, qz, qw]} into an emitter.
 void emitPose(YAML::Emitter& out, const Pose& T);

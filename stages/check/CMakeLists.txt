@@ -3,4 +3,4 @@
 cellmap_library(check
   SOURCES state_check.cpp path_check.cpp
   PUBLIC_DEPS cellmap::robot cellmap::collision cellmap::core octomap
-  PRIVATE_DEPS fcl)
+  PRIVATE_DEPS cellmap::io fcl)

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <string>
 
@@ -12,6 +13,7 @@ namespace cellmap::check {
 
 void PathCheckOptions::validate() const {
   if (!(step_m > 0.0)) throw ConfigError("must be > 0", Location{{}, std::nullopt, "step_m"});
+  if (max_poses < 1) throw ConfigError("must be >= 1", Location{{}, std::nullopt, "max_poses"});
   if (!(max_joint_jump_rad > 0.0))
     throw ConfigError("must be > 0", Location{{}, std::nullopt, "max_joint_jump_rad"});
 }
@@ -79,12 +81,34 @@ Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
   return {};  // not reached
 }
 
+double countPathPoses(const ProcessPath& path, double step_m) {
+  const auto& w = path.waypoints;
+  if (w.size() <= 1) return static_cast<double>(w.size());
+  double count = 1.0;
+  for (std::size_t s = 0; s + 1 < w.size(); ++s)
+    count += std::ceil((w[s + 1].position - w[s].position).norm() / step_m - 1e-9);
+  return count;
+}
+
 std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
                                                      const PathCheckOptions& options) {
   options.validate();
   if (path.frame != ProcessPath::Frame::World)
     throw ConfigError("the path is in the part frame; the map is in the world: give a world path",
                       Location{{}, std::nullopt, "path"});
+  const double count = countPathPoses(path, options.step_m);
+  if (!(count <= static_cast<double>(options.max_poses))) {
+    double length = 0.0;
+    for (std::size_t s = 0; s + 1 < path.waypoints.size(); ++s)
+      length += (path.waypoints[s + 1].position - path.waypoints[s].position).norm();
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "%.6g m between tool poses along the path's %.6g m would make %.4g tool poses, "
+                  "more than the limit of %zu (%s); give a larger %s or raise %s",
+                  options.step_m, length, count, options.max_poses, options.max_poses_key.c_str(),
+                  options.step_key.c_str(), options.max_poses_key.c_str());
+    throw ConfigError(why, Location{{}, std::nullopt, options.step_key});
+  }
   const Eigen::Quaterniond fallback = defaultOrientation(options);
   const auto& w = path.waypoints;
   std::vector<std::pair<std::size_t, Pose>> out;

@@ -31,8 +31,15 @@ struct PathCheckOptions {
   /// A larger change of any joint between neighbouring poses is a jump (a configuration flip).
   double max_joint_jump_rad = 30.0 * M_PI / 180.0;
   std::size_t max_examples = 5;  ///< offending poses kept per class
-  /// Throws ConfigError naming the member (step_m, max_joint_jump_rad).
+  /// The most tool poses samplePath() makes: a path whose length over `step_m` would make more is
+  /// refused before anything is allocated (each pose costs an IK and a collision check).
+  std::size_t max_poses = kDefaultMaxPoses;
+  /// How messages name step_m and max_poses: the config keys, or a command's options.
+  std::string step_key = "step", max_poses_key = "max_poses";
+  /// Throws ConfigError naming the member (step_m, max_joint_jump_rad, max_poses).
   void validate() const;
+
+  static constexpr std::size_t kDefaultMaxPoses = 1'000'000;
 };
 
 /// One checked pose.
@@ -69,8 +76,13 @@ struct PathCheck {
 [[nodiscard]] Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
                                                       const Location& where);
 
+/// How many tool poses samplePath() makes for the path at `step_m` (as a double: it may be far
+/// beyond what fits in memory).
+[[nodiscard]] double countPathPoses(const ProcessPath& path, double step_m);
+
 /// The tool poses along the path (positions every step, both ends of each segment included; a
 /// single waypoint gives one pose). The path must be in the world frame (ConfigError otherwise).
+/// Throws ConfigError naming step_key and max_poses_key when it would make more than max_poses.
 [[nodiscard]] std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
                                                                    const PathCheckOptions& options);
 

@@ -1,9 +1,11 @@
 #include "stages/check/state_check.hpp"
 
 #include <algorithm>
+#include <sstream>
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/core/units.hpp"
+#include "pipeline/io/file_bytes.hpp"
 #include "stages/collision/fcl_reference.hpp"
 
 namespace cellmap::check {
@@ -80,6 +82,52 @@ robot::JointVector parseJointVector(const std::vector<std::string>& values, cons
     q[static_cast<Eigen::Index>(i)] = *v;
   }
   return q;
+}
+
+std::vector<std::string> splitJointValues(const std::string& text) {
+  std::vector<std::string> out;
+  std::string item;
+  std::stringstream in(text);
+  const bool commas = text.find(',') != std::string::npos;
+  while (commas ? static_cast<bool>(std::getline(in, item, ',')) : static_cast<bool>(in >> item))
+    if (item.find_first_not_of(" \t\r") != std::string::npos) out.push_back(item);
+  return out;
+}
+
+robot::JointVector parseJointText(const std::string& text, std::size_t dof,
+                                  const std::string& robot_name, const Location& where) {
+  const robot::JointVector q = parseJointVector(splitJointValues(text), where);
+  if (static_cast<std::size_t>(q.size()) != dof)
+    throw ConfigError("expected " + std::to_string(dof) + " joint values for " + robot_name +
+                          ", got " + std::to_string(q.size()),
+                      where);
+  return q;
+}
+
+std::vector<std::pair<std::string, robot::JointVector>> readStatesFile(
+    const std::string& file, std::size_t dof, const std::string& robot_name,
+    std::size_t max_states) {
+  const std::string text = io::readFileBytes(file, "states file", std::uintmax_t{64} << 20);
+  std::vector<std::pair<std::string, robot::JointVector>> states;
+  std::istringstream in(text);
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    for (const char c : line)
+      if ((static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\r') || c == 0x7F)
+        throw InputError("holds a control character; expected joint values (degrees)",
+                         Location{file, n, {}});
+    line = line.substr(0, line.find('#'));
+    if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
+    if (states.size() >= max_states)
+      throw InputError("holds more than " + std::to_string(max_states) +
+                           " states (--max-poses); split the file or raise --max-poses",
+                       Location{file, n, {}});
+    states.emplace_back("line " + std::to_string(n),
+                        parseJointText(line, dof, robot_name, Location{file, n, {}}));
+  }
+  if (states.empty())
+    throw InputError("no joint vector in the file", Location{file, std::nullopt, {}});
+  return states;
 }
 
 }  // namespace cellmap::check

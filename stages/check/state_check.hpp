@@ -80,4 +80,21 @@ namespace cellmap::check {
 [[nodiscard]] robot::JointVector parseJointVector(const std::vector<std::string>& values,
                                                   const Location& where);
 
+/// "0, 90 deg,-1.2 rad" or "0 90 -45": the values as written (commas if there is one, else
+/// whitespace, separate them).
+[[nodiscard]] std::vector<std::string> splitJointValues(const std::string& text);
+
+/// One state as a user writes it (splitJointValues, parseJointVector), which must have `dof`
+/// values. Throws ConfigError at `where`.
+[[nodiscard]] robot::JointVector parseJointText(const std::string& text, std::size_t dof,
+                                                const std::string& robot_name,
+                                                const Location& where);
+
+/// A states file: one joint vector per line (parseJointText), `#` comments, blank lines skipped;
+/// each state labelled "line N". Read whole (at most 64 MB) and refused, naming file:line, for a
+/// control character, a bad vector, more than `max_states` states or none.
+[[nodiscard]] std::vector<std::pair<std::string, robot::JointVector>> readStatesFile(
+    const std::string& file, std::size_t dof, const std::string& robot_name,
+    std::size_t max_states);
+
 }  // namespace cellmap::check

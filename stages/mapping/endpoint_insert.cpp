@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/scan_update.hpp"
 
 namespace cellmap {
@@ -18,7 +19,8 @@ void EndpointOptions::validate() const {
     msg << "must be " << rule << ", got " << value;
     throw ConfigError(msg.str(), Location{{}, {}, key});
   };
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) bad("resolution", resolution_m, "> 0");
+  if (!(resolution_m >= kMinResolution_m && resolution_m <= kMaxResolution_m))
+    bad("resolution", resolution_m, "in [1 um, 100 m]");
   if (!std::isfinite(max_range_m)) bad("max_range", max_range_m, "finite (<= 0: unlimited)");
   if (!(prob_hit > 0.5 && prob_hit < 1.0)) bad("prob_hit", prob_hit, "in (0.5, 1)");
   if (!(clamping_max > 0.5 && clamping_max < 1.0)) bad("clamping_max", clamping_max, "in (0.5, 1)");

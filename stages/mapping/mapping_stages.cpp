@@ -2,6 +2,7 @@
 
 #include "stages/mapping/endpoint_insert.hpp"
 #include "stages/mapping/octomap_insert.hpp"
+#include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
 
 namespace cellmap {
@@ -43,7 +44,7 @@ class OctomapStage final : public Stage {
     std::string method = "parallel";
     void visit(FieldVisitor& v) {
       v.length("resolution", options.resolution_m, "leaf voxel edge (the paper: 3.2 mm)",
-               Range::positive());
+               Range::closed(kMinResolution_m, kMaxResolution_m));
       v.length("max_range", options.max_range_m,
                "rays are cut at this length, their end not marked occupied; <= 0: unlimited");
       v.number("prob_hit", options.prob_hit, "occupancy probability of a hit update",
@@ -65,8 +66,9 @@ class OctomapStage final : public Stage {
       v.choice("method", method, {"parallel", "stock"},
                "parallel: ray keys on `threads` threads, applied in profile order on one; stock: "
                "one OctoMap insertPointCloud per profile (the baseline); the same tree");
-      v.integer("threads", options.threads, "threads of the parallel method; 0: one per core",
-                Range::nonNegative());
+      v.integer("threads", options.threads,
+                "threads of the parallel method; 0: one per core (at most 1024)",
+                Range::closed(0, kMaxThreads));
       options.method = method == "stock" ? InsertMethod::Stock : InsertMethod::Parallel;
     }
     void check(ConfigCheck& c) const { checkOptions(c, options); }
@@ -94,7 +96,8 @@ class EndpointsStage final : public Stage {
   struct Config {
     EndpointOptions options;
     void visit(FieldVisitor& v) {
-      v.length("resolution", options.resolution_m, "leaf voxel edge", Range::positive());
+      v.length("resolution", options.resolution_m, "leaf voxel edge",
+               Range::closed(kMinResolution_m, kMaxResolution_m));
       v.length("max_range", options.max_range_m,
                "points farther than this from their sensor are dropped; <= 0: unlimited");
       v.number("prob_hit", options.prob_hit, "occupancy probability of a hit update",

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/scan_update.hpp"
 
 namespace cellmap {
@@ -25,8 +26,9 @@ bool inOpen(double v, double lo, double hi) { return v > lo && v < hi; }
 }  // namespace
 
 void OctomapOptions::validate() const {
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m))
-    badOption("resolution", resolution_m, "> 0");
+  // The octree files' own bounds (octree_io.hpp): a map cellmap could write but not read back.
+  if (!(resolution_m >= kMinResolution_m && resolution_m <= kMaxResolution_m))
+    badOption("resolution", resolution_m, "in [1 um, 100 m]");
   if (!std::isfinite(max_range_m)) badOption("max_range", max_range_m, "finite (<= 0: unlimited)");
   if (!inOpen(prob_hit, 0.5, 1.0)) badOption("prob_hit", prob_hit, "in (0.5, 1)");
   if (!inOpen(prob_miss, 0.0, 0.5)) badOption("prob_miss", prob_miss, "in (0, 0.5)");
@@ -36,7 +38,8 @@ void OctomapOptions::validate() const {
   if (!inOpen(occupancy_threshold, 0.0, 1.0))
     badOption("occupancy_threshold", occupancy_threshold, "in (0, 1)");
   // Outside (clamping_min, clamping_max) nothing could ever become occupied, or everything would.
-  if (threads < 0) badOption("threads", threads, ">= 0 (0: one per core)");
+  if (threads < 0 || threads > kMaxThreads)
+    badOption("threads", threads, "in [0, 1024] (0: one per core)");
   if (!inOpen(occupancy_threshold, clamping_min, clamping_max))
     badOption("occupancy_threshold", occupancy_threshold,
               "between clamping_min and clamping_max, or no voxel could change its state");

@@ -24,6 +24,9 @@ enum class InsertMethod {
   Parallel,
 };
 
+/// The most threads `map.octomap threads` takes.
+inline constexpr int kMaxThreads = 1024;
+
 /// Options of buildOctree(). Probabilities are OctoMap's sensor model.
 struct OctomapOptions {
   /// Leaf voxel edge, m (> 0); the paper's maps use 3.2 mm.
@@ -53,7 +56,8 @@ struct OctomapOptions {
   bool prune = true;
   /// Stock or parallel insertion (the same tree).
   InsertMethod method = InsertMethod::Parallel;
-  /// Threads of the parallel method, the applying one included; 0: one per core.
+  /// Threads of the parallel method, the applying one included; 0: one per core; at most
+  /// kMaxThreads (each holds a window of profiles in memory).
   int threads = 0;
 
   /// Throws ConfigError naming the member if a value is out of range.

@@ -164,6 +164,17 @@ std::vector<PathSample> samplePath(const ProcessPath& path, double step_m, doubl
     if (w.orientation) T.linear() = w.orientation->normalized().toRotationMatrix();
     return T;
   };
+  // Counted before any is made: a 1e6 m segment at 1 mm would not fit in memory.
+  double count = 1.0;
+  for (std::size_t s = 0; s + 1 < path.waypoints.size(); ++s)
+    count += std::max(
+        1.0,
+        std::ceil((path.waypoints[s + 1].position - path.waypoints[s].position).norm() / step_m));
+  if (!(count <= kMaxPathSamples))
+    throw InputError("the path at a sample step of " + std::to_string(step_m) + " m makes " +
+                     std::to_string(count) + " samples, more than " +
+                     std::to_string(static_cast<long>(kMaxPathSamples)) +
+                     "; give a larger step or a shorter path");
   std::vector<PathSample> out{{pose(path.waypoints[0], path.waypoints[0].position), 0}};
   for (std::size_t s = 0; s + 1 < path.waypoints.size(); ++s) {
     const Waypoint& a = path.waypoints[s];

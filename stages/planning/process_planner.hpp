@@ -83,6 +83,9 @@ class RobotMotion {
 /// `heading_rad` about the vertical.
 [[nodiscard]] Pose torchDown(const Eigen::Vector3d& position, double heading_rad);
 
+/// The most samples samplePath() makes (InputError beyond).
+inline constexpr double kMaxPathSamples = 1e6;
+
 /// Where the TCP must be along the path: every waypoint, and between them samples at most
 /// `step_m` apart, each with its pose and the tolerance and segment it belongs to.
 struct PathSample {

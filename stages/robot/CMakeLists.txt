@@ -9,4 +9,5 @@ cellmap_library(robot
     robot_yaml.cpp
     self_collision.cpp
   PUBLIC_DEPS cellmap::core cellmap::collision_shapes
-  PRIVATE_DEPS cellmap::pipeline urdfdom::urdfdom_model cellmap::io fcl)
+  PRIVATE_DEPS cellmap::pipeline urdfdom::urdfdom_model console_bridge::console_bridge cellmap::io
+    fcl)

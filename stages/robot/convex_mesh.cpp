@@ -60,6 +60,12 @@ collision::ConvexHull readConvexMesh(const std::filesystem::path& file,
                          std::to_string(scale.z()),
                      at);
   const io::Mesh mesh = io::readMesh(file);
+  // Making the hull outward is quadratic in its size: a collision hull is a few hundred faces.
+  if (mesh.triangles.size() > kMaxConvexTriangles)
+    throw InputError("has " + std::to_string(mesh.triangles.size()) +
+                         " triangles; a convex collision mesh may have at most " +
+                         std::to_string(kMaxConvexTriangles) + " (simplify it or give its hull)",
+                     at);
   // STL repeats a vertex for every triangle: one index per position (in float, as the file
   // holds it), so that shared edges are shared.
   collision::ConvexHull hull;

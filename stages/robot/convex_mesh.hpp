@@ -1,5 +1,6 @@
 #pragma once
 /// Convex collision geometry from meshes and URDF cylinders.
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -7,13 +8,16 @@
 
 namespace cellmap::robot {
 
+/// The most triangles a convex collision mesh may have (making it outward is quadratic).
+inline constexpr std::size_t kMaxConvexTriangles = 20000;
+
 /// Reads a mesh file (STL, PLY or OBJ, through io::readMesh) as a convex hull, its vertices
 /// multiplied by `scale` per axis. The mesh must be a closed convex polyhedron: every vertex on
 /// the inner side of every face's plane within 1e-4 of its size; faces are turned outward where
 /// the file winds them inward. Throws InputError naming the file if it is missing, unreadable
 /// (what io::readMesh refuses), open, not convex (saying by how much) or enclosing no volume, or
 /// if a scale is not finite and non-zero, so that a link is never checked against a hull smaller
-/// or larger than its mesh.
+/// or larger than its mesh, or if it has more than kMaxConvexTriangles triangles.
 [[nodiscard]] collision::ConvexHull readConvexMesh(
     const std::filesystem::path& file, const Eigen::Vector3d& scale = Eigen::Vector3d::Ones());
 

@@ -1,12 +1,17 @@
 #include "stages/robot/urdf_chain.hpp"
 
+#include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
+#include <set>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/io/file_bytes.hpp"
 #include "stages/robot/convex_mesh.hpp"
 
 namespace cellmap::robot {
@@ -27,16 +32,82 @@ Pose toPose(const urdf::Pose& p) {
 
 bool movable(const urdf::Joint& joint) { return joint.type != urdf::Joint::FIXED; }
 
+/// What liburdfdom says while it parses (it logs through console_bridge): its first error goes
+/// into cellmap's one error line instead of onto stderr.
+class UrdfLog final : public console_bridge::OutputHandler {
+ public:
+  UrdfLog() { console_bridge::useOutputHandler(this); }
+  ~UrdfLog() override { console_bridge::restorePreviousOutputHandler(); }
+  UrdfLog(const UrdfLog&) = delete;
+  UrdfLog& operator=(const UrdfLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && error.empty()) error = text;
+  }
+  std::string error;
+};
+
+bool finite(const urdf::Vector3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+bool finite(const urdf::Pose& p) {
+  return finite(p.position) && std::isfinite(p.rotation.x) && std::isfinite(p.rotation.y) &&
+         std::isfinite(p.rotation.z) && std::isfinite(p.rotation.w);
+}
+
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+/// The 1-based line of `<element ... name="NAME"` in the URDF text, if it is there.
+std::optional<int> lineOf(const std::string& text, const std::string& element,
+                          const std::string& name) {
+  for (const char q : {'"', '\''}) {
+    const std::string attribute = std::string("name=") + q + name + q;
+    for (auto at = text.find(attribute); at != std::string::npos;
+         at = text.find(attribute, at + 1)) {
+      const auto open = text.rfind('<', at);
+      if (open == std::string::npos || text.compare(open + 1, element.size(), element) != 0)
+        continue;
+      return 1 + static_cast<int>(std::count(text.begin(), text.begin() + open, '\n'));
+    }
+  }
+  return std::nullopt;
+}
+
 class UrdfReader {
  public:
   explicit UrdfReader(const fs::path& urdf) : urdf_(urdf) {
     if (!fs::is_regular_file(urdf)) fail("URDF file does not exist");
-    model_ = urdf::parseURDFFile(urdf.string());
-    if (!model_) fail("not a valid URDF (liburdfdom could not parse it; `check_urdf` says why)");
+    // The bytes checked before liburdfdom (TinyXML) sees them.
+    text_ = io::readFileBytes(urdf, "URDF file", kMaxUrdfBytes);
+    int line = 1;
+    for (const char ch : text_) {
+      const auto c = static_cast<unsigned char>(ch);
+      if (c == '\n') ++line;
+      if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F)
+        throw InputError(
+            "holds a control character (byte " + std::to_string(c) + "); a URDF is XML text",
+            Location{urdf_.string(), line, {}});
+    }
+    {
+      UrdfLog log;
+      model_ = urdf::parseURDF(text_);
+      // liburdfdom drops a geometry it cannot read (radius="nan") with an error logged and
+      // still returns a model: whatever it reports as an error is a refusal here.
+      if (!model_ || !log.error.empty())
+        fail("not a valid URDF" + (log.error.empty() ? std::string() : ": " + log.error));
+    }
+    validate();
   }
 
-  [[noreturn]] void fail(const std::string& message, const std::string& key = {}) const {
-    throw InputError(message, Location{urdf_.string(), std::nullopt, key});
+  [[noreturn]] void fail(const std::string& message, const std::string& key = {},
+                         std::optional<int> line = std::nullopt) const {
+    throw InputError(message, Location{urdf_.string(), line, key});
   }
 
   /// The link the key `role` (base_link, tip_link) names.
@@ -127,12 +198,14 @@ class UrdfReader {
     out.child_link = in.child_link_name;
     out.T_parent_joint = toPose(in.parent_to_joint_origin_transform);
     out.axis = Eigen::Vector3d(in.axis.x, in.axis.y, in.axis.z);
-    if (out.axis.norm() < 1e-9) fail("joint " + in.name + " has a zero axis", in.name);
+    if (out.axis.norm() < 1e-9)
+      fail("joint " + in.name + " has a zero axis", in.name, lineOf(text_, "joint", in.name));
     out.axis.normalize();
     switch (in.type) {
       case urdf::Joint::REVOLUTE:
       case urdf::Joint::PRISMATIC:
-        if (!in.limits) fail("joint " + in.name + " has no <limit>", in.name);
+        if (!in.limits)
+          fail("joint " + in.name + " has no <limit>", in.name, lineOf(text_, "joint", in.name));
         out.type =
             in.type == urdf::Joint::REVOLUTE ? Joint::Type::Revolute : Joint::Type::Prismatic;
         out.lower = in.limits->lower;
@@ -208,7 +281,8 @@ class UrdfReader {
     fs::path path(name);
     if (path.is_relative()) path = urdf_.parent_path() / path;
     if (!fs::is_regular_file(path))
-      fail("mesh " + mesh.filename + " does not exist (looked for " + path.string() + ")", key);
+      fail("mesh " + mesh.filename + " does not exist (looked for " + path.string() + ")", key,
+           lineOf(text_, "link", link));
     try {
       return readConvexMesh(path, Eigen::Vector3d(mesh.scale.x, mesh.scale.y, mesh.scale.z));
     } catch (const InputError& e) {
@@ -219,7 +293,96 @@ class UrdfReader {
     }
   }
 
+  /// Every link's collision geometry and every joint's numbers, whether on the chain or not: a
+  /// URDF that says a negative radius or a NaN origin is refused, not checked against.
+  void validate() const {
+    if (model_->links_.size() > kMaxLinks)
+      fail("has " + std::to_string(model_->links_.size()) +
+           " links; cellmap reads a robot of at "
+           "most " +
+           std::to_string(kMaxLinks));
+    // Every link hangs below the root: a joint cycle or a second tree leaves links unreached.
+    std::size_t reached = 0;
+    std::vector<urdf::LinkConstSharedPtr> todo{model_->getRoot()};
+    std::set<std::string> seen;
+    while (!todo.empty()) {
+      const auto at = todo.back();
+      todo.pop_back();
+      if (!at || !seen.insert(at->name).second) continue;
+      ++reached;
+      for (const auto& child : at->child_links) todo.push_back(child);
+    }
+    if (reached != model_->links_.size())
+      for (const auto& [name, link] : model_->links_)
+        if (seen.count(name) == 0)
+          fail("link " + name + " is not below the root link " + model_->getRoot()->name +
+                   " (its joints form a cycle, or it belongs to another tree)",
+               "link " + name, lineOf(text_, "link", name));
+    std::size_t elements = 0;
+    for (const auto& [name, link] : model_->links_) {
+      const std::string key = "link " + name;
+      const auto bad = [&](const std::string& why) { fail(why, key, lineOf(text_, "link", name)); };
+      for (const auto& collision : link->collision_array) {
+        if (!collision || !collision->geometry) bad("a <collision> without a <geometry>");
+        if (++elements > kMaxCollisionElements)
+          fail("has more than " + std::to_string(kMaxCollisionElements) +
+               " collision elements; cellmap reads fewer");
+        if (!finite(collision->origin)) bad("a collision origin is not finite");
+        const urdf::Geometry& g = *collision->geometry;
+        switch (g.type) {
+          case urdf::Geometry::SPHERE: {
+            const double r = static_cast<const urdf::Sphere&>(g).radius;
+            if (!positive(r)) bad("collision sphere radius must be > 0, got " + number(r));
+            break;
+          }
+          case urdf::Geometry::BOX: {
+            const auto& d = static_cast<const urdf::Box&>(g).dim;
+            if (!positive(d.x) || !positive(d.y) || !positive(d.z))
+              bad("collision box size must be > 0 on every axis, got " + number(d.x) + " " +
+                  number(d.y) + " " + number(d.z));
+            break;
+          }
+          case urdf::Geometry::CYLINDER: {
+            const auto& c = static_cast<const urdf::Cylinder&>(g);
+            if (!positive(c.radius) || !positive(c.length))
+              bad("collision cylinder radius and length must be > 0, got " + number(c.radius) +
+                  " and " + number(c.length));
+            break;
+          }
+          case urdf::Geometry::MESH: {
+            const auto& m = static_cast<const urdf::Mesh&>(g);
+            if (m.filename.empty()) bad("a collision mesh has no filename");
+            if (!finite(m.scale) || m.scale.x == 0.0 || m.scale.y == 0.0 || m.scale.z == 0.0)
+              bad("collision mesh scale must be finite and non-zero, got " + number(m.scale.x) +
+                  " " + number(m.scale.y) + " " + number(m.scale.z));
+            break;
+          }
+        }
+      }
+    }
+    for (const auto& [name, joint] : model_->joints_) {
+      const std::string key = "joint " + name;
+      const auto bad = [&](const std::string& why) {
+        fail(why, key, lineOf(text_, "joint", name));
+      };
+      if (!finite(joint->parent_to_joint_origin_transform)) bad("its origin is not finite");
+      if (!finite(joint->axis)) bad("its axis is not finite");
+      if (joint->limits &&
+          (joint->type == urdf::Joint::REVOLUTE || joint->type == urdf::Joint::PRISMATIC)) {
+        const double lo = joint->limits->lower, hi = joint->limits->upper;
+        if (!std::isfinite(lo) || !std::isfinite(hi) || lo > hi)
+          bad("its <limit> must have finite lower <= upper, got lower " + number(lo) + ", upper " +
+              number(hi));
+      }
+    }
+  }
+
+  static constexpr std::uintmax_t kMaxUrdfBytes = 16u << 20;
+  static constexpr std::size_t kMaxLinks = 256;
+  static constexpr std::size_t kMaxCollisionElements = 4096;
+
   fs::path urdf_;
+  std::string text_;
   urdf::ModelInterfaceSharedPtr model_;
 };
 

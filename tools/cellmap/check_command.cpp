@@ -2,9 +2,11 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "pipeline/core/error.hpp"
@@ -21,21 +23,11 @@ namespace fs = std::filesystem;
 struct CheckCommand::Args {
   std::string map, robot, joints, states, path, step = "1 mm", home, heading = "0", tilt = "0",
                                                 max_jump = "30", tool_orientation;
+  std::size_t max_poses = check::PathCheckOptions::kDefaultMaxPoses;
   bool json = false, fcl = false;
 };
 
 namespace {
-
-/// "0, 90 deg,-1.2 rad" or "0 90 -45" -> the values as written.
-std::vector<std::string> splitValues(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  std::stringstream in(text);
-  const bool commas = text.find(',') != std::string::npos;
-  while (commas ? static_cast<bool>(std::getline(in, item, ',')) : static_cast<bool>(in >> item))
-    if (item.find_first_not_of(" \t\r") != std::string::npos) out.push_back(item);
-  return out;
-}
 
 double angleOption(const std::string& text, const char* option) {
   const auto v = parseQuantity(text, Quantity::Angle, "deg");
@@ -84,12 +76,7 @@ void printPoses(const char* what, const std::vector<check::PosePoint>& poses) {
 
 robot::JointVector joints(const std::string& text, const robot::RobotModel& robot,
                           const Location& where) {
-  const robot::JointVector q = check::parseJointVector(splitValues(text), where);
-  if (static_cast<std::size_t>(q.size()) != robot.dof())
-    throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values for " +
-                          robot.name() + ", got " + std::to_string(q.size()),
-                      where);
-  return q;
+  return check::parseJointText(text, robot.dof(), robot.name(), where);
 }
 
 CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
@@ -130,6 +117,10 @@ CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
                    "with --path: a larger joint change between neighbouring poses is a "
                    "configuration flip (degrees)")
       ->capture_default_str();
+  sub_->add_option("--max-poses", a.max_poses,
+                   "with --path: the most tool poses the path may make at --step; with --states: "
+                   "the most states the file may hold (refused before the map is read)")
+      ->capture_default_str();
   sub_->add_flag("--fcl", a.fcl, "also ask FCL (the reference engine) and show its verdict");
   sub_->add_flag("--json", a.json, "the result as JSON");
 }
@@ -145,36 +136,63 @@ int CheckCommand::run() const {
     if (given != 1)
       throw ConfigError("give exactly one of --joints, --states, --path",
                         Location{"check", std::nullopt, {}});
+    if (a.max_poses < 1)
+      throw ConfigError("must be at least 1", Location{"--max-poses", std::nullopt, {}});
+    // Every input but the map is read and checked first: loading a map takes seconds, and bad
+    // input must fail at once.
     const robot::RobotModel robot = robot::loadRobot(a.robot);
-    const auto tree = readOctree(a.map);
-    check::StateCheckOptions options;
-    options.fcl_cross_check = a.fcl;
-    const check::StateChecker checker(robot, *tree, options);
-
+    check::PathCheckOptions po;
+    std::optional<ProcessPath> path;
+    std::vector<std::pair<std::string, robot::JointVector>> states;
     if (!a.path.empty()) {
-      check::PathCheckOptions po;
       const auto step = parseQuantity(a.step, Quantity::Length);
-      if (!step || !(*step > 0.0))
+      if (!step || !(*step > 0.0) || !std::isfinite(*step))
         throw ConfigError("expected a length > 0 (1 mm), got '" + a.step + "'",
                           Location{"--step", std::nullopt, {}});
       po.step_m = *step;
+      po.max_poses = a.max_poses;
+      po.step_key = "--step";
+      po.max_poses_key = "--max-poses";
       po.heading_rad = angleOption(a.heading, "heading");
       po.tilt_rad = angleOption(a.tilt, "tilt");
       po.max_joint_jump_rad = angleOption(a.max_jump, "max-jump");
+      if (!(po.max_joint_jump_rad > 0.0))
+        throw ConfigError("must be > 0, got '" + a.max_jump + "'",
+                          Location{"--max-jump", std::nullopt, {}});
       if (!a.home.empty()) po.home = joints(a.home, robot, Location{"--home", std::nullopt, {}});
       if (!a.tool_orientation.empty()) {
         const Location where{"--tool-orientation", std::nullopt, {}};
         if (po.heading_rad != 0.0 || po.tilt_rad != 0.0)
           throw ConfigError("replaces --heading and --tilt: give either", where);
-        po.tool_orientation = check::parseToolOrientation(splitValues(a.tool_orientation), where);
+        po.tool_orientation =
+            check::parseToolOrientation(check::splitJointValues(a.tool_orientation), where);
       }
-      const ProcessPath path = readProcessPath(a.path);
-      if (path.frame != ProcessPath::Frame::World)
+      path = readProcessPath(a.path);
+      if (path->frame != ProcessPath::Frame::World)
         throw InputError(
             "the path is in the part frame; the map is in the world: give a "
             "frame: world path (or localize the part first)",
             Location{a.path, std::nullopt, "frame"});
-      const check::PathCheck result = check::checkPath(checker, path, po);
+      // The pose count, refused here rather than after the map is loaded.
+      try {
+        if (check::countPathPoses(*path, po.step_m) > static_cast<double>(po.max_poses))
+          (void)check::samplePath(*path, po);  // refuses, naming --step and --max-poses
+      } catch (const ConfigError& e) {
+        throw ConfigError(e.message(), Location{a.path, std::nullopt, e.where().key});
+      }
+    } else if (!a.joints.empty()) {
+      states.emplace_back("state", joints(a.joints, robot, Location{"--joints", std::nullopt, {}}));
+    } else {
+      states = check::readStatesFile(a.states, robot.dof(), robot.name(), a.max_poses);
+    }
+
+    const auto tree = readOctree(a.map);
+    check::StateCheckOptions options;
+    options.fcl_cross_check = a.fcl;
+    const check::StateChecker checker(robot, *tree, options);
+
+    if (path) {
+      const check::PathCheck result = check::checkPath(checker, *path, po);
       if (a.json) {
         nlohmann::json out = toJson(result);
         out["map"] = a.map;
@@ -202,23 +220,6 @@ int CheckCommand::run() const {
       return result.ok() ? 0 : 1;
     }
 
-    std::vector<std::pair<std::string, robot::JointVector>> states;
-    if (!a.joints.empty()) {
-      states.emplace_back("state", joints(a.joints, robot, Location{"--joints", std::nullopt, {}}));
-    } else {
-      std::ifstream in(a.states);
-      if (!in)
-        throw InputError("cannot open the states file", Location{a.states, std::nullopt, {}});
-      std::string line;
-      for (int n = 1; std::getline(in, line); ++n) {
-        line = line.substr(0, line.find('#'));
-        if (line.find_first_not_of(" \t\r,") == std::string::npos) continue;
-        states.emplace_back("line " + std::to_string(n),
-                            joints(line, robot, Location{a.states, n, {}}));
-      }
-      if (states.empty())
-        throw InputError("no joint vector in the file", Location{a.states, std::nullopt, {}});
-    }
     bool all_free = true;
     nlohmann::json out = nlohmann::json::array();
     for (const auto& [label, q] : states) {
@@ -236,11 +237,12 @@ int CheckCommand::run() const {
     if (a.json) std::cout << out.dump(2) << "\n";
     return all_free ? 0 : 1;
   } catch (const Error& e) {
+    // README "Exit codes": 2 for bad input, 3 for an output that cannot be written, ...
     spdlog::error("{}", e.what());
-    return 2;
+    return exitCode(e);
   } catch (const fs::filesystem_error& e) {
     spdlog::error("{}", e.what());
-    return 2;
+    return static_cast<int>(Exit::BadInput);
   }
 }
 

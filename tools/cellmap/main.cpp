@@ -223,11 +223,27 @@ int renderCommand(RenderArgs a) {
                  [](unsigned char c) { return std::tolower(c); });
   if (ext == ".pcd" || ext == ".ply") {
     // A scan: every voxel holding a point drawn as occupied (no rays: nothing is carved free).
-    if (!(std::isfinite(a.cloud_voxel_m) && a.cloud_voxel_m > 0.0))
-      throw cellmap::ConfigError("must be a positive length in m",
-                                 cellmap::Location{"--cloud-voxel", std::nullopt, {}});
+    if (!(a.cloud_voxel_m >= cellmap::kMinResolution_m &&
+          a.cloud_voxel_m <= cellmap::kMaxResolution_m))
+      throw cellmap::ConfigError(
+          "must be a length in m within [1e-06, 100], got " + std::to_string(a.cloud_voxel_m),
+          cellmap::Location{"--cloud-voxel", std::nullopt, {}});
+    const std::vector<Eigen::Vector3d> points =
+        cellmap::readPoints(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0);
+    // OctoMap's 16-bit keys reach +-voxel * 2^15 around the origin: a point beyond is dropped,
+    // and a cloud all beyond would be drawn as nothing. Refuse, naming the voxel that fits.
+    double reach = 0.0;
+    for (const Eigen::Vector3d& p : points) reach = std::max(reach, p.cwiseAbs().maxCoeff());
+    if (reach >= a.cloud_voxel_m * 32767.0) {
+      char why[256];
+      std::snprintf(why, sizeof why,
+                    "a voxel of %.3g m is too small for the cloud's extent (%s reaches %.4g m "
+                    "from the origin; a voxel covers +-32767 voxels): use at least %.3g m",
+                    a.cloud_voxel_m, a.map.c_str(), reach, reach / 32767.0 * 1.0001);
+      throw cellmap::ConfigError(why, cellmap::Location{"--cloud-voxel", std::nullopt, {}});
+    }
     tree = std::make_unique<octomap::OcTree>(a.cloud_voxel_m);
-    for (const Eigen::Vector3d& p : cellmap::readPoints(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0))
+    for (const Eigen::Vector3d& p : points)
       tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
                                         static_cast<float>(p.z())),
                        true, true);
@@ -246,7 +262,7 @@ int renderCommand(RenderArgs a) {
   if (!a.model.empty()) {
     // The part's faces that face the camera, one sample per ~12 mm, placed by the pose.
     const double scale = a.units == "mm" ? 1e-3 : 1.0;
-    const cellmap::Pose T = cellmap::YamlNode::loadFile(a.pose)["T_world_part"].asPose();
+    const cellmap::Pose T = cellmap::readPartPose(a.pose);
     const double az = a.options.azimuth_deg * M_PI / 180.0;
     const double el = a.options.elevation_deg * M_PI / 180.0;
     const Eigen::Vector3d ray_world(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
@@ -295,14 +311,13 @@ int localizeCommand(const LocalizeArgs& a) {
   std::optional<cellmap::Pose> nominal;
   if (a.initial == "global") {
     config.initial = "global";
-    if (!a.nominal.empty())
-      nominal = cellmap::YamlNode::loadFile(a.nominal)["T_world_part"].asPose(scale);
+    if (!a.nominal.empty()) nominal = cellmap::readPartPose(a.nominal, scale);
   } else {
     if (!a.nominal.empty())
       throw cellmap::ConfigError("is only for --initial global (the start pose is the nominal)",
                                  cellmap::Location{"--nominal", std::nullopt, {}});
     config.initial = "nominal";
-    nominal = cellmap::YamlNode::loadFile(a.initial)["T_world_part"].asPose(scale);
+    nominal = cellmap::readPartPose(a.initial, scale);
   }
   cellmap::PointFile file = cellmap::readPointFile(a.scene, scale);
   cellmap::LocalizationScan scan;

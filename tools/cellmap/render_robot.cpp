@@ -17,6 +17,10 @@ namespace {
 // The links in a light steel grey, the tool darker, so that the torch stands out at the part.
 constexpr std::array<std::uint8_t, 3> kLinkRgb{176, 182, 194};
 constexpr std::array<std::uint8_t, 3> kToolRgb{82, 86, 98};
+/// The most tool poses IK is solved at along a path (their spacing grows on a longer path).
+constexpr std::size_t kMaxToolPoses = 100'000;
+/// The most robot poses drawn along a path (each adds every link's shapes to the picture).
+constexpr int kMaxRobotPoses = 1000;
 
 void addPose(std::vector<render::Solid>& out, const robot::RobotModel& robot,
              const robot::JointVector& q) {
@@ -44,9 +48,10 @@ void addRenderRobotOptions(CLI::App& render, RenderRobotArgs& args) {
                     "with --robot: the joint values, comma-separated, in DEGREES (or each with a "
                     "unit: 1.2 rad)");
   render
-      .add_option("--robot-poses", args.poses,
-                  "with --robot and --path: robot poses drawn along the path, evenly spaced, "
-                  "both ends included (IK nearest the previous pose, as `cellmap check`)")
+      .add_option(
+          "--robot-poses", args.poses,
+          "with --robot and --path: robot poses drawn along the path, evenly spaced, "
+          "both ends included (IK nearest the previous pose, as `cellmap check`; at most 1000)")
       ->capture_default_str();
 }
 
@@ -64,9 +69,10 @@ std::vector<render::Solid> robotSolids(const RenderRobotArgs& args, const Proces
     throw ConfigError(
         "give --joints (the robot at one state) or --path (the robot along it), not both",
         Location{"--joints", std::nullopt, {}});
-  if (args.poses < 1)
-    throw ConfigError("must be at least 1, got " + std::to_string(args.poses),
-                      Location{"--robot-poses", std::nullopt, {}});
+  if (args.poses < 1 || args.poses > kMaxRobotPoses)
+    throw ConfigError(
+        "must be in 1 … " + std::to_string(kMaxRobotPoses) + ", got " + std::to_string(args.poses),
+        Location{"--robot-poses", std::nullopt, {}});
   const robot::RobotModel robot = robot::loadRobot(args.robot);
   std::vector<render::Solid> out;
   if (!args.joints.empty()) {
@@ -78,9 +84,25 @@ std::vector<render::Solid> robotSolids(const RenderRobotArgs& args, const Proces
     return out;
   }
 
-  // Along the path: the tool poses and IK of `cellmap check --path` (1 mm apart, torch down), and
-  // of them `poses` evenly spaced.
-  const check::PathCheckOptions sampling;
+  // Along the path: the tool poses and IK of `cellmap check --path` (1 mm apart, torch down, or
+  // farther apart on a path so long that it would make more than kMaxToolPoses), and of them
+  // `poses` evenly spaced.
+  check::PathCheckOptions sampling;
+  const std::size_t segments = path->waypoints.size() - 1;
+  if (segments + 1 >= kMaxToolPoses)
+    throw ConfigError("the path has " + std::to_string(segments + 1) +
+                          " waypoints; the robot is drawn along a path of fewer than " +
+                          std::to_string(kMaxToolPoses),
+                      Location{"--robot-poses", std::nullopt, {}});
+  if (check::countPathPoses(*path, sampling.step_m) > static_cast<double>(kMaxToolPoses)) {
+    double length = 0.0;
+    for (std::size_t s = 0; s < segments; ++s)
+      length += (path->waypoints[s + 1].position - path->waypoints[s].position).norm();
+    sampling.step_m = length / static_cast<double>(kMaxToolPoses - segments - 1);
+    spdlog::info("the path is {:.4g} m long: IK along it every {:.4g} mm", length,
+                 sampling.step_m * 1e3);
+  }
+  sampling.max_poses = kMaxToolPoses + segments + 1;  // rounding up per segment
   const auto tool_poses = check::samplePath(*path, sampling);
   const auto solved = check::solveAlong(robot, tool_poses, robot.homeOrZero());
   const std::size_t n = tool_poses.size();

@@ -15,7 +15,7 @@ namespace cellmap::cli {
 struct RenderRobotArgs {
   std::string robot;   ///< the ROBOT.yaml; empty: no robot
   std::string joints;  ///< degrees (or each with a unit), comma- or space-separated
-  int poses = 5;       ///< with a path: robot poses drawn along it, both ends included
+  int poses = 5;       ///< with a path: robot poses drawn along it, both ends included (<= 1000)
 };
 
 /// Adds --robot, --joints and --robot-poses to the render subcommand.

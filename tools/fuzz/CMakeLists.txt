@@ -48,5 +48,17 @@ cellmap_fuzz_target(ply SOURCES ply_fuzz.cpp DEPS cellmap::io cellmap_fuzz_suppo
 cellmap_fuzz_target(stl SOURCES stl_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
 cellmap_fuzz_target(obj SOURCES obj_fuzz.cpp DEPS cellmap::io cellmap_fuzz_support)
 
+# Configs, paths, poses, robots, states and scenes (issue 13, brief D): the YAML and URDF
+# readers every command uses, checked before yaml-cpp and liburdfdom see the bytes.
+cellmap_fuzz_target(config SOURCES config_fuzz.cpp DEPS cellmap::stages cellmap_fuzz_support)
+cellmap_fuzz_target(path SOURCES path_fuzz.cpp DEPS cellmap::pipeline cellmap::check
+  cellmap_fuzz_support)
+cellmap_fuzz_target(pose SOURCES pose_fuzz.cpp DEPS cellmap::pipeline cellmap_fuzz_support)
+cellmap_fuzz_target(urdf SOURCES urdf_fuzz.cpp DEPS cellmap::robot cellmap_fuzz_support)
+cellmap_fuzz_target(robot SOURCES robot_fuzz.cpp DEPS cellmap::robot cellmap_fuzz_support)
+target_compile_definitions(fuzz_robot PRIVATE CELLMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+cellmap_fuzz_target(states SOURCES states_fuzz.cpp DEPS cellmap::check cellmap_fuzz_support)
+cellmap_fuzz_target(scene SOURCES scene_fuzz.cpp DEPS cellmap::simulator cellmap_fuzz_support)
+
 # Every target at once: cmake --build build-fuzz --target fuzz_all
 add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "pipeline/core/units.hpp"
 #include "pipeline/yaml_io.hpp"
@@ -184,8 +185,8 @@ SweepConfig parsePass(const YamlNode& node, std::size_t index) {
 
 SceneConfig loadSceneConfig(const fs::path& scene_yaml) {
   const YamlNode root = YamlNode::loadFile(scene_yaml);
-  root.expectOnlyKeys(
-      {"format", "name", "description", "seed", "meshes", "part", "sensor", "robot", "passes"});
+  root.expectOnlyKeys({"format", "name", "description", "seed", "meshes", "part", "sensor", "robot",
+                       "passes", "max_rays"});
   const fs::path base = scene_yaml.parent_path();
   SceneConfig scene;
   scene.file = scene_yaml;
@@ -236,6 +237,37 @@ SceneConfig loadSceneConfig(const fs::path& scene_yaml) {
     for (std::size_t j = 0; j < i; ++j)
       if (scene.passes[j].name == scene.passes[i].name)
         passes[i]["name"].fail("two passes are named '" + scene.passes[i].name + "'");
+  }
+
+  // The work the scene asks for, counted before any of it is done: a pass of 10 km, or at
+  // 1e-9 mm/s, would simulate rays until memory runs out.
+  if (root.has("max_rays")) {
+    scene.max_rays = root["max_rays"].asDouble();
+    if (!(scene.max_rays >= 1.0)) root["max_rays"].fail("must be >= 1");
+  }
+  const double rate = scene.sensor.profile_rate_hz;
+  if (std::isfinite(rate) && rate > 0.0) {
+    double rays = 0.0;
+    for (std::size_t i = 0; i < scene.passes.size(); ++i) {
+      const SweepConfig& p = scene.passes[i];
+      const Eigen::Vector3d start = p.T_world_sensor_start.translation();
+      double length = (p.end - start).norm();
+      if (p.kind == SweepConfig::Kind::Arc) {
+        const Eigen::Vector3d r = start - p.center;
+        length = std::abs(p.angle) * (r - p.axis * p.axis.dot(r)).norm();
+      }
+      const double profiles = std::floor(length / p.speed * rate) + 1.0;
+      rays += profiles * static_cast<double>(scene.sensor.points_per_profile);
+      if (!(rays <= scene.max_rays)) {
+        char why[256];
+        std::snprintf(why, sizeof why,
+                      "the passes up to this one make %.4g rays (%.4g profiles of %zu points "
+                      "here), more than max_rays %.4g; shorten or speed up the pass, or raise "
+                      "max_rays",
+                      rays, profiles, scene.sensor.points_per_profile, scene.max_rays);
+        passes[i].fail(why);
+      }
+    }
   }
   return scene;
 }

@@ -104,6 +104,11 @@ struct SceneConfig {
   LineLaserConfig sensor;
   RobotConfig robot;
   std::vector<SweepConfig> passes;
+  /// The most rays (profiles x points_per_profile over all passes) the scene may make; a longer
+  /// or slower pass is refused before anything is simulated. YAML key `max_rays`.
+  double max_rays = kDefaultMaxRays;
+
+  static constexpr double kDefaultMaxRays = 50e6;
 };
 
 /// Reads and checks a scene YAML. Throws InputError/ConfigError naming file, line and key for an

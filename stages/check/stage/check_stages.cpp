@@ -91,6 +91,7 @@ class CheckPathStage final : public Stage {
     std::vector<std::string> home;
     std::vector<std::string> tool_orientation;
     int examples = 5;
+    int max_poses = static_cast<int>(check::PathCheckOptions::kDefaultMaxPoses);
     std::string file = "path_check.json";
     std::string on_failure = "warn";
     void visit(FieldVisitor& v) {
@@ -126,11 +127,16 @@ class CheckPathStage final : public Stage {
       v.flag("fcl", state.fcl_cross_check,
              "also ask FCL for every pose (slow); a disagreement is an error");
       v.integer("examples", examples, "offending poses listed per class", Range::atLeast(0));
+      v.integer("max_poses", max_poses,
+                "the most tool poses the path may make at `step`; a longer path or a smaller "
+                "step is refused before any is checked",
+                Range::atLeast(1));
       v.text("file", file, "the result's file name in the output folder");
       v.choice("on_failure", on_failure, {"warn", "stop"},
                "an unreachable, colliding or self-colliding pose or a joint jump: a warning, or "
                "the run fails (nothing written)");
       options.max_examples = static_cast<std::size_t>(std::max(0, examples));
+      options.max_poses = static_cast<std::size_t>(std::max(1, max_poses));
     }
     void check(ConfigCheck& c) const {
       c.require(!robot.empty(), "robot", "must name a ROBOT.yaml");
@@ -149,6 +155,7 @@ class CheckPathStage final : public Stage {
                   "replaces heading and tilt: give either");
       }
       checkOptions(c, options, [](const std::string& key) {
+        if (key == "max_poses") return key;
         return key == "step_m" ? std::string("step") : std::string("max_joint_jump");
       });
     }

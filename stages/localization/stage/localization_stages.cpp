@@ -127,7 +127,7 @@ class LocalizeIcpStage final : public Stage {
           "initial: global",
           at_dataset);
     std::optional<Pose> nominal;
-    if (!nominal_file.empty()) nominal = YamlNode::loadFile(nominal_file)["T_world_part"].asPose();
+    if (!nominal_file.empty()) nominal = readPartPose(nominal_file);
 
     LocalizationScan scan;
     scan.points.reserve(cloud.size());

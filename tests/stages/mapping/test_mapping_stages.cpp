@@ -51,15 +51,19 @@ TEST(OctomapStage, ConfigErrorsNameTheKey) {
   const auto error = [](const std::string& yaml) {
     return test::configErrorOf(registry(), "map.octomap", yaml);
   };
-  EXPECT_THAT(error("resolution: 0"),
-              HasSubstr("(map.octomap).resolution: must be > 0 mm, got 0 (stage.yaml:1)"));
+  EXPECT_THAT(
+      error("resolution: 0"),
+      HasSubstr("(map.octomap).resolution: must be [0.001, 100000] mm, got 0 (stage.yaml:1)"));
+  // The octree reader's bounds: a map cellmap writes, it can read back.
+  EXPECT_THAT(error("resolution: 1 km"), HasSubstr("(map.octomap).resolution: must be [0.001"));
   EXPECT_THAT(error("prob_hit: 0.3"), HasSubstr("prob_hit: must be (0.5, 1), got 0.3"));
   EXPECT_THAT(error("resolution: 3.2 mm\nclamping_min: 0.9\nclamping_max: 0.8"),
               HasSubstr("clamping"));
   EXPECT_THAT(error("resolutoin: 3 mm"), HasSubstr("resolutoin: unknown key"));
   EXPECT_THAT(error("method: fast"), HasSubstr("(map.octomap).method"));
   EXPECT_THAT(error("method: fast"), HasSubstr("parallel"));
-  EXPECT_THAT(error("threads: -2"), HasSubstr("(map.octomap).threads: must be >= 0"));
+  EXPECT_THAT(error("threads: -2"), HasSubstr("(map.octomap).threads: must be [0, 1024]"));
+  EXPECT_THAT(error("threads: 2000000000"), HasSubstr("(map.octomap).threads: must be [0, 1024]"));
   EXPECT_THAT(error("threads: 1.5"), HasSubstr("(map.octomap).threads"));
   EXPECT_EQ(error("method: stock\nthreads: 2"), "no error");
 }
@@ -114,7 +118,8 @@ TEST(EndpointsStage, ConfigErrorsNameTheKey) {
   const auto error = [](const std::string& yaml) {
     return test::configErrorOf(registry(), "map.endpoints", yaml);
   };
-  EXPECT_THAT(error("resolution: -1 mm"), HasSubstr("(map.endpoints).resolution: must be > 0"));
+  EXPECT_THAT(error("resolution: -1 mm"),
+              HasSubstr("(map.endpoints).resolution: must be [0.001, 100000] mm"));
   // Keys of ray casting have no meaning here: unknown, not ignored.
   EXPECT_THAT(error("prob_miss: 0.4"), HasSubstr("(map.endpoints).prob_miss: unknown key"));
   EXPECT_THAT(error("threads: 2"), HasSubstr("threads: unknown key"));

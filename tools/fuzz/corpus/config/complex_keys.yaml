@@ -1,0 +1,5 @@
+? [dataset, x]
+: ds
+stages:
+  - stage: map.octomap
+    {[a]: 1}: 2
