@@ -102,6 +102,25 @@ TEST(PathCheck, PosesEveryStepTorchDownOrSlerpedBetweenGivenOrientations) {
 // height. A wall 5 cm beside it is not touched; a wall across it is hit by the tool.
 const Eigen::Vector3d kA(-0.1, -0.2, 0.4), kB(0.2, -0.2, 0.4);
 
+TEST(PathCheck, APathThatWouldMakeTooManyPosesIsRefusedBeforeAnyIsMade) {
+  // A 10^6 m segment at 1 mm: 10^9 poses, refused at once naming step and max_poses.
+  const ProcessPath path = worldPath({{0, 0, 0.4}, {1e6, 0, 0.4}});
+  EXPECT_NEAR(countPathPoses(path, 0.001), 1e9 + 1, 1.0);
+  try {
+    (void)samplePath(path, PathCheckOptions{});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.where().key, "step");
+    EXPECT_NE(e.message().find("1e+09 tool poses"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("max_poses"), std::string::npos) << e.message();
+  }
+  PathCheckOptions few;
+  few.max_poses = 101;
+  EXPECT_EQ(samplePath(worldPath({{0, 0, 0.4}, {0.1, 0, 0.4}}), few).size(), 101u);
+  few.max_poses = 100;
+  EXPECT_THROW((void)samplePath(worldPath({{0, 0, 0.4}, {0.1, 0, 0.4}}), few), ConfigError);
+}
+
 TEST(PathCheck, AFreePathInFrontOfTheRobotIsReachableAndFree) {
   const robot::RobotModel arm = robot::loadRobot(test::cellmapArmYaml());
   const auto map = wallMap({-0.3, 0.0, 0.0}, {0.3, 0.02, 0.5});  // a wall 20 cm behind the path
