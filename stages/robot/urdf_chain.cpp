@@ -321,7 +321,10 @@ class UrdfReader {
     std::size_t elements = 0;
     for (const auto& [name, link] : model_->links_) {
       const std::string key = "link " + name;
-      const auto bad = [&](const std::string& why) { fail(why, key, lineOf(text_, "link", name)); };
+      const std::string link_name = name;  // a structured binding cannot be captured (C++17)
+      const auto bad = [&](const std::string& why) {
+        fail(why, key, lineOf(text_, "link", link_name));
+      };
       for (const auto& collision : link->collision_array) {
         if (!collision || !collision->geometry) bad("a <collision> without a <geometry>");
         if (++elements > kMaxCollisionElements)
@@ -362,8 +365,9 @@ class UrdfReader {
     }
     for (const auto& [name, joint] : model_->joints_) {
       const std::string key = "joint " + name;
+      const std::string joint_name = name;
       const auto bad = [&](const std::string& why) {
-        fail(why, key, lineOf(text_, "joint", name));
+        fail(why, key, lineOf(text_, "joint", joint_name));
       };
       if (!finite(joint->parent_to_joint_origin_transform)) bad("its origin is not finite");
       if (!finite(joint->axis)) bad("its axis is not finite");

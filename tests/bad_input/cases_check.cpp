@@ -52,6 +52,12 @@ CELLMAP_BAD_INPUTS(check) {
        armFiles(),
        "check map.bt --robot robot.yaml --joints 0 --max-poses x",
        {"--max-poses"}},
+      // Options of --path are refused without it.
+      checkCase("step_with_joints", "--joints 0,0,0,0,90,0 --step 2mm", {"--step", "--path"}),
+      checkCase("heading_with_states", "--states s.txt --heading 10", {"--heading", "--path"}),
+      checkCase("home_with_joints", "--joints 0,0,0,0,90,0 --home 0,0,0,0,0,0", {"--home"}),
+      checkCase("tool_orientation_with_joints", "--joints 0,0,0,0,90,0 --tool-orientation 180,0,0",
+                {"--tool-orientation"}),
       // --joints
       checkCase("joints_count", "--joints 0,0,0", {"--joints", "6 joint values"}),
       checkCase("joints_text", "--joints 0,a,0,0,0,0", {"--joints", "joint 2", "'a'"}),

@@ -136,6 +136,13 @@ int CheckCommand::run() const {
     if (given != 1)
       throw ConfigError("give exactly one of --joints, --states, --path",
                         Location{"check", std::nullopt, {}});
+    // Options of --path are refused with --joints and --states, not silently ignored.
+    if (a.path.empty())
+      for (const char* option :
+           {"--step", "--home", "--heading", "--tilt", "--tool-orientation", "--max-jump"})
+        if (sub_->count(option) > 0)
+          throw ConfigError("is an option of --path; --joints and --states do not use it",
+                            Location{option, std::nullopt, {}});
     if (a.max_poses < 1)
       throw ConfigError("must be at least 1", Location{"--max-poses", std::nullopt, {}});
     // Every input but the map is read and checked first: loading a map takes seconds, and bad
