@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <optional>
 #include <set>
 
@@ -94,6 +95,7 @@ class UrdfReader {
             "holds a control character (byte " + std::to_string(c) + "); a URDF is XML text",
             Location{urdf_.string(), line, {}});
     }
+    refuseJointCycles();
     {
       UrdfLog log;
       model_ = urdf::parseURDF(text_);
@@ -290,6 +292,51 @@ class UrdfReader {
       fail(
           "mesh " + (e.where().file.empty() ? path.string() : e.where().str()) + ": " + e.message(),
           key);
+    }
+  }
+
+  /// The joints' parent and child links as the text names them (comments left out), refused on
+  /// a cycle before liburdfdom sees them: its tree of shared pointers leaks one (a link that is
+  /// its own parent, found by fuzzing).
+  void refuseJointCycles() const {
+    std::string text = text_;
+    for (auto a = text.find("<!--"); a != std::string::npos; a = text.find("<!--", a)) {
+      const auto b = text.find("-->", a + 4);
+      text.erase(a, b == std::string::npos ? std::string::npos : b + 3 - a);
+    }
+    const auto attribute = [&](std::size_t from, std::size_t to, const char* tag) {
+      const auto at = text.find(tag, from);
+      if (at == std::string::npos || at >= to) return std::string();
+      const auto key = text.find("link=", at);
+      if (key == std::string::npos || key + 6 >= to) return std::string();
+      const char quote = text[key + 5];
+      const auto end = text.find(quote, key + 6);
+      if (end == std::string::npos || end >= to) return std::string();
+      return text.substr(key + 6, end - key - 6);
+    };
+    std::map<std::string, std::string> parent_of;
+    for (auto at = text.find("<joint"); at != std::string::npos; at = text.find("<joint", at + 1)) {
+      const auto end = std::min(text.find("</joint>", at), text.size());
+      const std::string parent = attribute(at, end, "<parent");
+      const std::string child = attribute(at, end, "<child");
+      if (parent.empty() || child.empty()) continue;
+      if (parent == child)
+        fail("link " + child + " is its own parent; a robot's links are a tree", "link " + child,
+             lineOf(text_, "link", child));
+      if (!parent_of.emplace(child, parent).second)
+        fail("link " + child + " is the child of two joints; a robot's links are a tree",
+             "link " + child, lineOf(text_, "link", child));
+    }
+    for (const auto& [child, parent] : parent_of) {
+      std::string at = parent;
+      for (std::size_t step = 0; step <= parent_of.size(); ++step) {
+        if (at == child)
+          fail("the joints form a cycle through link " + child + "; a robot's links are a tree",
+               "link " + child, lineOf(text_, "link", child));
+        const auto up = parent_of.find(at);
+        if (up == parent_of.end()) break;
+        at = up->second;
+      }
     }
   }
 
