@@ -64,5 +64,17 @@ cellmap_fuzz_target(import_poses SOURCES import_poses_fuzz.cpp
 cellmap_fuzz_target(import_calibration SOURCES import_calibration_fuzz.cpp
   DEPS cellmap::import cellmap_fuzz_support)
 
+# Configs, paths, poses, robots, states and scenes (issue 13, brief D): the YAML and URDF
+# readers every command uses, checked before yaml-cpp and liburdfdom see the bytes.
+cellmap_fuzz_target(config SOURCES config_fuzz.cpp DEPS cellmap::stages cellmap_fuzz_support)
+cellmap_fuzz_target(path SOURCES path_fuzz.cpp DEPS cellmap::pipeline cellmap::check
+  cellmap_fuzz_support)
+cellmap_fuzz_target(pose SOURCES pose_fuzz.cpp DEPS cellmap::pipeline cellmap_fuzz_support)
+cellmap_fuzz_target(urdf SOURCES urdf_fuzz.cpp DEPS cellmap::robot cellmap_fuzz_support)
+cellmap_fuzz_target(robot SOURCES robot_fuzz.cpp DEPS cellmap::robot cellmap_fuzz_support)
+target_compile_definitions(fuzz_robot PRIVATE CELLMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+cellmap_fuzz_target(states SOURCES states_fuzz.cpp DEPS cellmap::check cellmap_fuzz_support)
+cellmap_fuzz_target(scene SOURCES scene_fuzz.cpp DEPS cellmap::simulator cellmap_fuzz_support)
+
 # Every target at once: cmake --build build-fuzz --target fuzz_all
 add_custom_target(fuzz_all DEPENDS ${CELLMAP_FUZZ_TARGETS})
