@@ -137,24 +137,31 @@ void checkYamlText(std::string_view text, const std::string& file) {
 }
 
 void checkYamlTree(const YAML::Node& root, const std::string& file) {
-  std::vector<YAML::Node> todo{root};
+  // Depth first, so that an endless tree (an alias inside its own anchor) reaches the depth
+  // bound after a few hundred nodes rather than the node bound after millions.
+  std::vector<std::pair<YAML::Node, int>> todo{{root, 0}};
   std::size_t nodes = 0;
   while (!todo.empty()) {
-    const YAML::Node node = todo.back();
+    const auto [node, depth] = todo.back();
     todo.pop_back();
     if (++nodes > kMaxYamlNodes)
       throw InputError("holds more than " + std::to_string(kMaxYamlNodes) +
                            " YAML nodes (counting each use of an alias); cellmap reads fewer",
                        Location{file, std::nullopt, {}});
+    if (depth > kMaxYamlExpandedDepth)
+      throw InputError("maps and lists nest deeper than " + std::to_string(kMaxYamlExpandedDepth) +
+                           " levels with the aliases expanded (an alias inside the list or map "
+                           "of its own anchor never ends)",
+                       lineOf(file, node.Mark().line + 1));
     if (node.IsMap()) {
       for (const auto& kv : node) {
         if (!kv.first.IsScalar())
           throw InputError("a key must be a plain name, not a list or a map",
                            lineOf(file, kv.first.Mark().line + 1));
-        todo.push_back(kv.second);
+        todo.emplace_back(kv.second, depth + 1);
       }
     } else if (node.IsSequence()) {
-      for (const auto& element : node) todo.push_back(element);
+      for (const auto& element : node) todo.emplace_back(element, depth + 1);
     }
   }
 }

@@ -77,6 +77,9 @@ constexpr std::size_t kMaxYamlBytes = 8u << 20;
 constexpr int kMaxYamlDepth = 64;
 /// The most nodes a YAML tree may hold counting every alias's target again (`*a` repeated).
 constexpr std::size_t kMaxYamlNodes = 4'000'000;
+/// The deepest nesting with aliases expanded: deeper than the text allows only through aliases,
+/// and without end when an alias refers to the list or map that holds it (`a: &a [*a]`).
+constexpr int kMaxYamlExpandedDepth = 4 * kMaxYamlDepth;
 
 /// Throws InputError naming `file` and the line when the text is larger than kMaxYamlBytes,
 /// holds a NUL or another control character (tab, CR and LF allowed), or nests maps and lists
@@ -84,8 +87,9 @@ constexpr std::size_t kMaxYamlNodes = 4'000'000;
 void checkYamlText(std::string_view text, const std::string& file);
 
 /// Throws InputError naming `file` and the line of the first map key that is not a plain name
-/// (`? [a, b]: 1`, `{[a]: 1}`), or when the tree holds more than kMaxYamlNodes nodes with its
-/// aliases expanded. Walks the tree without recursion.
+/// (`? [a, b]: 1`, `{[a]: 1}`), or when the tree holds more than kMaxYamlNodes nodes or nests
+/// deeper than kMaxYamlExpandedDepth with its aliases expanded (an alias inside its own anchor's
+/// list or map makes the tree endless). Walks the tree without recursion.
 void checkYamlTree(const YAML::Node& root, const std::string& file);
 
 /// Throws InputError if a key of the map is not a plain name or appears twice (YAML parsers keep

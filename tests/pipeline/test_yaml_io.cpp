@@ -69,6 +69,11 @@ TEST(YamlIo, RefusesBeforeYamlCppWithTheLine) {
     bomb += "]\n";
   }
   EXPECT_THAT(errorOf(bomb), HasSubstr("YAML nodes"));
+  // An alias inside its own anchor's list makes an endless tree (the path fuzzer's timeout,
+  // tools/fuzz/corpus/path/timeout_alias_inside_its_own_anchor.yaml): refused at the depth bound.
+  EXPECT_THAT(errorOf("a0: &a0 [x, *a0, *a0, *a0, *a0, *a0]\n"),
+              HasSubstr("with the aliases expanded (an alias inside the list or map of its own"));
+  EXPECT_THAT(errorOf("m: &m {a: 1, b: *m}\n"), HasSubstr("deeper than 256 levels"));
 }
 
 TEST(YamlIo, APartPoseFileHoldsOnlyTheTransform) {
