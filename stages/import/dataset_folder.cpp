@@ -16,6 +16,7 @@
 #include "pipeline/output_folder.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/yaml_io.hpp"
+#include "stages/profiles/ray_check.hpp"
 
 namespace cellmap::import {
 
@@ -159,46 +160,30 @@ std::vector<double> axisPositions(const VendorPass& pass, const MotionOptions& m
   return pos;
 }
 
-/// Refuses a pass with points that make no physical sense as rays from their sensor (the check
-/// profiles.load makes, here before anything is written): behind the sensor, or outside its range
-/// window. Points in mm, vendor frame; z already filtered by --valid-z.
+/// Refuses a pass with points that make no physical sense as rays from their sensor
+/// (profiles.load's rule, here before anything is written). Points in mm, vendor frame; z already
+/// filtered by
+/// --valid-z.
 void checkRays(const VendorPass& pass, const std::vector<float>& z, const Pose& T_sensor_vendor_mm,
                const RangeWindow& window, bool window_given, const std::string& pass_name) {
   const Eigen::Matrix3d R = T_sensor_vendor_mm.linear();
   const Eigen::Vector3d t = T_sensor_vendor_mm.translation();
-  const double min_mm = window.min_m * 1e3, max_mm = window.max_m * 1e3;
-  std::size_t behind = 0, outside = 0, valid = 0;
-  std::string first_behind, first_outside;
+  RayCheck rays(window, RayCheck::Unit::Millimetre, "point");
+  std::size_t valid = 0;
   for (std::size_t r = 0; r < pass.rows; ++r)
     for (std::size_t c = 0; c < pass.width; ++c) {
       const std::size_t i = pass.index(r, c);
       const Eigen::Vector3d p(pass.x[i], pass.y[i], z[i]);
       if (!p.allFinite()) continue;
       ++valid;
-      const Eigen::Vector3d s = R * p + t;
-      const std::string where = "profile " + std::to_string(r) + ", point " + std::to_string(c);
-      if (!(s.z() > 0.0)) {
-        if (behind++ == 0) first_behind = where + ", z = " + fixed(s.z(), 3) + " mm";
-      } else if (const double d = s.norm(); !(d >= min_mm && d <= max_mm)) {
-        if (outside++ == 0) first_outside = where + ", " + fixed(d, 3) + " mm from the sensor";
-      }
+      rays.plausible((R * p + t) * 1e-3, r, c);
     }
-  if (behind == 0 && outside == 0) return;
-  std::string why = "pass '" + pass_name + "': " + std::to_string(behind + outside) + " of " +
-                    std::to_string(valid) +
-                    " points make no physical sense as rays from the sensor:";
-  if (behind)
-    why += " " + std::to_string(behind) + " lie behind it (sensor z <= 0; the first at " +
-           first_behind + ")";
-  if (behind && outside) why += " and";
-  if (outside)
-    why += " " + std::to_string(outside) + " lie outside its range [" + fixed(min_mm, 1) + ", " +
-           fixed(max_mm, 1) + "] mm (" + (window_given ? "--range" : "the default; --range") +
-           "; the first at " + first_outside + ")";
-  throw InputError(why +
-                       "; give --standoff (mm from the sensor to the vendor's z = 0), "
-                       "--z-direction or --range MIN MAX",
-                   Location{passLocation(pass, 0).file, {}, {}});
+  if (!rays.any()) return;
+  throw InputError(
+      rays.finding(pass_name, valid, window_given ? "--range" : "the default; --range") +
+          "; give --standoff (mm from the sensor to the vendor's z = 0), "
+          "--z-direction or --range MIN MAX",
+      Location{passLocation(pass, 0).file, {}, {}});
 }
 
 void writeProfiles(const fs::path& path, const VendorPass& pass, std::size_t width,

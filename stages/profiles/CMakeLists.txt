@@ -5,6 +5,7 @@ cellmap_library(profiles
     dataset.cpp
     load.cpp
     point_file.cpp
+    ray_check.cpp
     profiles_stages.cpp
   PUBLIC_DEPS cellmap::pipeline
   PRIVATE_DEPS cellmap::io)

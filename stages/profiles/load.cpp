@@ -11,6 +11,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/io/pcd.hpp"
+#include "stages/profiles/ray_check.hpp"
 
 namespace cellmap {
 namespace fs = std::filesystem;
@@ -95,61 +96,6 @@ void forEachLine(const std::string& text, F&& f) {
     ++line;
   }
 }
-
-/// A length in m as a message shows it.
-std::string metres(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v << " m";
-  return s.str();
-}
-
-/// Counts the points of a pass whose ray from the sensor origin makes no physical sense, and
-/// remembers the first of each kind.
-struct RayCheck {
-  RangeWindow window;
-  std::size_t behind = 0;   ///< sensor-frame z <= 0
-  std::size_t outside = 0;  ///< in front, but nearer than min or farther than max
-  std::string first_behind, first_outside;
-
-  /// Whether a finite point (sensor frame, m) is a plausible return; counts it if not.
-  bool plausible(const Eigen::Vector3d& p, std::uint32_t row, std::uint32_t col) {
-    if (!(p.z() > 0.0)) {
-      if (behind++ == 0)
-        first_behind = "profile " + std::to_string(row) + ", column " + std::to_string(col) +
-                       ", z = " + metres(p.z());
-      return false;
-    }
-    const double r2 = p.squaredNorm();
-    if (r2 < window.min_m * window.min_m || r2 > window.max_m * window.max_m) {
-      if (outside++ == 0)
-        first_outside = "profile " + std::to_string(row) + ", column " + std::to_string(col) +
-                        ", " + metres(std::sqrt(r2)) + " from the sensor";
-      return false;
-    }
-    return true;
-  }
-
-  /// The one-line refusal of a pass with such points.
-  /// `range_from` says where the window came from.
-  [[nodiscard]] std::string refusal(const std::string& pass, std::size_t points,
-                                    const std::string& range_from) const {
-    std::string why = "pass '" + pass + "': " + std::to_string(behind + outside) + " of " +
-                      std::to_string(points) +
-                      " points make no physical sense as rays from their sensor:";
-    if (behind)
-      why += " " + std::to_string(behind) + " lie behind it (sensor-frame z <= 0; the first at " +
-             first_behind + ")";
-    if (behind && outside) why += " and";
-    if (outside)
-      why += " " + std::to_string(outside) + " lie outside its range [" + metres(window.min_m) +
-             ", " + metres(window.max_m) + "] (" + range_from + "; the first at " + first_outside +
-             ")";
-    return why +
-           "; check the sensor frame (z is the range away from the sensor) and "
-           "T_flange_sensor, or set profiles.load implausible_rays: drop or keep";
-  }
-};
 
 /// Everything of one pass read before its points: stamps, poses and the PCD header.
 struct PassPlan {
@@ -393,8 +339,7 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
     stats.profiles = h.height;
     stats.points_read = static_cast<std::size_t>(h.points);
     stats.has_intensity = intensity.has_value();
-    RayCheck rays;
-    rays.window = result.stats.range;
+    RayCheck rays(result.stats.range);
     std::size_t implausible_dropped = 0;
 
     for (std::uint32_t row = 0; row < h.height; ++row) {
@@ -446,10 +391,13 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
       ++profiles_done;
       if (progress && (profiles_done % 256 == 0)) progress(profiles_done, total_profiles);
     }
-    stats.points_behind = rays.behind;
-    stats.points_outside_range = rays.outside;
-    if (options.implausible_rays == ImplausibleRays::Refuse && (rays.behind || rays.outside))
-      throw InputError(rays.refusal(pass.name, stats.points_read, range_source), at);
+    stats.points_behind = rays.behind();
+    stats.points_outside_range = rays.outside();
+    if (options.implausible_rays == ImplausibleRays::Refuse && rays.any())
+      throw InputError(rays.finding(pass.name, stats.points_read, range_source) +
+                           "; check the sensor frame (z is the range away from the sensor) and "
+                           "T_flange_sensor, or set profiles.load implausible_rays: drop or keep",
+                       at);
     stats.points_dropped = stats.points_read - stats.points_kept - implausible_dropped;
     stats.seconds = secondsSince(pass_start);
 
