@@ -1,3 +1,4 @@
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/yaml_io.hpp"
 
 #include <cmath>
@@ -167,9 +168,9 @@ void checkYamlTree(const YAML::Node& root, const std::string& file) {
 }
 
 YamlNode YamlNode::loadFile(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path))
+  if (!pathExists(path))
     throw InputError("file does not exist", Location{path.string(), std::nullopt, {}});
-  if (!std::filesystem::is_regular_file(path))
+  if (!isRegularFile(path))
     throw InputError("is not a file (a YAML file was expected here)",
                      Location{path.string(), std::nullopt, {}});
   const std::string text = io::readFileBytes(path, "YAML file", kMaxYamlBytes);

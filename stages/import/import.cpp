@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/error.hpp"
 #include "stages/import/text_table.hpp"
 
@@ -29,7 +30,7 @@ void requireFile(const fs::path& file) {
 /// not given.
 void expandProfileFolder(ImportRequest& r) {
   fs::path dir;
-  if (r.inputs.size() == 1 && fs::is_directory(r.inputs.front())) {
+  if (r.inputs.size() == 1 && isDirectory(r.inputs.front())) {
     dir = r.inputs.front();
     r.inputs.clear();
     for (const auto& entry : fs::directory_iterator(dir)) {
@@ -47,11 +48,11 @@ void expandProfileFolder(ImportRequest& r) {
   }
   if (!r.profile_poses)
     for (const char* name : {"RobPoses.rob", "robpose.txt"})
-      if (fs::is_regular_file(dir / name)) {
+      if (isRegularFile(dir / name)) {
         r.profile_poses = dir / name;
         break;
       }
-  if (!r.motion.hand_eye && fs::is_regular_file(dir / "calibration.sec"))
+  if (!r.motion.hand_eye && isRegularFile(dir / "calibration.sec"))
     r.motion.hand_eye = dir / "calibration.sec";
 }
 

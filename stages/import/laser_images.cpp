@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/yaml_io.hpp"
@@ -76,7 +77,7 @@ void writeYaml(const fs::path& file, const std::string& text, std::vector<fs::pa
 std::vector<Pose> readFramePoses(const std::vector<fs::path>& frames,
                                  const std::optional<fs::path>& poses,
                                  std::vector<fs::path>& files_read) {
-  if (poses && fs::is_regular_file(*poses)) {
+  if (poses && isRegularFile(*poses)) {
     std::vector<Pose> list = readPoseList(*poses);
     if (list.size() != frames.size())
       throw InputError("holds " + std::to_string(list.size()) + " poses but " +
@@ -86,13 +87,13 @@ std::vector<Pose> readFramePoses(const std::vector<fs::path>& frames,
     files_read.push_back(*poses);
     return list;
   }
-  if (poses && !fs::is_directory(*poses))
+  if (poses && !isDirectory(*poses))
     throw InputError("file does not exist", Location{poses->string(), {}, {}});
   std::vector<Pose> out;
   for (const auto& frame : frames) {
     const std::string number = frameNumber(frame);
     const fs::path file = framePoseFile(frame, poses);
-    if (number.empty() || !fs::is_regular_file(file))
+    if (number.empty() || !isRegularFile(file))
       throw InputError("no robot pose for this frame: expected " + file.string() +
                            " (or give --poses: a folder of poseNNNN.txt files or one pose list)",
                        Location{frame.string(), {}, {}});
@@ -248,7 +249,7 @@ LaserCalibrationReport calibrateFrames(std::vector<fs::path> frames,
   // The hand-eye when there are robot poses: asked for (--poses), or pose files beside the frames
   // (then every frame needs one).
   bool any_pose = options.poses.has_value();
-  for (const auto& f : frames) any_pose = any_pose || fs::is_regular_file(framePoseFile(f, {}));
+  for (const auto& f : frames) any_pose = any_pose || isRegularFile(framePoseFile(f, {}));
   if (any_pose) {
     std::vector<fs::path> pose_files;
     report.hand_eye =

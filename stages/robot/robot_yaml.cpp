@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/yaml_io.hpp"
 #include "stages/robot/convex_mesh.hpp"
 #include "stages/robot/urdf_chain.hpp"
@@ -197,7 +198,7 @@ RobotModel loadRobot(const fs::path& robot_yaml) {
   d.T_tip_tcp = parsed.extra.T_tip_tcp;
   d.tool_shapes = parsed.extra.tool_shapes;
   if (parsed.tool_mesh) {
-    if (!fs::is_regular_file(*parsed.tool_mesh))
+    if (!isRegularFile(*parsed.tool_mesh))
       throw InputError("tool mesh " + parsed.tool_mesh->string() + " does not exist",
                        *parsed.tool_mesh_at);
     d.tool_shapes.push_back({readConvexMesh(*parsed.tool_mesh), Pose::Identity()});

@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/io/file_bytes.hpp"
 #include "stages/robot/convex_mesh.hpp"
@@ -83,7 +84,7 @@ std::optional<int> lineOf(const std::string& text, const std::string& element,
 class UrdfReader {
  public:
   explicit UrdfReader(const fs::path& urdf) : urdf_(urdf) {
-    if (!fs::is_regular_file(urdf)) fail("URDF file does not exist");
+    if (!isRegularFile(urdf)) fail("URDF file does not exist");
     // The bytes checked before liburdfdom (TinyXML) sees them.
     text_ = io::readFileBytes(urdf, "URDF file", kMaxUrdfBytes);
     int line = 1;
@@ -282,7 +283,7 @@ class UrdfReader {
     if (name.rfind("file://", 0) == 0) name = name.substr(7);
     fs::path path(name);
     if (path.is_relative()) path = urdf_.parent_path() / path;
-    if (!fs::is_regular_file(path))
+    if (!isRegularFile(path))
       fail("mesh " + mesh.filename + " does not exist (looked for " + path.string() + ")", key,
            lineOf(text_, "link", link));
     try {

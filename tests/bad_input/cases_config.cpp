@@ -55,6 +55,9 @@ CELLMAP_BAD_INPUTS(config) {
       configCase("too_large", kHead + "#" + std::string(9u << 20, ' ') + "\n",
                  {"run.yaml", "at most 8388608 bytes"}),
       configCase("not_a_map", "- stage: profiles.load\n", {"run.yaml", "must be a map"}),
+      configCase("dataset_name_too_long",
+                 "dataset: " + std::string(300, 'd') + "\n" + kHead.substr(12),
+                 {"run.yaml", "dataset"}),
       configCase("syntax_error", "dataset: ds\nstages: [\n", {"run.yaml", "not valid YAML"}),
       // map.octomap: keys that size the work.
       octomapCase("threads_two_billion", "    threads: 2000000000\n",

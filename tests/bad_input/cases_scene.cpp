@@ -54,6 +54,13 @@ CELLMAP_BAD_INPUTS(scene) {
                 "seed: 20261213\nx: " + std::string(300, '[') + std::string(300, ']'),
                 {"nest deeper than 64"}),
       sceneCase("unknown_key", "seed: 20261213", "seed: 20261213\nmax_ray: 5", {"max_ray"}),
+      // A name longer than the file system allows (ENAMETOOLONG): "does not exist", not a throw
+      // of std::filesystem (the scene fuzzer found it).
+      sceneCase("process_path_name_too_long",
+                "process_path: ", "process_path: " + std::string(300, 'f') + "/",
+                {"process_path", "file does not exist"}),
+      sceneCase("mesh_name_too_long", "file: ", "file: " + std::string(300, 'm') + "/",
+                {"mesh file does not exist"}),
   };
 }
 

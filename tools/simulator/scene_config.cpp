@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/units.hpp"
 #include "pipeline/yaml_io.hpp"
 
@@ -33,7 +34,7 @@ MeshEntry parseMesh(const YamlNode& node, const std::string& name, const fs::pat
   mesh.name = name;
   const YamlNode file = node["file"];
   mesh.file = resolve(base, file);
-  if (!fs::is_regular_file(mesh.file)) file.fail("mesh file does not exist: " + mesh.file.string());
+  if (!isRegularFile(mesh.file)) file.fail("mesh file does not exist: " + mesh.file.string());
   if (node.has("units")) {
     const auto scale = unitScale(node["units"].asString(), Quantity::Length);
     if (!scale) node["units"].fail("expected a length unit (" + unitNames(Quantity::Length) + ")");
@@ -220,7 +221,7 @@ SceneConfig loadSceneConfig(const fs::path& scene_yaml) {
     if (p.has("nominal_pose")) part.T_world_part_nominal = p["nominal_pose"].asPose();
     if (p.has("process_path")) {
       part.process_path = resolve(base, p["process_path"]);
-      if (!fs::is_regular_file(part.process_path))
+      if (!isRegularFile(part.process_path))
         p["process_path"].fail("file does not exist: " + part.process_path.string());
     }
     scene.part = part;
