@@ -1,7 +1,9 @@
 # The default pipeline: the shipped simulated scan of a box on a EUR pallet (datasets/box_on_pallet,
-# the seed paper's experiment) -> a world-frame cloud -> an OctoMap at the paper's 3.2 mm -> the
-# box localized against its CAD mesh -> the Multimap around the paper's first test case -> that
-# path checked for the shipped robot (cellmap_arm: reach, collisions, self-collision).
+# the seed paper's experiment) -> a world-frame cloud, its stray returns removed -> an OctoMap at
+# the paper's 3.2 mm -> the box localized against its CAD mesh -> the Multimap around the paper's
+# first test case -> that path checked for the shipped robot (cellmap_arm: reach, collisions,
+# self-collision): the run's verdict. config/paper_case1.yaml is the paper's experiment exactly
+# (the stray returns kept: its path check fails).
 # tools/run.sh runs it; outputs go to out/default/. Keys: `cellmap stages`; format: config/README.md.
 name: default
 dataset: ../datasets/box_on_pallet
@@ -18,6 +20,13 @@ stages:
   # One point per millimetre voxel: the map is 3.2 mm, finer points add rays but no detail.
   - stage: filter.voxel_grid
     leaf_size: 1 mm
+
+  # The recording's stray returns (the sensor's multiple reflections, 0.2 % of the points):
+  # isolated points in free space. Kept, each becomes an occupied voxel that the Multimap, which
+  # loses no occupied space, turns into a 25.6 mm one beside the path, and the torch collides.
+  - stage: filter.statistical_outlier
+    mean_k: 20
+    stddev_mul: 3.0
 
   # Free space carved along each profile's true rays.
   - stage: map.octomap
@@ -47,6 +56,7 @@ stages:
   - stage: export.multimap
 
   # Is the path feasible for the shipped robot? Tool poses every 1 mm along it (torch down),
-  # IK, and each state against the Multimap and itself -> path_check.json (warnings if not).
+  # IK, and each state against the Multimap and itself -> path_check.json and the run's verdict
+  # (report.json `verdict`, the last line, exit code 5 if not).
   - stage: plan.check_path
     robot: ../datasets/robots/cellmap_arm/robot.yaml

@@ -1,3 +1,4 @@
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/runner.hpp"
 
 #include <spdlog/spdlog.h>
@@ -33,6 +34,11 @@ void StageContext::warn(const std::string& message) {
   warnings_.push_back(message);
 }
 
+void StageContext::judge(bool pass, const std::string& summary) {
+  if (!pass) warn(summary);
+  judgements_.push_back({pass, summary});
+}
+
 void PipelineConfig::visit(FieldVisitor& v) {
   v.path("dataset", dataset, "the dataset folder the stages read (format: datasets/README.md)");
   v.path("output", output, "the folder outputs and report.json go to; default out/<config name>");
@@ -40,9 +46,9 @@ void PipelineConfig::visit(FieldVisitor& v) {
 }
 
 void PipelineConfig::check(ConfigCheck& c) const {
-  c.require(dataset.empty() || fs::is_directory(dataset), "dataset",
+  c.require(dataset.empty() || isDirectory(dataset), "dataset",
             "no such folder: " + dataset.string());
-  c.require(output.empty() || !fs::exists(output) || fs::is_directory(output), "output",
+  c.require(output.empty() || !pathExists(output) || isDirectory(output), "output",
             "is a file, not a folder: " + output.string());
 }
 
@@ -179,7 +185,7 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   plan.dataset = top.dataset;
   plan.name = top.name.empty() ? config_file.stem().string() : top.name;
   plan.output = output ? fs::absolute(*output).lexically_normal() : top.output;
-  if (output && fs::exists(plan.output) && !fs::is_directory(plan.output))
+  if (output && pathExists(plan.output) && !isDirectory(plan.output))
     throw ConfigError("is a file, not a folder",
                       Location{"--output " + output->string(), std::nullopt, "output"});
   if (plan.output.empty())
@@ -229,6 +235,18 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
   return plan;
 }
 
+const char* verdictName(Verdict v) {
+  switch (v) {
+    case Verdict::Pass:
+      return "pass";
+    case Verdict::Fail:
+      return "fail";
+    case Verdict::Unchecked:
+      break;
+  }
+  return "unchecked";
+}
+
 RunResult runPlan(Plan& plan, const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
 
@@ -273,6 +291,7 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
 
   Artifacts artifacts;
   std::vector<std::string> staged;
+  nlohmann::json judgements = nlohmann::json::array();
   for (auto& s : plan.stages) {
     nlohmann::json entry;
     entry["index"] = s.index;
@@ -309,6 +328,8 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     entry["warnings"] = context.warnings();
     entry["stats"] = context.stats();
     entry["files"] = context.outputs();
+    for (const auto& j : context.judgements())
+      judgements.push_back({{"stage", s.label}, {"pass", j.pass}, {"summary", j.summary}});
     entry["status"] = "ok";
     for (const auto& f : context.outputs()) staged.push_back(f);
     report["stages"].push_back(entry);
@@ -321,11 +342,20 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     spdlog::info("{:<22} {:8.3f} s {}", s.name, stage_seconds, counts);
   }
 
-  // Everything succeeded: the report, then the whole folder at once, with its manifest.
+  // Everything succeeded: the verdict and the report, then the whole folder at once, with its
+  // manifest.
   RunResult result;
+  result.verdict = judgements.empty() ? Verdict::Unchecked : Verdict::Pass;
+  for (const auto& j : judgements) {
+    if (!j["pass"].get<bool>()) result.verdict = Verdict::Fail;
+    result.judgements.push_back(j["stage"].get<std::string>() + ": " +
+                                j["summary"].get<std::string>());
+  }
+  report["verdict"] = verdictName(result.verdict);
+  report["judgements"] = judgements;
   try {
     for (const auto& name : staged)
-      if (!fs::exists(staging / name))
+      if (!pathExists(staging / name))
         throw Error("a stage announced the output " + name + " but did not write it");
     report["status"] = "ok";
     report["files"] = staged;

@@ -58,7 +58,18 @@ struct RunOptions {
   bool show_progress = true;  ///< progress on a terminal (never when stderr is not a TTY)
 };
 
+/// What a run's judging stages (StageContext::judge) concluded.
+enum class Verdict {
+  Unchecked,  ///< no stage judged (the config has no plan.check_path)
+  Pass,       ///< every judging stage passed
+  Fail,       ///< at least one did not: exit code 5 (Exit::VerdictFail)
+};
+/// "unchecked", "pass", "fail": report.json's `verdict`.
+[[nodiscard]] const char* verdictName(Verdict v);
+
 struct RunResult {
+  Verdict verdict = Verdict::Unchecked;
+  std::vector<std::string> judgements;  ///< "stage: summary", in stage order
   nlohmann::json report;
   std::filesystem::path report_file;
   std::vector<std::filesystem::path> outputs;  ///< this run's files in the output folder

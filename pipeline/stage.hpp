@@ -38,6 +38,16 @@ class StageContext {
   /// A warning goes to the log and into the report.
   void warn(const std::string& message);
   [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
+  /// A judgement of the run's result (plan.check_path: is the path feasible?): `pass` with a
+  /// one-line summary. The run's verdict (report.json `verdict`, the last line it logs, its exit
+  /// code) is "fail" if any stage judged so, "pass" if every judging stage passed, "unchecked" if
+  /// none judged. A failing judgement also goes into the warnings.
+  void judge(bool pass, const std::string& summary);
+  struct Judgement {
+    bool pass = true;
+    std::string summary;
+  };
+  [[nodiscard]] const std::vector<Judgement>& judgements() const { return judgements_; }
   /// Stage-specific numbers for the report (point counts, nodes per depth, ...).
   [[nodiscard]] nlohmann::json& stats() { return stats_; }
 
@@ -47,6 +57,7 @@ class StageContext {
   std::filesystem::path staging_;
   std::function<void(double)> progress_;
   std::vector<std::string> warnings_;
+  std::vector<Judgement> judgements_;
   std::vector<std::string> outputs_;
   nlohmann::json stats_ = nlohmann::json::object();
 };

@@ -19,6 +19,7 @@ enum class Exit : int {
   BadInput = 2,     ///< a bad config, option or input file (ConfigError, InputError, usage)
   CannotWrite = 3,  ///< an output could not be written: no space, read-only, a folder in use
   Internal = 4,     ///< a bug in cellmap: an error that is none of the above
+  VerdictFail = 5,  ///< `run`: done, every output written, and a check says no (report verdict)
 };
 
 /// Where in an input a problem is: any part may be absent.

@@ -1,5 +1,6 @@
 #include "stages/check/path_check.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -81,12 +82,21 @@ Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
   return {};  // not reached
 }
 
+/// How many steps of at most `step_m` a segment of `length` m takes. A length within 1 nm of a
+/// whole number of steps takes that number: a path read back from a file (path_world.yaml holds
+/// 0.1 nm) samples the same poses as the path it was written from. A double: a huge count is
+/// refused by the caller before it becomes an integer.
+static double segmentSteps(double length, double step_m) {
+  constexpr double kLengthTolerance = 1e-9;  // m
+  return std::ceil(std::max(0.0, length - kLengthTolerance) / step_m);
+}
+
 double countPathPoses(const ProcessPath& path, double step_m) {
   const auto& w = path.waypoints;
   if (w.size() <= 1) return static_cast<double>(w.size());
   double count = 1.0;
   for (std::size_t s = 0; s + 1 < w.size(); ++s)
-    count += std::ceil((w[s + 1].position - w[s].position).norm() / step_m - 1e-9);
+    count += segmentSteps((w[s + 1].position - w[s].position).norm(), step_m);
   return count;
 }
 
@@ -120,7 +130,7 @@ std::vector<std::pair<std::size_t, Pose>> samplePath(const ProcessPath& path,
     const Waypoint& a = w[s];
     const Waypoint& b = w[s + 1];
     const double length = (b.position - a.position).norm();
-    const auto n = static_cast<std::size_t>(std::ceil(length / options.step_m - 1e-9));
+    const auto n = static_cast<std::size_t>(segmentSteps(length, options.step_m));
     // Each segment after the first starts at the previous one's end, which is already checked.
     for (std::size_t i = s == 0 ? 0 : 1; i <= n; ++i) {
       const double t = n == 0 ? 1.0 : static_cast<double>(i) / static_cast<double>(n);

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <string_view>
@@ -456,15 +457,21 @@ Request prepareRequest(double res, const ProcessPath& path, const MultimapConfig
   return r;
 }
 
-// Whether some of the path (radius 0) touches the box.
-bool pathTouches(const ProcessPath& path, const AlignedBox& box) {
+// Whether the path's capsules of `radius` reach the box (some segment within radius of it).
+bool pathReaches(const ProcessPath& path, const AlignedBox& box, double radius) {
   if (box.isEmpty()) return false;
   const auto& w = path.waypoints;
   for (std::size_t s = 0; s < w.size(); ++s) {
     const Eigen::Vector3d& a = w[s == 0 ? 0 : s - 1].position;
-    if (segmentBoxDistanceSquared(a, w[s].position, box.min(), box.max()) == 0.0) return true;
+    if (segmentBoxDistanceSquared(a, w[s].position, box.min(), box.max()) <= radius * radius)
+      return true;
   }
   return false;
+}
+
+// The radius of the path's outermost area: a path counts as inside the map when that reaches it.
+double outermostRadius(const MultimapConfig& config) {
+  return config.radii_m.empty() ? 0.0 : config.radii_m.back();
 }
 
 // A path outside the map's known space: an error, or (allow_path_outside_map) a warning and no
@@ -473,10 +480,16 @@ void pathOutside(Request& r, const AlignedBox& known, const MultimapConfig& conf
   const std::string where = known.isEmpty() ? std::string("the map is empty")
                                             : "the map's known space spans " + str(known.min()) +
                                                   " to " + str(known.max()) + " m";
+  char radius[64];
+  std::snprintf(radius, sizeof radius, "%.6g m", outermostRadius(config));
+  const std::string& name = config.allow_path_outside_map_name;
   if (!config.allow_path_outside_map)
-    pathError("lies entirely outside the map (" + where +
-              "); set allow_path_outside_map to build the map at the outside depth");
-  r.warnings.push_back("the path lies entirely outside the map (" + where +
+    pathError("lies entirely outside the map: no point of it comes within its outermost radius (" +
+              std::string(radius) + ") of the map's known space (" + where + "); " +
+              (name.rfind("--", 0) == 0 ? "give " : "set ") + name +
+              " to build the map at the outside depth");
+  r.warnings.push_back("the path lies entirely outside the map: no point of it comes within " +
+                       std::string(radius) + " of the map's known space (" + where +
                        "); the Multimap is the map at depth " + std::to_string(r.plan.d_out));
   r.areas.clear();
 }
@@ -488,17 +501,18 @@ Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConf
   const double res = source.getResolution();
   Request request = prepareRequest(res, path, config);
 
-  // A path is outside the map when none of it (radius 0) touches the known bounding box. The
-  // exact box can cost a descent over a whole face of the tree; a box known to a tolerance decides
-  // unless the path passes within the tolerance outside the map.
+  // A path is outside the map when its outermost areas nowhere reach the known bounding box.
+  // The exact box can cost a descent over a whole face of the tree; a box known to a tolerance
+  // decides unless the areas end within the tolerance outside the map.
   const double tolerance = voxelSizeAtDepth(res, kTreeDepth - 4);
+  const double radius = outermostRadius(config);
   AlignedBox known = knownBoundingBox(source, tolerance);
-  bool inside = pathTouches(path, known);
+  bool inside = pathReaches(path, known, radius);
   if (!inside && !known.isEmpty()) {
     const Eigen::Vector3d grow = Eigen::Vector3d::Constant(tolerance);
-    if (pathTouches(path, AlignedBox(known.min() - grow, known.max() + grow))) {
+    if (pathReaches(path, AlignedBox(known.min() - grow, known.max() + grow), radius)) {
       known = knownBoundingBox(source);
-      inside = pathTouches(path, known);
+      inside = pathReaches(path, known, radius);
     }
   }
   if (!inside) pathOutside(request, known, config);
@@ -533,7 +547,7 @@ Multimap buildFromBinary(std::string_view data, double resolution_m, const Proce
   };
   AlignedBox known;
   Multimap result = pass(request.areas, known);
-  if (!pathTouches(path, known)) {  // the exact known box: no second look needed
+  if (!pathReaches(path, known, outermostRadius(config))) {  // the exact box: no second look
     pathOutside(request, known, config);
     result = pass(request.areas, known);
   }

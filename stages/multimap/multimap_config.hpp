@@ -1,6 +1,7 @@
 #pragma once
 /// The parameters of one Multimap request (SI units), validated with errors naming the key.
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "stages/multimap/area.hpp"
@@ -29,9 +30,12 @@ struct MultimapConfig {
   AreaTest area_test = AreaTest::Intersects;
   /// What cut leaves say about unknown space (key "unknown").
   UnknownPolicy unknown = UnknownPolicy::Keep;
-  /// A path entirely outside the map's bounding box is an error unless this is set; then the
-  /// result is the map at d_out with a warning (key "allow_path_outside_map").
+  /// A path whose areas (its capsules of the outermost radius) nowhere reach the map's known
+  /// bounding box is an error unless this is set; then the result is the map at d_out with a
+  /// warning (key "allow_path_outside_map").
   bool allow_path_outside_map = false;
+  /// How the error names that switch: the config key, or a command's option (`--allow-outside`).
+  std::string allow_path_outside_map_name = "allow_path_outside_map";
 
   /// Throws ConfigError naming the key and the rule.
   void validate() const;

@@ -34,3 +34,8 @@ set_tests_properties(cli.render_model_needs_pose PROPERTIES PASS_REGULAR_EXPRESS
 cellmap_test(test_localize_cli SOURCES test_localize_cli.cpp)
 target_compile_definitions(test_localize_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_localize_cli cellmap)
+
+# `cellmap run` of the shipped configs: the verdict, its last line and its exit code.
+cellmap_test(test_run_cli SOURCES test_run_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(test_run_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_run_cli cellmap)

@@ -254,7 +254,7 @@ TEST(DefaultConfig, IsValid) {
   Registry registry;
   registerAllStages(registry);
   const Plan plan = loadPlan(registry, test::sourceDir() / "config" / "default.yaml");
-  ASSERT_EQ(plan.stages.size(), 11u);
+  ASSERT_EQ(plan.stages.size(), 12u);
   EXPECT_TRUE(fs::exists(plan.dataset / "dataset.yaml")) << plan.dataset;
   EXPECT_EQ(plan.output, (test::sourceDir() / "out" / "default").lexically_normal());
 }

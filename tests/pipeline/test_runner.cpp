@@ -74,8 +74,29 @@ class WriteStage final : public Stage {
   Config config_;
 };
 
+/// Judges the cloud: passes if it holds at least `min_points`.
+class JudgeStage final : public Stage {
+ public:
+  struct Config {
+    int min_points = 1;
+    void visit(FieldVisitor& v) {
+      v.integer("min_points", min_points, "points needed to pass", Range::atLeast(0));
+    }
+  };
+  explicit JudgeStage(Config c) : config_(c) {}
+  std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
+  std::vector<Port> outputs() const override { return {}; }
+  void run(StageContext& ctx) override {
+    const auto n = ctx.artifacts().get<SensorCloud>("cloud").size();
+    ctx.judge(static_cast<int>(n) >= config_.min_points,
+              std::to_string(n) + " points, " + std::to_string(config_.min_points) + " needed");
+  }
+  Config config_;
+};
+
 Registry testRegistry() {
   Registry r;
+  r.add(stageInfo<JudgeStage>("test.judge", "judges the point count"));
   r.add(stageInfo<SourceStage>("test.source", "makes points"));
   r.add(stageInfo<HalveStage>("test.halve", "keeps every other point"));
   r.add(stageInfo<WriteStage>("test.write", "writes a count"));
@@ -133,6 +154,47 @@ TEST_F(Runner, RunsStagesInOrderAndWritesOutputsAndReport) {
   EXPECT_TRUE(fs::exists(dir_ / ".out.lock"));
 }
 
+TEST_F(Runner, VerdictIsUncheckedPassOrFailFromTheJudgingStages) {
+  {
+    Plan plan = loadPlan(registry_, config(kPipeline));
+    const RunResult r = runPlan(plan, RunOptions{false});
+    EXPECT_EQ(r.verdict, Verdict::Unchecked);
+    EXPECT_EQ(r.report["verdict"], "unchecked");
+    EXPECT_TRUE(r.report["judgements"].empty());
+  }
+  const std::string judged = std::string(kPipeline) +
+                             "  - stage: test.judge\n    min_points: 3\n"
+                             "  - stage: test.judge\n    min_points: 5\n";
+  {
+    Plan plan = loadPlan(registry_, config(judged));
+    const RunResult r = runPlan(plan, RunOptions{false});
+    EXPECT_EQ(r.verdict, Verdict::Pass);
+    EXPECT_EQ(r.report["verdict"], "pass");
+    ASSERT_EQ(r.report["judgements"].size(), 2u);
+    EXPECT_EQ(r.report["judgements"][1]["stage"], "stages[4] (test.judge)");
+    EXPECT_EQ(r.report["judgements"][1]["pass"], true);
+    EXPECT_EQ(r.report["judgements"][1]["summary"], "5 points, 5 needed");
+    EXPECT_TRUE(r.report["stages"][4]["warnings"].empty());
+    const auto written = nlohmann::json::parse(test::readFile(dir_ / "out/report.json"));
+    EXPECT_EQ(written["verdict"], "pass");
+  }
+  {
+    // One failing judgement makes the verdict fail; the outputs are still written, and the
+    // failure is a warning of its stage.
+    Plan plan = loadPlan(registry_, config(judged), {"stages[4].min_points=6"});
+    const RunResult r = runPlan(plan, RunOptions{false});
+    EXPECT_EQ(r.verdict, Verdict::Fail);
+    EXPECT_EQ(r.report["verdict"], "fail");
+    EXPECT_EQ(r.report["status"], "ok");
+    ASSERT_EQ(r.judgements.size(), 2u);
+    EXPECT_EQ(r.judgements[1], "stages[4] (test.judge): 5 points, 6 needed");
+    EXPECT_EQ(r.report["stages"][4]["warnings"][0], "5 points, 6 needed");
+    EXPECT_EQ(test::readFile(dir_ / "out/count.txt"), "5");
+    const auto written = nlohmann::json::parse(test::readFile(dir_ / "out/report.json"));
+    EXPECT_EQ(written["verdict"], "fail");
+  }
+}
+
 TEST_F(Runner, SetOverridesByStageNameAndIndex) {
   Plan plan =
       loadPlan(registry_, config(kPipeline), {"test.source.points=40", "stages[2].file=n.txt"});
@@ -167,7 +229,7 @@ TEST_F(Runner, MisspeltKeyFailsWithFileLineAndWritesNothing) {
 TEST_F(Runner, UnknownStageListsTheStages) {
   const std::string msg = planError("stages:\n  - stage: test.sauce\n");
   EXPECT_THAT(msg, HasSubstr("stages[0].stage: unknown stage 'test.sauce'"));
-  EXPECT_THAT(msg, HasSubstr("test.halve, test.source, test.write"));
+  EXPECT_THAT(msg, HasSubstr("test.halve, test.judge, test.source, test.write"));
   EXPECT_THAT(msg, HasSubstr("pipe.yaml:2"));
 }
 

@@ -117,6 +117,20 @@ int runPipeline(const fs::path& config, const std::vector<std::string>& sets,
   for (const auto& f : result.outputs) spdlog::info("wrote {}", f.string());
   spdlog::info("wrote {} ({:.2f} s in all)", result.report_file.string(),
                result.report["seconds"].get<double>());
+  // The last line says whether the result is fit for use, as far as the config's checks tell.
+  std::string why;
+  for (const auto& j : result.judgements) why += (why.empty() ? "" : "; ") + j;
+  switch (result.verdict) {
+    case cellmap::Verdict::Fail:
+      spdlog::warn("verdict: fail ({}); exit code 5", why);
+      return static_cast<int>(cellmap::Exit::VerdictFail);
+    case cellmap::Verdict::Pass:
+      spdlog::info("verdict: pass ({})", why);
+      break;
+    case cellmap::Verdict::Unchecked:
+      spdlog::info("verdict: unchecked (no stage of this config checks the result)");
+      break;
+  }
   return 0;
 }
 
@@ -166,6 +180,7 @@ int multimapCommand(const MultimapArgs& a) {
   config.unknown = a.unknown == "occupied" ? cellmap::multimap::UnknownPolicy::Occupied
                                            : cellmap::multimap::UnknownPolicy::Keep;
   config.allow_path_outside_map = a.allow_outside;
+  config.allow_path_outside_map_name = "--allow-outside";
   try {
     config.validate();
   } catch (const cellmap::ConfigError& e) {

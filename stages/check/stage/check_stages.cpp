@@ -1,6 +1,7 @@
 #include "stages/check/stage/check_stages.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/units.hpp"
@@ -208,15 +209,26 @@ class CheckPathStage final : public Stage {
          {"first_unreachable", "first_colliding", "first_self_colliding", "first_joint_jumps"})
       stats.erase(key);
     ctx.stats() = stats;
+    const std::string map_name = config_.map == "source"     ? "the map"
+                                 : config_.map == "multimap" ? "the Multimap"
+                                                             : "the Multimap '" + config_.map + "'";
     if (!result.ok()) {
       const std::string message =
-          "the path is not feasible for " + robot.name() + ": of " + std::to_string(result.poses) +
-          " tool poses, " + std::to_string(result.unreachable) + " unreachable, " +
-          std::to_string(result.colliding) + " colliding with the map, " +
+          "the path is not feasible for " + robot.name() + " on " + map_name + ": of " +
+          std::to_string(result.poses) + " tool poses, " + std::to_string(result.unreachable) +
+          " unreachable, " + std::to_string(result.colliding) + " colliding with the map, " +
           std::to_string(result.self_colliding) + " self-colliding, " +
           std::to_string(result.jumps) + " joint jumps (" + config_.file + ")";
       if (config_.on_failure == "stop") throw Error(message);
-      ctx.warn(message);
+      ctx.judge(false, message);
+    } else {
+      char clearance[64] = "";
+      if (result.min_clearance_m)
+        std::snprintf(clearance, sizeof clearance, ", %.1f mm clearance",
+                      *result.min_clearance_m * 1e3);
+      ctx.judge(true, "the path is feasible for " + robot.name() + " on " + map_name + ": " +
+                          std::to_string(result.poses) + " tool poses reachable and free" +
+                          clearance + " (" + config_.file + ")");
     }
   }
 

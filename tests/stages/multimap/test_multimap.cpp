@@ -234,9 +234,35 @@ TEST(Multimap, PathChecks) {
   EXPECT_EQ(key_of(pathOf({{1, 1, 1}, {2, 2, 2}}), config), "");
   EXPECT_EQ(key_of(pathOf({{-5, 1, 1}, {9, 1, 1}}), config), "");  // crosses the map
   EXPECT_EQ(key_of(pathOf({{10, 10, 10}, {12, 10, 10}}), config), "path");
-  // Within the coarse tolerance of the box but outside it, and just touching it.
-  EXPECT_EQ(key_of(pathOf({{4.001, 1, 1}, {6, 1, 1}}), config), "path");
+  // Outside the known box but within the outermost radius (0.5) of it: its areas reach the map,
+  // the path is inside (a seam 1 mm above a part's top); beyond the radius it is outside. Both
+  // within the coarse tolerance, so the exact box decides.
+  EXPECT_EQ(key_of(pathOf({{4.001, 1, 1}, {6, 1, 1}}), config), "");
+  EXPECT_EQ(key_of(pathOf({{4.499, 1, 1}, {6, 1, 1}}), config), "");
+  EXPECT_EQ(key_of(pathOf({{4.501, 1, 1}, {6, 1, 1}}), config), "path");
   EXPECT_EQ(key_of(pathOf({{4, 1, 1}, {6, 1, 1}}), config), "");
+  {
+    const Multimap above = build(*tree, pathOf({{1, 1, 4.001}, {3, 1, 4.001}}), config);
+    EXPECT_TRUE(above.warnings.empty());
+    ASSERT_EQ(above.areas.size(), 1u);
+  }
+  // The refusal says why and names the switch as the caller calls it.
+  const auto message_of = [&](const MultimapConfig& c) -> std::string {
+    try {
+      (void)build(*tree, pathOf({{10, 10, 10}, {12, 10, 10}}), c);
+    } catch (const ConfigError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(message_of(config).find("no point of it comes within its outermost radius (0.5 m)"),
+            std::string::npos)
+      << message_of(config);
+  EXPECT_NE(message_of(config).find("; set allow_path_outside_map to build"), std::string::npos);
+  MultimapConfig cli = config;
+  cli.allow_path_outside_map_name = "--allow-outside";
+  EXPECT_NE(message_of(cli).find("; give --allow-outside to build"), std::string::npos)
+      << message_of(cli);
   config.min_voxel_m = -1.0;
   EXPECT_EQ(key_of(pathOf({{1, 1, 1}}), config), "min_voxel");
 

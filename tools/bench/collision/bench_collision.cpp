@@ -30,7 +30,7 @@
 // collisions of ours split by where the obstacle it found lies (inside / outside the innermost
 // area), and two ratios of total time: FCL-full (per shape) / this row, and the same engine on
 // the full map / this row (for FCLb on M1: FCL's broadphase on the full map against FCL's
-// broadphase on Multimap 1). Without --map the map is built as config/default.yaml builds it
+// broadphase on Multimap 1). Without --map the map is built as config/paper_case1.yaml builds it
 // (datasets/box_on_pallet, 3.2 mm). Release build only.
 #include <algorithm>
 #include <chrono>
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
           : cellmap::readOctree(args.map);
   std::printf(
       "map %s: res %.4f m, %zu nodes (%.1f s to get it)\n",
-      args.map.empty() ? "box_on_pallet as config/default.yaml builds it" : args.map.c_str(),
+      args.map.empty() ? "box_on_pallet as config/paper_case1.yaml builds it" : args.map.c_str(),
       source->getResolution(), source->size(), seconds(t0));
 
   const std::string paths_dir = std::string(CELLMAP_SOURCE_DIR) + "/datasets/box_on_pallet/paths/";

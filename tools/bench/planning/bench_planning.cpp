@@ -27,7 +27,7 @@
 // along the path starts (kinematics and self-collision only); each map's plan takes the first
 // whose samples are all free on that map (within the planning time). OMPL is seeded once
 // (--seed); each run of the same request then draws other samples. Without --map the map is built
-// as config/default.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a temporary
+// as config/paper_case1.yaml builds it (datasets/box_on_pallet, 3.2 mm) and written to a temporary
 // .bt (or --write-map's) to be read back; --remove-outliers drops the recording's stray returns
 // first (a radius outlier filter, 5 mm / 3 neighbours, after the voxel grid): the default map
 // keeps them, and a few lie on the paths. Preprocessing: the median of 3 reads, plus the Multimap
@@ -216,7 +216,7 @@ int main(int argc, char** argv) {
     }
     built->writeBinaryConst(map_file.string());
     std::printf(
-        "map: box_on_pallet as config/default.yaml builds it%s, %zu nodes (%.1f s), as %s\n",
+        "map: box_on_pallet as config/paper_case1.yaml builds it%s, %zu nodes (%.1f s), as %s\n",
         args.remove_outliers ? " (+ radius outlier removal)" : "", built->size(), secondsSince(t0),
         map_file.c_str());
   }

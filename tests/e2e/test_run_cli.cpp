@@ -1,0 +1,88 @@
+// `cellmap run` of the shipped configs as a user runs it: config/default.yaml ends with the
+// verdict "pass" (the shipped arm follows case 1 on its Multimap, exit 0); the paper's exact
+// experiment, config/paper_case1.yaml, keeps the recording's stray returns and ends with
+// "fail" (exit 5): the torch hits voxels that stray returns made occupied.
+// `cellmap check --path` on the run's own world path samples the same poses as plan.check_path.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/support/cli_run.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+std::string lastLine(const std::string& out) {
+  auto end = out.find_last_not_of('\n');
+  if (end == std::string::npos) return "";
+  const auto start = out.rfind('\n', end);
+  return out.substr(start == std::string::npos ? 0 : start + 1,
+                    end - (start == std::string::npos ? 0 : start + 1) + 1);
+}
+
+nlohmann::json readJson(const fs::path& file) {
+  return nlohmann::json::parse(test::readFile(file));
+}
+
+TEST(RunCli, DefaultConfigPassesItsPathCheck) {
+  const test::TempDir dir;
+  const fs::path out = dir.path() / "default";
+  const auto run = test::cellmapCli("run " + (test::sourceDir() / "config/default.yaml").string() +
+                                    " -o " + out.string());
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_THAT(lastLine(run.out), HasSubstr("verdict: pass (stages[11] (plan.check_path): the "
+                                           "path is feasible for cellmap_arm on the Multimap: 341 "
+                                           "tool poses reachable and free"));
+  const auto report = readJson(out / "report.json");
+  EXPECT_EQ(report["verdict"], "pass");
+  const auto check = readJson(out / "path_check.json");
+  EXPECT_EQ(check["poses"], 341);
+  EXPECT_EQ(check["colliding"], 0);
+  EXPECT_EQ(check["unreachable"], 0);
+  // Not by a hair: the torch clears the Multimap's voxels by more than a centimetre.
+  EXPECT_GT(check["min_clearance_m"].get<double>(), 0.010);
+  std::cout << "default run: 341 poses free, clearance " << check["min_clearance_m"] << " m\n";
+
+  // The same path read back from path_world.yaml, the same step: the same 341 poses.
+  const auto again =
+      test::cellmapCli("check " + (out / "multimap.bt").string() + " --robot " +
+                       (test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml").string() +
+                       " --path " + (out / "path_world.yaml").string() + " --step 1mm --json");
+  ASSERT_EQ(again.code, 0) << again.out;
+  const auto j = nlohmann::json::parse(again.out.substr(again.out.find('{')));
+  EXPECT_EQ(j["poses"], 341);
+  EXPECT_EQ(j["colliding"], 0);
+}
+
+TEST(RunCli, PaperExperimentFailsItsPathCheckWithExitCode5) {
+  const test::TempDir dir;
+  const fs::path out = dir.path() / "paper";
+  const auto run =
+      test::cellmapCli("run " + (test::sourceDir() / "config/paper_case1.yaml").string() +
+                       " --quiet -o " + out.string());
+  ASSERT_EQ(run.code, 5) << run.out;
+  // --quiet keeps warnings: the stage's and the failing verdict, the last line.
+  EXPECT_THAT(lastLine(run.out),
+              HasSubstr("verdict: fail (stages[10] (plan.check_path): the path "
+                        "is not feasible for cellmap_arm on the Multimap: of 341 "
+                        "tool poses, 0 unreachable, "));
+  EXPECT_THAT(lastLine(run.out), HasSubstr("; exit code 5"));
+  // Every output is there: the verdict is an answer, not an error.
+  for (const char* f : {"map.bt", "multimap.bt", "path_check.json", "report.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto report = readJson(out / "report.json");
+  EXPECT_EQ(report["status"], "ok");
+  EXPECT_EQ(report["verdict"], "fail");
+  const auto check = readJson(out / "path_check.json");
+  EXPECT_EQ(check["poses"], 341);
+  EXPECT_GT(check["colliding"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace cellmap
