@@ -178,9 +178,10 @@ class Grid {
 
   static void checkSize(std::size_t pcl_size, std::size_t groups) {
     if (pcl_size != groups)
-      throw Error("voxel grid: pcl::VoxelGrid returned " + std::to_string(pcl_size) +
-                  " points where " + std::to_string(groups) +
-                  " voxels were expected (internal inconsistency)");
+      throw Error("voxel grid: PCL's voxel grid returned " + std::to_string(pcl_size) +
+                      " points where " + std::to_string(groups) +
+                      " voxels were expected: a bug in cellmap, please report it",
+                  {}, Exit::Internal);
   }
 
   const SensorCloud& cloud_;

@@ -23,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <string>
@@ -629,6 +630,30 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
   }
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+std::string describeAmbiguity(const GlobalResult& result, const Pose& written, bool nominal_given) {
+  if (!result.ambiguous) return {};
+  const auto& hs = result.hypotheses;
+  std::size_t chosen = 0;
+  for (std::size_t i = 1; i < hs.size(); ++i)
+    if (translationDistance(hs[i].T_world_part, written) <
+        translationDistance(hs[chosen].T_world_part, written))
+      chosen = i;
+  std::string others;
+  int listed = 0;
+  for (std::size_t i = 0; i < hs.size() && listed < 3; ++i) {
+    if (i == chosen) continue;
+    char other[128];
+    std::snprintf(other, sizeof other, "%s%.1f mm and %.1f deg from it (fitness %.3f)",
+                  listed++ ? ", " : "", translationDistance(hs[i].T_world_part, written) * 1e3,
+                  rotationAngle(hs[i].T_world_part, written) * 180.0 / M_PI, hs[i].fitness);
+    others += other;
+  }
+  return std::string("AMBIGUOUS: wrote ") +
+         (nominal_given ? "the near-best pose nearest the nominal pose (--nominal)"
+                        : "the best-scoring pose (give --nominal to choose by the cell layout)") +
+         (others.empty() ? "" : "; the other poses found lie " + others);
 }
 
 }  // namespace cellmap

@@ -10,6 +10,7 @@
 /// then picks among them. The fine ICP (align() in icp.hpp) is run by the caller from the result.
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
@@ -139,5 +140,12 @@ struct GlobalResult {
                                        const SampledModel& model, const GlobalOptions& options,
                                        std::optional<Pose> nominal = std::nullopt,
                                        const std::vector<Eigen::Vector3d>& scene_origins = {});
+
+/// What an ambiguous result's report says after the pose it wrote: which pose that is (the
+/// near-best nearest the nominal pose, or the best-scoring one without a nominal) and how far (mm,
+/// deg) the other hypotheses lie from it, up to three, best first. The hypothesis nearest `written`
+/// is the one written. Empty when the result is not ambiguous.
+[[nodiscard]] std::string describeAmbiguity(const GlobalResult& result, const Pose& written,
+                                            bool nominal_given);
 
 }  // namespace cellmap

@@ -58,8 +58,8 @@ void addSourceStats(MultimapStats& stats, const OcTree& source, const OcTree& mu
 std::string formatMultimapTable(const MultimapStats& stats) {
   std::ostringstream out;
   char line[200];
-  std::snprintf(line, sizeof line, "%5s  %12s  %12s  %12s  %10s  %12s\n", "depth", "voxel [mm]",
-                "source", "multimap", "reduction", "mm leaves");
+  std::snprintf(line, sizeof line, "%5s  %12s  %14s  %14s  %10s  %15s\n", "depth", "voxel [mm]",
+                "source nodes", "Multimap nodes", "reduction", "Multimap leaves");
   out << line;
   for (const auto& row : stats.per_depth) {
     if (row.source_nodes == 0 && row.multimap_nodes == 0) continue;
@@ -68,13 +68,13 @@ std::string formatMultimapTable(const MultimapStats& stats) {
       std::snprintf(reduction, sizeof reduction, "%.1f %%", row.reduction_percent);
     char source[32] = "-";
     if (stats.has_source) std::snprintf(source, sizeof source, "%zu", row.source_nodes);
-    std::snprintf(line, sizeof line, "%5d  %12.1f  %12s  %12zu  %10s  %12zu\n", row.depth,
+    std::snprintf(line, sizeof line, "%5d  %12.1f  %14s  %14zu  %10s  %15zu\n", row.depth,
                   row.voxel_size_m * 1000.0, source, row.multimap_nodes, reduction,
                   row.multimap_leaves);
     out << line;
   }
   if (stats.has_source) {
-    std::snprintf(line, sizeof line, "%5s  %12s  %12zu  %12zu  %10s  %12zu\n", "all", "",
+    std::snprintf(line, sizeof line, "%5s  %12s  %14zu  %14zu  %10s  %15zu\n", "all", "",
                   stats.source_nodes, stats.multimap_nodes, "", stats.multimap_leaves);
     out << line;
     std::snprintf(line, sizeof line, "memory: source %.2f MB, multimap %.2f MB (%.1f %%)\n",

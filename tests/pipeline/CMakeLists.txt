@@ -2,6 +2,7 @@ cellmap_test(test_pipeline
   SOURCES test_config.cpp test_runner.cpp test_geometry.cpp test_atomic_file.cpp test_process_path.cpp
     test_output_folder.cpp
     test_yaml_io.cpp
+    test_user_messages.cpp
   DEPS cellmap::pipeline GTest::gmock)
 
 # Whole `cellmap run`s killed, run concurrently and run on a full disk (the commit's promises).

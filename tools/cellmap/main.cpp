@@ -379,13 +379,10 @@ int localizeCommand(const LocalizeArgs& a) {
           refined += value;
         }
       std::string verdict;
-      if (pose.global->ambiguous && refined.empty())
-        verdict = ", AMBIGUOUS (the nominal pose, if given, picked)";
-      else if (pose.global->ambiguous)
-        verdict =
-            ", AMBIGUOUS even after the fine stage (scan points it explains from the "
-            "near-best poses: " +
-            refined + "; the nominal pose, if given, picked)";
+      if (pose.global->ambiguous)
+        verdict = ", " +
+                  cellmap::describeAmbiguity(*pose.global, r.T_world_part, nominal.has_value()) +
+                  (refined.empty() ? "" : "; refined, they explain " + refined);
       else if (!refined.empty())
         verdict = ", the near-best refined (" + refined + ") and the best taken";
       std::printf("global search: fitness %.4f, %zu distinct poses%s, %.2f s\n",

@@ -709,7 +709,7 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
   if (path && path->frame == ProcessPath::Frame::Part)
     throw InputError(
         "the process path is in the part frame; move it into the world first "
-        "(ProcessPath::transformed with T_world_part)",
+        "(a localization stage writes it as path_world.yaml)",
         Location{{}, {}, "path"});
 
   // Survey: occupied leaves per depth and the extent of their picture.

@@ -49,7 +49,11 @@ Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
 std::size_t Scene::addMesh(std::string name, const TriangleMesh& mesh, const Pose& T_world_mesh) {
-  if (impl_->committed) throw Error("Scene::addMesh after commit()");
+  if (impl_->committed)
+    throw Error(
+        "a mesh was added to the simulator's scene after it was built: a bug in cellmap, please "
+        "report it",
+        {}, Exit::Internal);
   RTCDevice device = impl_->device.get();
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   check(device, "create a triangle geometry");

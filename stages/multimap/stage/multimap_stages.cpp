@@ -101,7 +101,7 @@ class BuildStage final : public Stage {
     if (path.frame == ProcessPath::Frame::Part)
       throw ConfigError(
           "the process path is in the part frame: it needs the part's pose, which a localization "
-          "stage (localize.*, the Part localization issue) finds; until one runs before "
+          "stage (localize.icp or localize.gicp) finds; until one runs before "
           "multimap.build, give profiles.path a world-frame path (frame: world)",
           Location{{}, std::nullopt, "path"});
     multimap::Multimap m = multimap::build(tree, path, config_.options);

@@ -275,6 +275,33 @@ TEST(Global, ChooseNearBestTakesTheBestOrAmongTheNearBestTheNominal) {
   EXPECT_THROW((void)chooseNearBest({1.0}, poses, options, std::nullopt, ambiguous), Error);
 }
 
+TEST(GlobalAlignment, AnAmbiguousResultSaysWhichPoseWasWrittenAndWhereTheOthersLie) {
+  GlobalResult g;
+  const auto hypothesis = [](double x, double yaw_deg, double fitness) {
+    Hypothesis h;
+    h.T_world_part = Pose::Identity();
+    h.T_world_part.translation() = Eigen::Vector3d(x, 0, 0);
+    h.T_world_part.linear() =
+        Eigen::AngleAxisd(yaw_deg * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    h.fitness = fitness;
+    return h;
+  };
+  g.hypotheses = {hypothesis(0.0, 0.0, 0.91), hypothesis(0.1, 180.0, 0.90),
+                  hypothesis(0.0, 90.0, 0.40)};
+  EXPECT_EQ(describeAmbiguity(g, g.hypotheses[1].T_world_part, true), "");  // not ambiguous
+  g.ambiguous = true;
+  // The written pose is the refined second hypothesis: the others are named relative to it.
+  Pose written = g.hypotheses[1].T_world_part;
+  written.translation().x() += 0.0005;
+  EXPECT_EQ(describeAmbiguity(g, written, true),
+            "AMBIGUOUS: wrote the near-best pose nearest the nominal pose (--nominal); the other "
+            "poses found lie 100.5 mm and 180.0 deg from it (fitness 0.910), 100.5 mm and 90.0 deg "
+            "from it (fitness 0.400)");
+  EXPECT_EQ(describeAmbiguity(g, g.hypotheses[0].T_world_part, false).substr(0, 96),
+            "AMBIGUOUS: wrote the best-scoring pose (give --nominal to choose by the cell layout); "
+            "the other ");
+}
+
 TEST(Global, InvalidInputsAndOptions) {
   const test::TempDir dir;
   const SampledModel model =

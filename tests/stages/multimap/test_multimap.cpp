@@ -339,6 +339,8 @@ TEST(Multimap, TableListsEveryDepthWithNodes) {
   addSourceStats(mm.stats, *tree, *mm.tree);
   const std::string table = formatMultimapTable(mm.stats);
   EXPECT_NE(table.find("reduction"), std::string::npos);
+  EXPECT_NE(table.find("source nodes"), std::string::npos);
+  EXPECT_NE(table.find("Multimap leaves"), std::string::npos);
   EXPECT_NE(table.find("100.0 %"), std::string::npos);  // depths below the cut are gone
   EXPECT_EQ(mm.stats.per_depth[11].multimap_nodes, 0u);
   EXPECT_GT(mm.stats.source_memory_bytes, mm.stats.multimap_memory_bytes);
