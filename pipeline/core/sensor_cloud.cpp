@@ -4,9 +4,34 @@
 
 namespace cellmap {
 
+const char* rayOriginsName(RayOrigins origins) {
+  switch (origins) {
+    case RayOrigins::SensorPoses:
+      return "sensor poses";
+    case RayOrigins::OriginsOnly:
+      return "origins only";
+    case RayOrigins::None:
+      return "none";
+  }
+  return "none";
+}
+
+void requireOrigins(const SensorCloud& cloud, const std::string& stage, const std::string& what,
+                    const std::string& instead) {
+  if (cloud.hasOrigins()) return;
+  std::string passes;
+  for (const auto& p : cloud.passes) passes += (passes.empty() ? "'" : ", '") + p + "'";
+  throw InputError("the cloud (pass " + passes +
+                   ") has no sensor origins (a world cloud imported without them), and " + stage +
+                   " " + what + "; " + instead +
+                   ", or give origins at import (cellmap import cloud: vp_x vp_y vp_z in the "
+                   "file, --trajectory or --origin); origins are never invented");
+}
+
 SensorCloud selectPoints(const SensorCloud& cloud, const std::vector<bool>& keep) {
   SensorCloud out;
   out.passes = cloud.passes;
+  out.origins = cloud.origins;
   out.profiles = cloud.profiles;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!keep[i]) continue;

@@ -20,16 +20,32 @@ struct ProfileInfo {
   [[nodiscard]] Eigen::Vector3d origin() const { return T_world_sensor.translation(); }
 };
 
+/// What a cloud knows about where its rays came from. A merge of passes knows the least any of
+/// them knows.
+enum class RayOrigins {
+  SensorPoses,  ///< every profile's full sensor pose (line-laser passes, a world cloud's
+                ///< trajectory)
+  OriginsOnly,  ///< sensor positions only, orientation unknown (identity): per-point or fixed
+                ///< origins
+  None,         ///< no origins at all: rays are unknown; only stages that cast none may use it
+};
+
+/// "sensor poses", "origins only", "none".
+[[nodiscard]] const char* rayOriginsName(RayOrigins origins);
+
 struct SensorCloud {
-  std::vector<std::string> passes;      ///< pass names
-  std::vector<ProfileInfo> profiles;    ///< every profile that any point refers to
-  std::vector<Eigen::Vector3f> points;  ///< world frame, m
-  std::vector<float> intensity;         ///< empty, or one per point
-  std::vector<std::uint32_t> profile;   ///< per point: index into profiles
+  std::vector<std::string> passes;               ///< pass names
+  RayOrigins origins = RayOrigins::SensorPoses;  ///< what profiles[].T_world_sensor means
+  std::vector<ProfileInfo> profiles;             ///< every profile that any point refers to
+  std::vector<Eigen::Vector3f> points;           ///< world frame, m
+  std::vector<float> intensity;                  ///< empty, or one per point
+  std::vector<std::uint32_t> profile;            ///< per point: index into profiles
 
   [[nodiscard]] std::size_t size() const { return points.size(); }
   [[nodiscard]] bool empty() const { return points.empty(); }
   [[nodiscard]] bool hasIntensity() const { return !intensity.empty(); }
+  /// Whether origin() is where the point's ray started (false: profiles hold identity poses).
+  [[nodiscard]] bool hasOrigins() const { return origins != RayOrigins::None; }
   [[nodiscard]] Eigen::Vector3d origin(std::size_t i) const {
     return profiles[profile[i]].origin();
   }
@@ -48,6 +64,12 @@ struct SensorCloud {
 /// Keeps the points whose flag is set, in order (intensity and profile follow); profiles and
 /// passes are kept as they are.
 [[nodiscard]] SensorCloud selectPoints(const SensorCloud& cloud, const std::vector<bool>& keep);
+
+/// Throws InputError naming `stage` and the passes if the cloud has no ray origins: for stages
+/// that cast rays from them (map.octomap) or read points in their sensor's frame. `what` says what
+/// the stage needs them for; `instead` what the user can do besides giving origins at import.
+void requireOrigins(const SensorCloud& cloud, const std::string& stage, const std::string& what,
+                    const std::string& instead);
 
 /// Throws cellmap::Error if the per-point arrays disagree in length or a profile index is out of
 /// range; an invariant check stages run on their inputs.

@@ -353,14 +353,17 @@ class Body {
 struct Contents {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3d> origins;
+  std::vector<double> extra;  ///< the asked-for extra vertex property, where asked and present
+  std::vector<std::string> vertex_properties;
   std::vector<Eigen::Vector3i> triangles;
   bool has_vertex_element = false;
 };
 
 /// The roles of a vertex property.
-enum Role { kX, kY, kZ, kVpX, kVpY, kVpZ, kNone };
+enum Role { kX, kY, kZ, kVpX, kVpY, kVpZ, kExtra, kNone };
 
-Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
+Contents readPly(std::string_view bytes, const std::string& file, bool faces,
+                 const std::string& extra = {}) {
   const Header h = parseHeader(bytes, file);
   checkCounts(h, bytes.size() - h.body, file);
   std::uint64_t vertex_count = 0;
@@ -374,10 +377,12 @@ Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
       out.has_vertex_element = true;
       std::vector<Role> roles(e.properties.size(), kNone);
       bool found[kNone] = {};
-      static const char* const kNames[] = {"x", "y", "z", "vp_x", "vp_y", "vp_z"};
+      const std::string kNames[] = {"x", "y", "z", "vp_x", "vp_y", "vp_z", extra};
+      for (std::size_t i = 0; i < e.properties.size(); ++i)
+        out.vertex_properties.push_back(e.properties[i].name);
       for (std::size_t i = 0; i < e.properties.size(); ++i)
         for (int r = 0; r < kNone; ++r)
-          if (e.properties[i].name == kNames[r]) {
+          if (!kNames[r].empty() && e.properties[i].name == kNames[r]) {
             if (e.properties[i].list)
               throw InputError("property " + e.properties[i].name +
                                    " of element vertex must be a scalar, not a list",
@@ -392,6 +397,7 @@ Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
       const bool origins = found[kVpX] && found[kVpY] && found[kVpZ];
       out.vertices.reserve(e.count);  // checkCounts: the file holds them
       if (origins) out.origins.reserve(e.count);
+      if (found[kExtra]) out.extra.reserve(e.count);
       for (std::uint64_t k = 0; k < e.count; ++k) {
         body.at(e, k);
         double v[kNone] = {};
@@ -403,6 +409,7 @@ Contents readPly(std::string_view bytes, const std::string& file, bool faces) {
         }
         out.vertices.emplace_back(v[kX], v[kY], v[kZ]);
         if (origins) out.origins.emplace_back(v[kVpX], v[kVpY], v[kVpZ]);
+        if (found[kExtra]) out.extra.push_back(v[kExtra]);
       }
       continue;
     }
@@ -477,14 +484,17 @@ Mesh parsePlyMesh(std::string_view bytes, const std::string& file) {
   return mesh;
 }
 
-PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file) {
-  Contents c = readPly(bytes, file, false);
+PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file,
+                       const std::string& extra_property) {
+  Contents c = readPly(bytes, file, false, extra_property);
   if (!c.has_vertex_element) throw InputError("has no element vertex", Location{file, {}, {}});
-  return {std::move(c.vertices), std::move(c.origins)};
+  return {std::move(c.vertices), std::move(c.origins), std::move(c.extra),
+          std::move(c.vertex_properties)};
 }
 
-PlyCloud readPlyCloud(const std::filesystem::path& file) {
-  return parsePlyCloud(readFileBytes(file, "PLY file", kMaxFileBytes), file.string());
+PlyCloud readPlyCloud(const std::filesystem::path& file, const std::string& extra_property) {
+  return parsePlyCloud(readFileBytes(file, "PLY file", kMaxFileBytes), file.string(),
+                       extra_property);
 }
 
 }  // namespace cellmap::io

@@ -24,13 +24,20 @@ struct PlyCloud {
   /// Every vertex's sensor origin where the element has vp_x vp_y vp_z (as export.cloud writes
   /// them); empty otherwise.
   std::vector<Eigen::Vector3d> origins;
+  /// Every vertex's value of the extra scalar property asked for (e.g. a time), where the
+  /// element has it; empty otherwise.
+  std::vector<double> extra;
+  std::vector<std::string> vertex_properties;  ///< the vertex element's property names, in order
 };
 
 /// The vertices of a PLY file (its faces and other elements, if any, are read and skipped).
 /// Throws InputError naming the file (and the line, for ascii) for everything readMesh() refuses
-/// in a PLY, and if it has no element vertex.
-[[nodiscard]] PlyCloud readPlyCloud(const std::filesystem::path& file);
-[[nodiscard]] PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file);
+/// in a PLY, and if it has no element vertex. `extra_property` names one more vertex property to
+/// read (PlyCloud::extra).
+[[nodiscard]] PlyCloud readPlyCloud(const std::filesystem::path& file,
+                                    const std::string& extra_property = {});
+[[nodiscard]] PlyCloud parsePlyCloud(std::string_view bytes, const std::string& file,
+                                     const std::string& extra_property = {});
 
 /// A PLY file's vertices and faces as a mesh (io::parseMesh() for .ply).
 [[nodiscard]] Mesh parsePlyMesh(std::string_view bytes, const std::string& file);

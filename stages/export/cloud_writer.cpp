@@ -27,8 +27,12 @@ pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud) {
                                                               {"y", pcl::PCLPointField::FLOAT32},
                                                               {"z", pcl::PCLPointField::FLOAT32}};
   if (cloud.hasIntensity()) fields.emplace_back("intensity", pcl::PCLPointField::FLOAT32);
-  for (const char* name : {"vp_x", "vp_y", "vp_z"})
-    fields.emplace_back(name, pcl::PCLPointField::FLOAT32);
+  // A cloud without origins writes none: vp_x vp_y vp_z of identity poses would read back as
+  // origins at the world origin.
+  const bool origins = cloud.hasOrigins();
+  if (origins)
+    for (const char* name : {"vp_x", "vp_y", "vp_z"})
+      fields.emplace_back(name, pcl::PCLPointField::FLOAT32);
   fields.emplace_back("pass", pcl::PCLPointField::UINT32);
   fields.emplace_back("profile", pcl::PCLPointField::UINT32);
   std::uint32_t offset = 0;
@@ -59,9 +63,11 @@ pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud) {
     f[n++] = cloud.points[i].y();
     f[n++] = cloud.points[i].z();
     if (cloud.hasIntensity()) f[n++] = cloud.intensity[i];
-    f[n++] = origin.x();
-    f[n++] = origin.y();
-    f[n++] = origin.z();
+    if (origins) {
+      f[n++] = origin.x();
+      f[n++] = origin.y();
+      f[n++] = origin.z();
+    }
     std::memcpy(p, f, sizeof(float) * static_cast<std::size_t>(n));
     p += sizeof(float) * static_cast<std::size_t>(n);
     const std::uint32_t ids[2] = {info.pass, info.index};

@@ -14,7 +14,8 @@ namespace cellmap {
 ///   x y z        float32  world frame, m
 ///   intensity    float32  only if the cloud carries intensity
 ///   vp_x vp_y vp_z float32 the point's sensor origin, m (PCL's viewpoint fields, as in
-///                         pcl::PointWithViewpoint)
+///                         pcl::PointWithViewpoint); absent when the cloud has no origins
+///                         (a world cloud imported without them)
 ///   pass         uint32   index into cloud.passes (the order the passes were loaded in)
 ///   profile      uint32   row of the point's profile within its pass
 ///

@@ -160,6 +160,12 @@ class ProfileSpikesStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.profile_spikes");
+    if (in.origins != RayOrigins::SensorPoses)
+      throw InputError(
+          "filter.profile_spikes: the cloud (a world cloud, origins: " +
+          std::string(rayOriginsName(in.origins)) +
+          ") has no sensor orientation per profile, and the filter reads each profile in its "
+          "sensor's frame; use filter.statistical_outlier or filter.radius_outlier on it");
     ProfileSpikeResult result = profileSpikes(in, config_.options);
     ctx.stats()["spikes"] = result.spikes;
     ctx.stats()["mixed_pixels"] = result.mixed_pixels;

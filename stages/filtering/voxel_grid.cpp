@@ -198,6 +198,7 @@ VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& opti
   VoxelGridResult result;
   result.points_in = cloud.size();
   result.cloud.passes = cloud.passes;
+  result.cloud.origins = cloud.origins;
   result.cloud.profiles = cloud.profiles;
   if (cloud.empty()) return result;
   if (cloud.size() > std::numeric_limits<std::uint32_t>::max())

@@ -3,6 +3,7 @@
 # image bytes, finds laser stripes and checkerboards; PCL (private) writes the organized PCDs.
 cellmap_library(import
   SOURCES
+    cloud_import.cpp
     dataset_folder.cpp
     gocator_csv.cpp
     image_file.cpp

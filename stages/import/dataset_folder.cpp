@@ -71,9 +71,12 @@ struct PassPlan {
   std::size_t valid = 0;
 };
 
-std::string passFolderName(const VendorPass& pass, std::size_t index, std::set<std::string>& used) {
+}  // namespace
+
+std::string passFolderName(const std::string& pass_name, std::size_t index,
+                           std::set<std::string>& used) {
   std::string name;
-  for (const char c : pass.name)
+  for (const char c : pass_name)
     name +=
         (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.') ? c : '_';
   if (name.empty() || name == "." || name == ".." || name == "raw")
@@ -84,6 +87,8 @@ std::string passFolderName(const VendorPass& pass, std::size_t index, std::set<s
   }
   return name;
 }
+
+namespace {
 
 Location passLocation(const VendorPass& pass, std::size_t row) {
   return Location{pass.sources.empty() ? std::string() : pass.sources.front().string(),
@@ -285,6 +290,29 @@ void checkOutputFolder(const fs::path& folder, const std::vector<fs::path>& inpu
   }
 }
 
+void writeDatasetWhole(const fs::path& folder, const std::vector<fs::path>& sources, bool force,
+                       const DatasetWriter& write) {
+  // Everything goes into a staging folder beside the target, holding the folder's lock, and is
+  // swapped in whole (pipeline/output_folder.hpp); --force replaces the whole old dataset.
+  OutputFolder out(folder, OutputFolderOptions{OldFiles::Drop, {}, false});
+  const fs::path& tmp = out.staging();
+  try {
+    const std::vector<std::string> raw_names = copyRaw(sources, tmp / "raw");
+    write(tmp, raw_names);
+    (void)readDataset(tmp);  // the folder must read back as a dataset
+    // Again under the lock: another writer may have filled the folder since checkOutputFolder.
+    std::error_code ec;
+    if (!force && fs::exists(folder, ec) && !fs::is_empty(folder, ec))
+      throw InputError("the output folder is not empty (give --force to replace it)",
+                       Location{folder.string(), {}, {}});
+    (void)out.commit();
+  } catch (const OutputError& e) {
+    throw OutputError(out.inOutputTerms(e.message()), e.where());
+  }
+}
+
+std::string yamlQuoted(const std::string& text) { return quoted(text); }
+
 ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionOptions& motion,
                                  const FrameOptions& frame, const fs::path& folder,
                                  const FolderOptions& options) {
@@ -363,7 +391,7 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
     std::set<std::string> names;
     for (std::size_t k = 0; k < recording.passes.size(); ++k)
       checkRays(recording.passes[k], z_filtered[k], T_sensor_vendor_mm, window,
-                frame.range.has_value(), passFolderName(recording.passes[k], k, names));
+                frame.range.has_value(), passFolderName(recording.passes[k].name, k, names));
   }
 
   std::optional<Pose> T_flange_sensor;
@@ -378,7 +406,7 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
     const VendorPass& pass = recording.passes[k];
     PassPlan plan;
     plan.pass = &pass;
-    plan.folder = passFolderName(pass, k, used);
+    plan.folder = passFolderName(pass.name, k, used);
     plan.time_s = stampsOf(pass, motion);
     plan.encoder = pass.encoder;
     for (std::size_t i = 0; i < pass.z.size(); ++i)
@@ -425,104 +453,95 @@ ImportSummary writeDatasetFolder(const VendorRecording& recording, const MotionO
   }
   summary.passes = plans.size();
 
-  // Write everything into a staging folder beside the target, holding the folder's lock, and swap
-  // it in whole (pipeline/output_folder.hpp); --force replaces the whole old dataset.
-  OutputFolder out(folder, OutputFolderOptions{OldFiles::Drop, {}, false});
-  const fs::path& tmp = out.staging();
-  try {
-    std::vector<fs::path> sources;
-    for (std::size_t k = 0; k < plans.size(); ++k) {
-      const PassPlan& p = plans[k];
-      const fs::path dir = tmp / p.folder;
-      fs::create_directories(dir);
-      VendorPass filtered = *p.pass;
-      filtered.z = z_filtered[k];
-      writeProfiles(dir / "profiles.pcd", filtered, width, T_sensor_vendor_mm);
-      writeText(dir / "stamps.csv", stampsCsv(p));
-      writeText(dir / "poses.tum",
-                tumText(p.poses,
-                        flange ? "T_world_flange as the robot reported it, robot clock"
-                               : "T_world_sensor, sensor clock",
-                        9));
-      sources.insert(sources.end(), p.pass->sources.begin(), p.pass->sources.end());
-    }
-    if (motion.pose_log) sources.push_back(*motion.pose_log);
-    if (motion.hand_eye) sources.push_back(*motion.hand_eye);
-    sources.insert(sources.end(), recording.extra_sources.begin(), recording.extra_sources.end());
-    const std::vector<std::string> raw_names = copyRaw(sources, tmp / "raw");
+  std::vector<fs::path> sources;
+  for (const auto& p : plans)
+    sources.insert(sources.end(), p.pass->sources.begin(), p.pass->sources.end());
+  if (motion.pose_log) sources.push_back(*motion.pose_log);
+  if (motion.hand_eye) sources.push_back(*motion.hand_eye);
+  sources.insert(sources.end(), recording.extra_sources.begin(), recording.extra_sources.end());
+  writeDatasetWhole(
+      folder, sources, options.force,
+      [&](const fs::path& tmp, const std::vector<std::string>& raw_names) {
+        for (std::size_t k = 0; k < plans.size(); ++k) {
+          const PassPlan& p = plans[k];
+          const fs::path dir = tmp / p.folder;
+          fs::create_directories(dir);
+          VendorPass filtered = *p.pass;
+          filtered.z = z_filtered[k];
+          writeProfiles(dir / "profiles.pcd", filtered, width, T_sensor_vendor_mm);
+          writeText(dir / "stamps.csv", stampsCsv(p));
+          writeText(dir / "poses.tum",
+                    tumText(p.poses,
+                            flange ? "T_world_flange as the robot reported it, robot clock"
+                                   : "T_world_sensor, sensor clock",
+                            9));
+        }
+        const std::string name = options.name.empty()
+                                     ? fs::absolute(folder).lexically_normal().filename().string()
+                                     : options.name;
+        std::ostringstream md;
+        md << "# " << name << "\n\n";
+        md << "Imported by `cellmap import " << options.format_name
+           << "` from the vendor's export, "
+           << "kept untouched in `raw/`. Everything else here is derived from it and can be made "
+              "again with\n\n```\n"
+           << options.command_line << "\n```\n\n";
+        md << "## What was read\n\n";
+        for (const auto& n : recording.notes) md << "- " << n << "\n";
+        if (own_frame)
+          md << "- Sensor frame: T_vendor_sensor = " << poseYaml(T_vendor_sensor)
+             << " (m); points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z "
+                "away from the sensor, mm).\n";
+        else
+          md << "- Sensor frame: the vendor's z is "
+             << (direction == ZDirection::Height ? "a height (towards the sensor)"
+                                                 : "a range (away from the sensor)")
+             << "; points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z "
+                "away "
+                "from the sensor, mm): "
+             << (direction == ZDirection::Height
+                     ? "(x, −y, " + fixed(standoff, 3) + " − z), the sensor " + fixed(standoff, 3) +
+                           " mm above the vendor's z = 0"
+                     : "(x, y, z + " + fixed(standoff, 3) + ")")
+             << ".\n";
+        md << "- Poses: " << summary.motion << ".\n";
+        md << "\n| pass | profiles | points per profile | valid points |\n| --- | --- | --- | --- "
+              "|\n";
+        for (const auto& p : plans)
+          md << "| " << p.folder << " | " << p.pass->rows << " | " << width << " | " << p.valid
+             << " |\n";
+        md << "\n`raw/`: ";
+        for (std::size_t i = 0; i < raw_names.size(); ++i)
+          md << (i ? ", " : "") << "`" << raw_names[i] << "`";
+        md << ".\n";
+        writeText(tmp / "README.md", md.str());
 
-    const std::string name = options.name.empty()
-                                 ? fs::absolute(folder).lexically_normal().filename().string()
-                                 : options.name;
-    std::ostringstream md;
-    md << "# " << name << "\n\n";
-    md << "Imported by `cellmap import " << options.format_name << "` from the vendor's export, "
-       << "kept untouched in `raw/`. Everything else here is derived from it and can be made "
-          "again with\n\n```\n"
-       << options.command_line << "\n```\n\n";
-    md << "## What was read\n\n";
-    for (const auto& n : recording.notes) md << "- " << n << "\n";
-    if (own_frame)
-      md << "- Sensor frame: T_vendor_sensor = " << poseYaml(T_vendor_sensor)
-         << " (m); points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z "
-            "away from the sensor, mm).\n";
-    else
-      md << "- Sensor frame: the vendor's z is "
-         << (direction == ZDirection::Height ? "a height (towards the sensor)"
-                                             : "a range (away from the sensor)")
-         << "; points in `profiles.pcd` are in cellmap's sensor frame (x along the line, z away "
-            "from the sensor, mm): "
-         << (direction == ZDirection::Height
-                 ? "(x, −y, " + fixed(standoff, 3) + " − z), the sensor " + fixed(standoff, 3) +
-                       " mm above the vendor's z = 0"
-                 : "(x, y, z + " + fixed(standoff, 3) + ")")
-         << ".\n";
-    md << "- Poses: " << summary.motion << ".\n";
-    md << "\n| pass | profiles | points per profile | valid points |\n| --- | --- | --- | --- |\n";
-    for (const auto& p : plans)
-      md << "| " << p.folder << " | " << p.pass->rows << " | " << width << " | " << p.valid
-         << " |\n";
-    md << "\n`raw/`: ";
-    for (std::size_t i = 0; i < raw_names.size(); ++i)
-      md << (i ? ", " : "") << "`" << raw_names[i] << "`";
-    md << ".\n";
-    writeText(tmp / "README.md", md.str());
-
-    std::ostringstream y;
-    y << "# Imported by cellmap import " << options.format_name
-      << "; raw/ holds the export as it was. Format: datasets/README.md.\n";
-    y << "format: cellmap-dataset/1\n";
-    y << "name: " << quoted(name) << "\n";
-    y << "sensor:\n";
-    y << "  vendor: " << quoted(recording.vendor) << "\n";
-    y << "  model: " << quoted(recording.model) << "\n";
-    y << "  points_per_profile: " << width << "\n";
-    y << "  units: mm\n";
-    if (frame.range)
-      y << "  range: [" << fixed(window.min_m * 1e3, 3) << " mm, " << fixed(window.max_m * 1e3, 3)
-        << " mm]\n";
-    y << "calibration:\n";
-    y << "  poses: " << (flange ? "flange" : "sensor") << "\n";
-    if (T_flange_sensor) y << "  T_flange_sensor: " << poseYaml(*T_flange_sensor) << "\n";
-    y << "  time_offset: " << fixed(motion.pose_log ? motion.time_offset_s : 0.0, 9) << "\n";
-    y << "passes:\n";
-    for (const auto& p : plans) {
-      y << "  - name: " << p.folder << "\n";
-      y << "    profiles: " << p.folder << "/profiles.pcd\n";
-      y << "    stamps: " << p.folder << "/stamps.csv\n";
-      y << "    poses: " << p.folder << "/poses.tum\n";
-    }
-    writeText(tmp / "dataset.yaml", y.str());
-    (void)readDataset(tmp);  // the folder must read back as a dataset
-    // Again under the lock: another writer may have filled the folder since checkOutputFolder.
-    std::error_code ec;
-    if (!options.force && fs::exists(folder, ec) && !fs::is_empty(folder, ec))
-      throw InputError("the output folder is not empty (give --force to replace it)",
-                       Location{folder.string(), {}, {}});
-    (void)out.commit();
-  } catch (const OutputError& e) {
-    throw OutputError(out.inOutputTerms(e.message()), e.where());
-  }
+        std::ostringstream y;
+        y << "# Imported by cellmap import " << options.format_name
+          << "; raw/ holds the export as it was. Format: datasets/README.md.\n";
+        y << "format: cellmap-dataset/1\n";
+        y << "name: " << quoted(name) << "\n";
+        y << "sensor:\n";
+        y << "  vendor: " << quoted(recording.vendor) << "\n";
+        y << "  model: " << quoted(recording.model) << "\n";
+        y << "  points_per_profile: " << width << "\n";
+        y << "  units: mm\n";
+        if (frame.range)
+          y << "  range: [" << fixed(window.min_m * 1e3, 3) << " mm, "
+            << fixed(window.max_m * 1e3, 3) << " mm]\n";
+        y << "calibration:\n";
+        y << "  poses: " << (flange ? "flange" : "sensor") << "\n";
+        if (T_flange_sensor) y << "  T_flange_sensor: " << poseYaml(*T_flange_sensor) << "\n";
+        y << "  time_offset: " << fixed(motion.pose_log ? motion.time_offset_s : 0.0, 9) << "\n";
+        y << "passes:\n";
+        for (const auto& p : plans) {
+          y << "  - name: " << p.folder << "\n";
+          y << "    profiles: " << p.folder << "/profiles.pcd\n";
+          y << "    stamps: " << p.folder << "/stamps.csv\n";
+          y << "    poses: " << p.folder << "/poses.tum\n";
+        }
+        writeText(tmp / "dataset.yaml", y.str());
+      });
   return summary;
 }
 

@@ -5,7 +5,9 @@
 /// into place only when complete.
 #include <Eigen/Core>
 #include <filesystem>
+#include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -77,6 +79,28 @@ struct ImportSummary {
 /// lies inside it; call before reading anything.
 void checkOutputFolder(const std::filesystem::path& folder,
                        const std::vector<std::filesystem::path>& inputs, bool force);
+
+/// Writes a dataset folder's files into the staging folder; `raw_names` are the names the sources
+/// got in raw/, in their order.
+using DatasetWriter = std::function<void(const std::filesystem::path& staging,
+                                         const std::vector<std::string>& raw_names)>;
+
+/// The one way an import writes a dataset folder: holding its lock (`.<folder>.lock`), copies
+/// `sources` untouched into raw/ of a staging folder beside it (a clash of names gets the
+/// source's number in front), lets `write` add the rest, checks that the result reads back as a
+/// dataset (readDataset), and swaps it in whole. A non-empty folder is replaced only with
+/// `force`. If anything throws, the staging folder is removed and the folder is as it was.
+void writeDatasetWhole(const std::filesystem::path& folder,
+                       const std::vector<std::filesystem::path>& sources, bool force,
+                       const DatasetWriter& write);
+
+/// A pass's folder name from its name: characters other than letters, digits, - _ . become _; an
+/// empty name, ".", ".." or "raw" becomes pass_<index>; a name in `used` gets _<index> appended.
+[[nodiscard]] std::string passFolderName(const std::string& pass_name, std::size_t index,
+                                         std::set<std::string>& used);
+
+/// A text as a double-quoted YAML scalar.
+[[nodiscard]] std::string yamlQuoted(const std::string& text);
 
 /// Writes the dataset folder. Throws InputError/ConfigError naming the file, line or option when
 /// the recording and the options do not fit together; nothing is left behind then.

@@ -78,6 +78,9 @@ class OctomapStage final : public Stage {
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
   void run(StageContext& ctx) override {
+    requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.octomap",
+                   "carves free space along the ray from each point's sensor origin",
+                   "map it with map.endpoints (occupied voxels only, no rays)");
     mapCloud(
         ctx, "map.octomap",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {
@@ -115,6 +118,9 @@ class EndpointsStage final : public Stage {
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
   void run(StageContext& ctx) override {
+    if (config_.options.max_range_m > 0.0)
+      requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.endpoints",
+                     "measures max_range from each point's sensor origin", "leave max_range unset");
     mapCloud(
         ctx, "map.endpoints",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {

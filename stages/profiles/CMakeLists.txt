@@ -2,6 +2,7 @@
 # PLYs are read by cellmap::io: no PCL here.
 cellmap_library(profiles
   SOURCES
+    cloud_pass.cpp
     dataset.cpp
     load.cpp
     point_file.cpp

@@ -30,36 +30,48 @@ double lengthUnits(const YamlNode& node) {
   return *unitScale(u, Quantity::Length);
 }
 
-/// `range: [min, max]`: two lengths, each with its unit (a bare number is ambiguous next to
-/// sensor.units), 0 <= min < max.
+/// A length with its unit (a bare number is ambiguous next to sensor.units), in m.
+double lengthWithUnit(const YamlNode& e) {
+  if (!e.isScalar()) e.fail("expected a length with its unit, e.g. 50 mm");
+  const std::string text = e.raw().Scalar();
+  const bool bare =
+      parseQuantity(text, Quantity::Length) && !parseQuantity(text, Quantity::Length, "no unit");
+  if (bare) e.fail("give the unit: '" + text + " mm' or '" + text + " m'");
+  return e.asLength();
+}
+
+/// `range: [min, max]`: two lengths, each with its unit, 0 <= min < max.
 RangeWindow readRange(const YamlNode& node) {
   if (!node.isSequence() || node.size() != 2)
     node.fail("expected [min, max]: two lengths with units, e.g. [50 mm, 450 mm]");
   double v[2];
-  for (std::size_t i = 0; i < 2; ++i) {
-    const YamlNode e = node[i];
-    if (!e.isScalar()) e.fail("expected a length with its unit, e.g. 50 mm");
-    const std::string text = e.raw().Scalar();
-    const bool bare =
-        parseQuantity(text, Quantity::Length) && !parseQuantity(text, Quantity::Length, "no unit");
-    if (bare) e.fail("give the unit: '" + text + " mm' or '" + text + " m'");
-    v[i] = e.asLength();
-  }
+  for (std::size_t i = 0; i < 2; ++i) v[i] = lengthWithUnit(node[i]);
   if (!(v[0] >= 0.0 && v[0] < v[1]))
     node.fail("expected 0 <= min < max, got [" + node[0].raw().Scalar() + ", " +
               node[1].raw().Scalar() + "]");
   return RangeWindow{v[0], v[1]};
 }
 
-SensorSpec readSensor(const YamlNode& node) {
+/// Whether `passes:` has a pass of organized profiles (one without `cloud:`), which needs
+/// sensor.points_per_profile and calibration.
+bool hasProfilePass(const YamlNode& passes) {
+  if (!passes.isSequence()) return true;  // readPasses refuses it
+  for (std::size_t i = 0; i < passes.size(); ++i)
+    if (!passes[i].isMap() || !passes[i].has("cloud")) return true;
+  return false;
+}
+
+SensorSpec readSensor(const YamlNode& node, bool profile_passes) {
   node.expectOnlyKeys({"vendor", "model", "points_per_profile", "units", "range"});
   SensorSpec s;
   if (node.has("vendor")) s.vendor = node["vendor"].asString();
   if (node.has("model")) s.model = node["model"].asString();
-  const auto n = node["points_per_profile"];
-  const long long ppp = n.asInt();
-  if (ppp <= 0) n.fail("must be > 0, got " + std::to_string(ppp));
-  s.points_per_profile = static_cast<std::size_t>(ppp);
+  if (profile_passes || node.has("points_per_profile")) {
+    const auto n = node["points_per_profile"];
+    const long long ppp = n.asInt();
+    if (ppp <= 0) n.fail("must be > 0, got " + std::to_string(ppp));
+    s.points_per_profile = static_cast<std::size_t>(ppp);
+  }
   s.units = node["units"].asString();
   s.scale_to_m = lengthUnits(node["units"]);
   if (node.has("range")) s.range = readRange(node["range"]);
@@ -92,6 +104,44 @@ CalibrationSpec readCalibration(const YamlNode& node) {
   return c;
 }
 
+/// A world-cloud pass: `cloud`, `origins` and what that kind of origins needs.
+CloudPassSpec readCloudPass(const YamlNode& p, const fs::path& folder) {
+  CloudPassSpec c;
+  c.file = existingFile(p["cloud"], folder);
+  const auto origins = p["origins"];
+  const std::string kind = origins.asString();
+  if (kind == "per_point")
+    c.origins = CloudOrigins::PerPoint;
+  else if (kind == "trajectory")
+    c.origins = CloudOrigins::Trajectory;
+  else if (kind == "fixed")
+    c.origins = CloudOrigins::Fixed;
+  else if (kind == "none")
+    c.origins = CloudOrigins::None;
+  else
+    origins.fail("expected per_point, trajectory, fixed or none, got '" + kind + "'");
+  // Each key belongs to one kind of origins: a key the kind ignores would be a silent mistake.
+  for (const auto& [key, owner] : {std::pair{"trajectory", CloudOrigins::Trajectory},
+                                   {"time_field", CloudOrigins::Trajectory},
+                                   {"origin", CloudOrigins::Fixed}})
+    if (p.has(key) && c.origins != owner)
+      p[key].fail(std::string("applies only to origins: ") + cloudOriginsName(owner) +
+                  ", not origins: " + kind);
+  if (c.origins == CloudOrigins::Trajectory) {
+    c.trajectory = existingFile(p["trajectory"], folder);
+    c.time_field = p["time_field"].asString();
+    if (c.time_field.empty()) p["time_field"].fail("expected the name of the time field");
+  }
+  if (c.origins == CloudOrigins::Fixed) {
+    const auto o = p["origin"];
+    if (!o.isSequence() || o.size() != 3)
+      o.fail("expected [x, y, z]: three lengths with units, e.g. [0 m, 0 m, 1.5 m]");
+    for (std::size_t k = 0; k < 3; ++k)
+      c.origin_m[static_cast<Eigen::Index>(k)] = lengthWithUnit(o[k]);
+  }
+  return c;
+}
+
 std::vector<PassSpec> readPasses(const YamlNode& node, const fs::path& folder) {
   if (!node.isSequence()) node.fail("expected a list of passes");
   if (node.size() == 0) node.fail("expected at least one pass");
@@ -99,13 +149,21 @@ std::vector<PassSpec> readPasses(const YamlNode& node, const fs::path& folder) {
   std::set<std::string> names;
   for (std::size_t i = 0; i < node.size(); ++i) {
     const auto p = node[i];
-    p.expectOnlyKeys({"name", "profiles", "stamps", "poses"});
+    if (p.isMap() && p.has("cloud"))
+      p.expectOnlyKeys({"name", "cloud", "origins", "trajectory", "time_field", "origin"});
+    else
+      p.expectOnlyKeys({"name", "profiles", "stamps", "poses"});
     PassSpec pass;
     pass.name = p["name"].asString();
     if (pass.name.empty() || pass.name.find_first_of("/\\") != std::string::npos ||
         pass.name == "." || pass.name == "..")
       p["name"].fail("expected a folder name, got '" + pass.name + "'");
     if (!names.insert(pass.name).second) p["name"].fail("duplicate pass name '" + pass.name + "'");
+    if (p.has("cloud")) {
+      pass.cloud = readCloudPass(p, folder);
+      passes.push_back(std::move(pass));
+      continue;
+    }
     pass.profiles = existingFile(p["profiles"], folder);
     pass.stamps = existingFile(p["stamps"], folder);
     pass.poses = existingFile(p["poses"], folder);
@@ -127,6 +185,20 @@ PartSpec readPart(const YamlNode& node, const fs::path& folder) {
 }
 
 }  // namespace
+
+const char* cloudOriginsName(CloudOrigins origins) {
+  switch (origins) {
+    case CloudOrigins::PerPoint:
+      return "per_point";
+    case CloudOrigins::Trajectory:
+      return "trajectory";
+    case CloudOrigins::Fixed:
+      return "fixed";
+    case CloudOrigins::None:
+      return "none";
+  }
+  return "none";
+}
 
 std::optional<std::size_t> Dataset::findPass(const std::string& pass_name) const {
   for (std::size_t i = 0; i < passes.size(); ++i)
@@ -161,8 +233,11 @@ Dataset readDataset(const fs::path& folder_or_yaml) {
     if (d.name.empty())
       d.name = fs::absolute(d.folder, ec).lexically_normal().parent_path().filename().string();
   }
-  d.sensor = readSensor(root["sensor"]);
-  d.calibration = readCalibration(root["calibration"]);
+  const bool profile_passes = !root.has("passes") || hasProfilePass(root["passes"]);
+  d.sensor = readSensor(root["sensor"], profile_passes);
+  // Only organized profiles need a hand-eye calibration and a pose frame.
+  if (profile_passes || root.has("calibration"))
+    d.calibration = readCalibration(root["calibration"]);
   d.passes = readPasses(root["passes"], d.folder);
   if (root.has("part")) d.part = readPart(root["part"], d.folder);
   if (root.has("process_path")) d.process_path = existingFile(root["process_path"], d.folder);

@@ -31,12 +31,13 @@ inline constexpr RangeWindow kDefaultRange{0.01, 10.0};
 
 /// `sensor:` of dataset.yaml.
 struct SensorSpec {
-  std::string vendor;                  ///< free text (may be empty)
-  std::string model;                   ///< free text (may be empty)
-  std::size_t points_per_profile = 0;  ///< must equal the width of every profiles.pcd
-  std::string units = "m";             ///< units of the PCD coordinates as written: "m" or "mm"
-  double scale_to_m = 1.0;             ///< factor from the PCD coordinates to metres
-  std::optional<RangeWindow> range;    ///< `range: [min, max]` (lengths with units), if given
+  std::string vendor;  ///< free text (may be empty)
+  std::string model;   ///< free text (may be empty)
+  std::size_t points_per_profile =
+      0;                             ///< the width of every profiles.pcd; 0 without profile passes
+  std::string units = "m";           ///< units of the PCD coordinates as written: "m" or "mm"
+  double scale_to_m = 1.0;           ///< factor from the PCD coordinates to metres
+  std::optional<RangeWindow> range;  ///< `range: [min, max]` (lengths with units), if given
 };
 
 /// `calibration:` of dataset.yaml.
@@ -47,12 +48,34 @@ struct CalibrationSpec {
   double time_offset_s = 0.0;  ///< robot time = sensor time + time_offset_s
 };
 
-/// One entry of `passes:`; paths resolved against the dataset folder.
+/// Where the rays of a world-cloud pass came from (`origins:`).
+enum class CloudOrigins {
+  PerPoint,    ///< "per_point": the file's vp_x vp_y vp_z (as export.cloud writes them)
+  Trajectory,  ///< "trajectory": T_world_sensor from a TUM file at each point's time field
+  Fixed,       ///< "fixed": one sensor position for every point
+  None,        ///< "none": unknown; only stages that cast no rays run on it
+};
+
+/// "per_point", "trajectory", "fixed", "none".
+[[nodiscard]] const char* cloudOriginsName(CloudOrigins origins);
+
+/// A world-frame cloud pass (`cloud:` instead of profiles/stamps/poses).
+struct CloudPassSpec {
+  std::filesystem::path file;  ///< .pcd or .ply: x y z in the world frame, sensor.units
+  CloudOrigins origins = CloudOrigins::None;
+  std::filesystem::path trajectory;  ///< Trajectory: a TUM file of T_world_sensor (m)
+  std::string time_field;            ///< Trajectory: the per-point time field (s, the TUM's clock)
+  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();  ///< Fixed: the sensor position (world, m)
+};
+
+/// One entry of `passes:`; paths resolved against the dataset folder. A pass is either organized
+/// profiles (profiles, stamps, poses) or a world cloud (`cloud`).
 struct PassSpec {
-  std::string name;                ///< a folder name, unique within the dataset
-  std::filesystem::path profiles;  ///< organized PCD
-  std::filesystem::path stamps;    ///< stamps.csv
-  std::filesystem::path poses;     ///< poses.tum
+  std::string name;                    ///< a folder name, unique within the dataset
+  std::filesystem::path profiles;      ///< organized PCD
+  std::filesystem::path stamps;        ///< stamps.csv
+  std::filesystem::path poses;         ///< poses.tum
+  std::optional<CloudPassSpec> cloud;  ///< set for a world-cloud pass (then the three are empty)
 };
 
 /// Optional `part:` of dataset.yaml.

@@ -11,6 +11,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/io/pcd.hpp"
+#include "stages/profiles/cloud_pass.hpp"
 #include "stages/profiles/ray_check.hpp"
 
 namespace cellmap {
@@ -160,6 +161,17 @@ PassPlan planPass(const Dataset& dataset, std::size_t pass_index) {
   return plan;
 }
 
+/// Adds a loaded pass's counts to the load's.
+void addPass(LoadStats& total, PassLoadStats pass) {
+  total.profiles += pass.profiles;
+  total.points_read += pass.points_read;
+  total.points_kept += pass.points_kept;
+  total.points_dropped += pass.points_dropped;
+  total.points_behind += pass.points_behind;
+  total.points_outside_range += pass.points_outside_range;
+  total.passes.push_back(std::move(pass));
+}
+
 }  // namespace
 
 std::vector<ProfileStamp> readStamps(const fs::path& path) {
@@ -278,11 +290,16 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
   }
 
   // Everything cheap first (headers, stamps, poses), so a bad file fails before the heavy reading.
+  // World-cloud passes are planned as they load (their trajectory first) and carry no intensity.
   std::vector<PassPlan> plans;
   std::size_t total_profiles = 0;
   std::size_t total_slots = 0;
   bool all_intensity = options.keep_intensity;
   for (const auto i : selected) {
+    if (dataset.passes[i].cloud) {
+      all_intensity = false;
+      continue;
+    }
     plans.push_back(planPass(dataset, i));
     total_profiles += plans.back().stamps.size();
     total_slots += plans.back().stamps.size() * dataset.sensor.points_per_profile;
@@ -313,7 +330,20 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
   std::size_t profiles_done = 0;
   if (progress) progress(0, total_profiles);
 
-  for (const auto& plan : plans) {
+  CloudPassCheck cloud_check;
+  cloud_check.range = result.stats.range;
+  cloud_check.range_from = range_source;
+  cloud_check.implausible_rays = options.implausible_rays;
+  std::size_t next_plan = 0;
+  for (const auto selected_index : selected) {
+    if (dataset.passes[selected_index].cloud) {
+      PassLoadStats stats = loadCloudPass(dataset, selected_index, cloud_check, cloud);
+      cloud.origins =
+          std::max(cloud.origins, rayOriginsOf(dataset.passes[selected_index].cloud->origins));
+      addPass(result.stats, std::move(stats));
+      continue;
+    }
+    const PassPlan& plan = plans[next_plan++];
     const auto pass_start = Clock::now();
     const PassSpec& pass = dataset.passes[plan.dataset_index];
     const std::string key =
@@ -401,13 +431,7 @@ LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
     stats.points_dropped = stats.points_read - stats.points_kept - implausible_dropped;
     stats.seconds = secondsSince(pass_start);
 
-    result.stats.profiles += stats.profiles;
-    result.stats.points_read += stats.points_read;
-    result.stats.points_kept += stats.points_kept;
-    result.stats.points_dropped += stats.points_dropped;
-    result.stats.points_behind += stats.points_behind;
-    result.stats.points_outside_range += stats.points_outside_range;
-    result.stats.passes.push_back(std::move(stats));
+    addPass(result.stats, std::move(stats));
   }
   if (progress) progress(profiles_done, total_profiles);
   result.stats.seconds = secondsSince(start);

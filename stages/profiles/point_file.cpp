@@ -1,6 +1,7 @@
 #include "stages/profiles/point_file.hpp"
 
 #include <cmath>
+#include <optional>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
@@ -10,14 +11,29 @@
 namespace cellmap {
 namespace {
 
+/// Refuses a file with some but not all of the three origin fields: a sensor origin is all three.
+void checkOriginFields(bool vx, bool vy, bool vz, const Location& at) {
+  if ((vx || vy || vz) && !(vx && vy && vz)) {
+    std::string missing;
+    for (const auto& [has, name] : {std::pair{vx, "vp_x"}, {vy, "vp_y"}, {vz, "vp_z"}})
+      if (!has) missing += (missing.empty() ? "" : " ") + std::string(name);
+    throw InputError("has some of the sensor-origin fields vp_x vp_y vp_z but not " + missing +
+                         ": an origin needs all three",
+                     at);
+  }
+}
+
 /// The points of a file with `n` point slots: NaN in a coordinate is no return (dropped); an
-/// infinite coordinate, or a kept point's origin that is not finite, is refused.
-template <typename PointAt, typename OriginAt>
+/// infinite coordinate, or a kept point's origin or time that is not finite, is refused.
+template <typename PointAt, typename OriginAt, typename TimeAt>
 PointFile finitePoints(std::size_t n, PointAt point_at, bool with_origins, OriginAt origin_at,
-                       double scale, const Location& at) {
+                       bool with_times, TimeAt time_at, double scale, const Location& at) {
   PointFile out;
+  out.slots = n;
   out.points.reserve(n);
+  out.index.reserve(n);
   if (with_origins) out.origins.reserve(n);
+  if (with_times) out.times.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d p = point_at(i);
     if (p.hasNaN()) continue;
@@ -26,6 +42,13 @@ PointFile finitePoints(std::size_t n, PointAt point_at, bool with_origins, Origi
                            " has an infinite coordinate (NaN is the only 'no return')",
                        at);
     out.points.push_back(scale * p);
+    out.index.push_back(i);
+    if (with_times) {
+      const double t = time_at(i);
+      if (!std::isfinite(t))
+        throw InputError("point " + std::to_string(i) + " has a time that is not finite", at);
+      out.times.push_back(t);
+    }
     if (!with_origins) continue;
     const Eigen::Vector3d o = origin_at(i);
     if (!o.allFinite())
@@ -38,7 +61,8 @@ PointFile finitePoints(std::size_t n, PointAt point_at, bool with_origins, Origi
 
 /// A PCD through cellmap's own reader (pipeline/io/pcd.hpp): x y z of any numeric type, one
 /// value each.
-PointFile readPcdPoints(const std::filesystem::path& file, double scale, const Location& at) {
+PointFile readPcdPoints(const std::filesystem::path& file, const PointFileOptions& options,
+                        const Location& at) {
   const io::PcdCloud pcd = io::readPcd(file);
   const auto x = pcd.scalar("x");
   const auto y = pcd.scalar("y");
@@ -47,26 +71,49 @@ PointFile readPcdPoints(const std::filesystem::path& file, double scale, const L
   const auto vx = pcd.scalar("vp_x");
   const auto vy = pcd.scalar("vp_y");
   const auto vz = pcd.scalar("vp_z");
+  checkOriginFields(vx.has_value(), vy.has_value(), vz.has_value(), at);
+  std::optional<io::PcdColumn> t;
+  if (!options.time_field.empty()) {
+    t = pcd.scalar(options.time_field);
+    if (!t)
+      throw InputError("has no field '" + options.time_field + "' (" + options.time_key +
+                           ": the per-point time to look the sensor pose up in the trajectory)",
+                       at);
+  }
   const bool with_origins = vx && vy && vz;
   return finitePoints(
       static_cast<std::size_t>(pcd.size()),
       [&](std::size_t i) { return Eigen::Vector3d((*x)[i], (*y)[i], (*z)[i]); }, with_origins,
-      [&](std::size_t i) { return Eigen::Vector3d((*vx)[i], (*vy)[i], (*vz)[i]); }, scale, at);
+      [&](std::size_t i) { return Eigen::Vector3d((*vx)[i], (*vy)[i], (*vz)[i]); }, t.has_value(),
+      [&](std::size_t i) { return (*t)[i]; }, options.scale, at);
 }
 
 /// A PLY through cellmap's own reader (pipeline/io/ply.hpp; PCL's aborts on some hostile
 /// headers): its vertices' x y z of any type, and vp_x vp_y vp_z where all three are there.
-PointFile readPlyPoints(const std::filesystem::path& file, double scale, const Location& at) {
-  const io::PlyCloud ply = io::readPlyCloud(file);
+PointFile readPlyPoints(const std::filesystem::path& file, const PointFileOptions& options,
+                        const Location& at) {
+  const io::PlyCloud ply = io::readPlyCloud(file, options.time_field);
+  const auto has = [&](const char* name) {
+    for (const auto& p : ply.vertex_properties)
+      if (p == name) return true;
+    return false;
+  };
+  checkOriginFields(has("vp_x"), has("vp_y"), has("vp_z"), at);
+  const bool with_times = !options.time_field.empty();
+  if (with_times && ply.extra.size() != ply.points.size())
+    throw InputError("has no vertex property '" + options.time_field + "' (" + options.time_key +
+                         ": the per-point time to look the sensor pose up in the trajectory)",
+                     at);
   const bool with_origins = !ply.origins.empty();
   return finitePoints(
       ply.points.size(), [&](std::size_t i) { return ply.points[i]; }, with_origins,
-      [&](std::size_t i) { return ply.origins[i]; }, scale, at);
+      [&](std::size_t i) { return ply.origins[i]; }, with_times,
+      [&](std::size_t i) { return ply.extra[i]; }, options.scale, at);
 }
 
 }  // namespace
 
-PointFile readPointFile(const std::filesystem::path& file, double scale) {
+PointFile readPointFile(const std::filesystem::path& file, const PointFileOptions& options) {
   const Location at{file.string(), std::nullopt, {}};
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
@@ -75,13 +122,23 @@ PointFile readPointFile(const std::filesystem::path& file, double scale) {
   const std::string ext = lowerExtension(file);
   PointFile out;
   if (ext == ".pcd")
-    out = readPcdPoints(file, scale, at);
+    out = readPcdPoints(file, options, at);
   else if (ext == ".ply")
-    out = readPlyPoints(file, scale, at);
+    out = readPlyPoints(file, options, at);
   else
     throw InputError("expected a .pcd or .ply point cloud", at);
-  if (out.points.empty()) throw InputError("holds no finite point", at);
+  if (out.points.empty())
+    throw InputError(out.slots == 0 ? "holds no finite point: the cloud is empty"
+                                    : "holds no finite point: all " + std::to_string(out.slots) +
+                                          " are NaN (no return)",
+                     at);
   return out;
+}
+
+PointFile readPointFile(const std::filesystem::path& file, double scale) {
+  PointFileOptions options;
+  options.scale = scale;
+  return readPointFile(file, options);
 }
 
 std::vector<Eigen::Vector3d> readPoints(const std::filesystem::path& file, double scale) {

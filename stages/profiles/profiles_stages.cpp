@@ -61,6 +61,7 @@ class LoadStage final : public Stage {
     stats["range_from"] = result.stats.range_from;
     stats["points_behind_sensor"] = result.stats.points_behind;
     stats["points_outside_range"] = result.stats.points_outside_range;
+    stats["ray_origins"] = rayOriginsName(result.cloud.origins);
     for (const auto& p : result.stats.passes) {
       stats["passes"].push_back({{"name", p.name},
                                  {"profiles", p.profiles},
@@ -81,6 +82,10 @@ class LoadStage final : public Stage {
         ctx.warn("pass " + p.name + " has no valid point in any of its " +
                  std::to_string(p.profiles) + " profiles");
     }
+    if (!result.cloud.hasOrigins())
+      ctx.warn(
+          "the cloud has no sensor origins (a world cloud imported without them): only "
+          "stages that cast no rays run on it (map.endpoints, not map.octomap)");
     if (result.cloud.empty())
       throw InputError("the dataset holds no valid point (every return is NaN)",
                        Location{dataset.yaml.string(), std::nullopt, {}});

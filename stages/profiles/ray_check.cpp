@@ -42,6 +42,15 @@ bool RayCheck::plausible(const Eigen::Vector3d& p, std::size_t profile, std::siz
   return true;
 }
 
+bool RayCheck::inRange(const Eigen::Vector3d& ray, std::size_t point) {
+  const double r2 = ray.squaredNorm();
+  if (r2 >= window_.min_m * window_.min_m && r2 <= window_.max_m * window_.max_m) return true;
+  if (outside_++ == 0)
+    first_outside_ =
+        column_word_ + " " + std::to_string(point) + ", " + length(std::sqrt(r2), 3) + " from it";
+  return false;
+}
+
 std::string RayCheck::finding(const std::string& pass, std::size_t points,
                               const std::string& range_from) const {
   std::string why = "pass '" + pass + "': " + std::to_string(behind_ + outside_) + " of " +

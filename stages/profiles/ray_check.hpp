@@ -30,6 +30,11 @@ class RayCheck {
   /// `profile` and `column` name it in the message.
   bool plausible(const Eigen::Vector3d& p_sensor_m, std::size_t profile, std::size_t column);
 
+  /// The range window alone, for a world cloud without a sensor frame (where "behind the
+  /// sensor" is undefined): whether |ray| (point - origin, m) lies within it; counts it if not.
+  /// `point` names it in the message.
+  bool inRange(const Eigen::Vector3d& ray_m, std::size_t point);
+
   [[nodiscard]] std::size_t behind() const { return behind_; }
   [[nodiscard]] std::size_t outside() const { return outside_; }
   [[nodiscard]] bool any() const { return behind_ + outside_ > 0; }

@@ -8,6 +8,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "stages/import/import.hpp"
+#include "tools/cellmap/import_cloud_command.hpp"
 
 namespace cellmap::cli {
 
@@ -165,14 +166,13 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   Args& a = *args_;
   sub_ = app.add_subcommand("import",
                             "a vendor's export -> a dataset folder (formats: datasets/README.md)");
-  sub_->add_option("FORMAT", a.format, formatNames())
-      ->required()
+  // Not required by CLI11: `import cloud` is a subcommand of its own (import_cloud_command.cpp).
+  sub_->add_option("FORMAT", a.format, formatNames() + "; or cloud (cellmap import cloud --help)")
       ->check(CLI::IsMember(
           {"xz-csv", "range-image", "sick-json", "gocator-csv", "robot-profiles", "laser-images"}));
   sub_->add_option("INPUT", a.inputs,
                    "the exported files, one pass each (robot-profiles: the profile files of one "
-                   "pass, or their folder; laser-images: the camera frames of one pass)")
-      ->required();
+                   "pass, or their folder; laser-images: the camera frames of one pass)");
   sub_->add_option("-o,--output", a.output,
                    "the dataset folder to write (required unless laser-images --calibrate)");
   sub_->add_flag("--force", a.force, "replace a non-empty output folder");
@@ -255,6 +255,7 @@ ImportCommand::ImportCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
   sub_->add_option("--time-offset", a.time_offset, "s: robot time = sensor time + offset");
   sub_->add_option("--rate", a.rate, "profiles per second, for inputs without time stamps");
   sub_->add_option("--start-time", a.start_time, "s: the first stamp, with --rate");
+  cloud_ = std::make_unique<ImportCloudCommand>(*sub_);
 }
 
 ImportCommand::~ImportCommand() = default;
@@ -262,7 +263,10 @@ ImportCommand::~ImportCommand() = default;
 bool ImportCommand::chosen() const { return sub_->parsed(); }
 
 int ImportCommand::run() const {
+  if (cloud_->chosen()) return cloud_->run();
   const Args& a = *args_;
+  if (a.format.empty()) throw optionError("FORMAT", "give a format: cloud, " + formatNames());
+  if (a.inputs.empty()) throw optionError("INPUT", "give the exported files to import");
   const auto given = [this](const char* option) { return sub_->get_option(option)->count() > 0; };
   ImportRequest r;
   r.format = *formatFromName(a.format);

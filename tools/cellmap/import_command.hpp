@@ -5,6 +5,8 @@
 
 namespace cellmap::cli {
 
+class ImportCloudCommand;
+
 /// The `import` subcommand: its options live here until run().
 class ImportCommand {
  public:
@@ -23,6 +25,7 @@ class ImportCommand {
   struct Args;
   CLI::App* sub_ = nullptr;
   std::unique_ptr<Args> args_;
+  std::unique_ptr<ImportCloudCommand> cloud_;  ///< `import cloud`
 };
 
 }  // namespace cellmap::cli

@@ -132,11 +132,12 @@ class LocalizeIcpStage final : public Stage {
     LocalizationScan scan;
     scan.points.reserve(cloud.size());
     for (const auto& p : cloud.points) scan.points.push_back(p.cast<double>());
-    if (config_.initial == "global") {  // only the global search turns normals towards them
+    if (config_.initial == "global" && cloud.hasOrigins()) {  // only the global search uses them
       scan.origins.reserve(cloud.size());
       for (std::size_t i = 0; i < cloud.size(); ++i) scan.origins.push_back(cloud.origin(i));
     }
-    scan.view_directions = viewDirections(cloud);
+    // A world cloud without sensor poses says nothing about which way its sensor looked.
+    if (cloud.origins == RayOrigins::SensorPoses) scan.view_directions = viewDirections(cloud);
     auto& stats = ctx.stats();
     PartPose pose = localizePart(scan, model, nominal, config_, &stats);
     const Localization& result = pose.result;

@@ -2,6 +2,7 @@
 # and RobCalibrator sphere profiles, pose logs, and the error paths.
 cellmap_test(test_import
   SOURCES
+    test_import_cloud.cpp
     test_import_errors.cpp
     test_import_formats.cpp
     test_import_limits.cpp

@@ -1,5 +1,6 @@
 cellmap_test(test_profiles
   SOURCES
+    test_cloud_pass.cpp
     test_dataset.cpp
     test_load.cpp
     test_point_file.cpp
