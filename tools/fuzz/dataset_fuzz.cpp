@@ -17,7 +17,8 @@ void writeText(const fs::path& path, const std::string& text) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
 }
 
-/// The files a dataset.yaml may name: four passes of 4 x 3 points 0.2 m in front of the sensor.
+/// The files a dataset.yaml may name: four passes of 4 x 3 points 0.2 m in front of the sensor,
+/// and a world cloud (cloud/world.pcd, cloud/trajectory.tum) for cloud passes.
 fs::path makeDatasetFolder() {
   const fs::path dir = cellmap::fuzz::scratch() / "dataset";
   std::string points;
@@ -33,6 +34,13 @@ fs::path makeDatasetFolder() {
     writeText(pass / "stamps.csv", "index,time,encoder\n0,0.1,0\n1,0.2,10\n2,0.3,20\n");
     writeText(pass / "poses.tum", "# t x y z qx qy qz qw\n0 0 0 0 0 0 0 1\n1 0.1 0 0 0 0 0 1\n");
   }
+  // A world cloud for cloud passes: origins per point and a time on a trajectory.
+  writeText(dir / "cloud" / "world.pcd",
+            "VERSION 0.7\nFIELDS x y z vp_x vp_y vp_z time\nSIZE 4 4 4 4 4 4 8\n"
+            "TYPE F F F F F F F\nCOUNT 1 1 1 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0 0 0 0 0 0.5 0.1\n"
+            "0.01 0 0 0 0 0.5 0.1\n0.02 0 0 0 0 0.6 0.2\n");
+  writeText(dir / "cloud" / "trajectory.tum", "0 0 0 0.5 0 0 0 1\n1 0.1 0 0.5 0 0 0 1\n");
   writeText(dir / "part" / "part.stl", "solid part\nendsolid part\n");
   writeText(dir / "part" / "nominal_pose.yaml",
             "T_world_part: {position: [0, 0, 0], orientation: [0, 0, 0, 1]}\n");
