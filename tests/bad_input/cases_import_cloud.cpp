@@ -112,6 +112,9 @@ CELLMAP_BAD_INPUTS(import_cloud) {
       plainCase("max_points", kCloud, "--max-points 1", {"scan.pcd", "more than --max-points 1"}),
       cloudCase("output_not_empty", {{"scan.pcd", kCloud}, {"ds/keep.txt", "mine"}}, "",
                 {"ds", "not empty", "--force"}),
+      BadInput("no_format", {}, "import", {"FORMAT", "give a format: cloud"}),
+      BadInput("no_input", {}, "import xz-csv -o ds", {"INPUT", "give the exported files"}),
+      BadInput("cloud_no_input", {}, "import cloud -o ds", {"INPUT"}),
       // A dataset without origins: map.octomap refuses to carve free space from invented ones.
       BadInput(
           "octomap_without_origins",

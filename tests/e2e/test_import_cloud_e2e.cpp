@@ -83,6 +83,26 @@ TEST(ImportCloudE2E, DefaultRunsCloudImportedBackMapsToTheSameOctree) {
   EXPECT_GE(ba, 0.999);
 }
 
+TEST(ImportCloudE2E, OriginLengthsTakeOneUnitForAllOrOneEach) {
+  TempDir dir;
+  const fs::path cloud =
+      writeFile(dir / "scan.ply",
+                "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\n"
+                "property float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n");
+  const std::vector<std::string> origins = {"0 0 1.5 m", "0m 0mm 1500mm"};
+  for (const auto& origin : origins) {
+    const fs::path out = dir / ("ds" + std::to_string(origin.size()));
+    const auto r = cellmapCli("import cloud " + cloud.string() + " -o " + out.string() +
+                              " --origin " + origin + " --range 1cm 5m");
+    ASSERT_EQ(r.code, 0) << r.out;
+    const std::string yaml = test::readFile(out / "dataset.yaml");
+    EXPECT_NE(yaml.find("origin: [0 m, 0 m, 1.5 m]"), std::string::npos) << origin << "\n" << yaml;
+    EXPECT_NE(yaml.find("range: [0.01 m, 5 m]"), std::string::npos) << yaml;
+    EXPECT_NE(yaml.find("origins: fixed"), std::string::npos) << yaml;
+    EXPECT_NE(test::readFile(out / "README.md").find("--origin"), std::string::npos);
+  }
+}
+
 TEST(ImportCloudE2E, OpenlmdCloudWithoutOriginsMapsByEndpointsAndOctomapRefuses) {
   const fs::path shared = test::sharedData("openlmd_robot_linescan");
   if (shared.empty() || !fs::exists(shared / "downsampled.pcd"))
