@@ -34,9 +34,3 @@ set_tests_properties(cli.render_model_needs_pose PROPERTIES PASS_REGULAR_EXPRESS
 cellmap_test(test_localize_cli SOURCES test_localize_cli.cpp)
 target_compile_definitions(test_localize_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_localize_cli cellmap)
-
-# `cellmap import cloud` end to end: the default run's cloud.pcd round trip, the openlmd cloud.
-cellmap_test(test_import_cloud_e2e SOURCES test_import_cloud_e2e.cpp
-  DEPS cellmap::mapping nlohmann_json::nlohmann_json)
-target_compile_definitions(test_import_cloud_e2e PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
-add_dependencies(test_import_cloud_e2e cellmap)

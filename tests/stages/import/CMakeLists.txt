@@ -41,3 +41,10 @@ if(EXISTS ${CELLMAP_SHARED_DATA}/etna_lasercam_calib)
   set_tests_properties(cli.import_laser_images_etna PROPERTIES
     PASS_REGULAR_EXPRESSION "hand-eye T_flange_camera.*imported 1 pass\\(es\\), 8 profiles")
 endif()
+
+# `cellmap import cloud` as a user runs it: the default run's cloud.pcd imported back and mapped
+# again (the same OctoMap), the openlmd cloud (../shared/data; skipped where absent), --origin.
+cellmap_test(test_import_cloud_cli SOURCES test_import_cloud_cli.cpp
+  DEPS cellmap::mapping nlohmann_json::nlohmann_json)
+target_compile_definitions(test_import_cloud_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_import_cloud_cli cellmap)

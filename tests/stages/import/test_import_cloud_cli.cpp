@@ -36,7 +36,7 @@ nlohmann::json readJson(const fs::path& file) {
   return nlohmann::json::parse(in);
 }
 
-TEST(ImportCloudE2E, DefaultRunsCloudImportedBackMapsToTheSameOctree) {
+TEST(ImportCloudCli, DefaultRunsCloudImportedBackMapsToTheSameOctree) {
   TempDir dir;
   const fs::path first = dir / "default";
   const auto run = cellmapCli("-q run " + (test::sourceDir() / "config" / "default.yaml").string() +
@@ -83,7 +83,7 @@ TEST(ImportCloudE2E, DefaultRunsCloudImportedBackMapsToTheSameOctree) {
   EXPECT_GE(ba, 0.999);
 }
 
-TEST(ImportCloudE2E, OriginLengthsTakeOneUnitForAllOrOneEach) {
+TEST(ImportCloudCli, OriginLengthsTakeOneUnitForAllOrOneEach) {
   TempDir dir;
   const fs::path cloud =
       writeFile(dir / "scan.ply",
@@ -103,7 +103,7 @@ TEST(ImportCloudE2E, OriginLengthsTakeOneUnitForAllOrOneEach) {
   }
 }
 
-TEST(ImportCloudE2E, OpenlmdCloudWithoutOriginsMapsByEndpointsAndOctomapRefuses) {
+TEST(ImportCloudCli, OpenlmdCloudWithoutOriginsMapsByEndpointsAndOctomapRefuses) {
   const fs::path shared = test::sharedData("openlmd_robot_linescan");
   if (shared.empty() || !fs::exists(shared / "downsampled.pcd"))
     GTEST_SKIP() << "../shared/data/openlmd_robot_linescan/downsampled.pcd is absent";
