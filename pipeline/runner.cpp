@@ -1,4 +1,3 @@
-#include "pipeline/core/file_status.hpp"
 #include "pipeline/runner.hpp"
 
 #include <spdlog/spdlog.h>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "pipeline/atomic_file.hpp"
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/output_folder.hpp"
 #include "pipeline/progress.hpp"
 

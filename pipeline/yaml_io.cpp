@@ -1,4 +1,3 @@
-#include "pipeline/core/file_status.hpp"
 #include "pipeline/yaml_io.hpp"
 
 #include <cmath>
@@ -6,6 +5,7 @@
 #include <optional>
 #include <sstream>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/units.hpp"
 #include "pipeline/io/file_bytes.hpp"
 

@@ -4,8 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
-#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/file_status.hpp"
 #include "stages/import/text_table.hpp"
 
 namespace cellmap::import {

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "pipeline/core/file_status.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/yaml_io.hpp"
 #include "stages/import/image_file.hpp"
 #include "stages/import/poses_io.hpp"

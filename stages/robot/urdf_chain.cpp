@@ -11,8 +11,8 @@
 #include <optional>
 #include <set>
 
-#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/io/file_bytes.hpp"
 #include "stages/robot/convex_mesh.hpp"
 

@@ -45,8 +45,8 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   EXPECT_EQ(check["poses"], 341);
   EXPECT_EQ(check["colliding"], 0);
   EXPECT_EQ(check["unreachable"], 0);
-  // Not by a hair: the torch clears the Multimap's voxels by more than a centimetre.
-  EXPECT_GT(check["min_clearance_m"].get<double>(), 0.010);
+  // Not by a hair: the torch clears the Multimap's voxels by 19.4 mm (README, config/README.md).
+  EXPECT_NEAR(check["min_clearance_m"].get<double>(), 0.0194, 0.0005);
   std::cout << "default run: 341 poses free, clearance " << check["min_clearance_m"] << " m\n";
 
   // The same path read back from path_world.yaml, the same step: the same 341 poses.
@@ -81,7 +81,8 @@ TEST(RunCli, PaperExperimentFailsItsPathCheckWithExitCode5) {
   EXPECT_EQ(report["verdict"], "fail");
   const auto check = readJson(out / "path_check.json");
   EXPECT_EQ(check["poses"], 341);
-  EXPECT_GT(check["colliding"].get<int>(), 0);
+  EXPECT_EQ(check["colliding"], 102);  // the number README and config/README.md state
+  EXPECT_EQ(check["unreachable"], 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // plan.check_path on the default dataset: the box_on_pallet map built from the shipped recording
-// as config/paper_case1.yaml builds it, the paper's Multimap 1 around each test case (multimap.build),
-// and the shipped cellmap_arm checked along case 1 (the box's top edge) and case 2 (into the box).
+// as config/paper_case1.yaml builds it, the paper's Multimap 1 around each test case
+// (multimap.build), and the shipped cellmap_arm checked along case 1 (the box's top edge) and case
+// 2 (into the box).
 #include <gtest/gtest.h>
 
 #include <cmath>

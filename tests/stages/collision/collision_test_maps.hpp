@@ -1,6 +1,6 @@
 #pragma once
-/// The box_on_pallet map, built from the shipped recording as config/paper_case1.yaml builds it (load,
-/// crop, 1 mm voxel grid, OctoMap at 3.2 mm), for the collision tests and benchmark.
+/// The box_on_pallet map, built from the shipped recording as config/paper_case1.yaml builds it
+/// (load, crop, 1 mm voxel grid, OctoMap at 3.2 mm), for the collision tests and benchmark.
 #include <octomap/OcTree.h>
 
 #include <Eigen/Core>
