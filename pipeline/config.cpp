@@ -1,9 +1,13 @@
 #include "pipeline/config.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <sstream>
 
+#include "pipeline/core/file_status.hpp"
 #include "pipeline/core/units.hpp"
 
 namespace cellmap {
@@ -204,6 +208,15 @@ void ConfigReader::path(const char* key, std::filesystem::path& value, const cha
   // Paths in the file are relative to the file; a --set path is relative to where the user is.
   if (p.is_relative() && !fromOverride(key)) p = base_dir_ / p;
   value = p.lexically_normal();
+}
+
+void ConfigReader::inputFile(const char* key, std::filesystem::path& value, const char* doc) {
+  if (!child(key)) return;
+  path(key, value, doc);
+  if (isDirectory(value)) fail(key, "is a folder, expected a file: " + value.string());
+  if (!isRegularFile(value)) fail(key, "file does not exist: " + value.string());
+  if (!std::ifstream(value, std::ios::binary))
+    fail(key, "cannot read " + value.string() + ": " + std::strerror(errno));
 }
 
 void ConfigReader::point(const char* key, Eigen::Vector3d& metres, const char*) {

@@ -51,6 +51,11 @@ class FieldVisitor {
                       const char* doc) = 0;
   /// A file or folder; relative paths are taken relative to the config file.
   virtual void path(const char* key, std::filesystem::path& value, const char* doc) = 0;
+  /// A file the stage reads: a path that, when given, must name a readable regular file when the
+  /// config is read — before any stage runs (the reader checks; the others see a path).
+  virtual void inputFile(const char* key, std::filesystem::path& value, const char* doc) {
+    path(key, value, doc);
+  }
   /// A point or extent: three lengths.
   virtual void point(const char* key, Eigen::Vector3d& metres, const char* doc) = 0;
   virtual void textList(const char* key, std::vector<std::string>& value, const char* doc) = 0;
@@ -146,6 +151,7 @@ class ConfigReader final : public FieldVisitor {
                std::filesystem::path base_dir, std::vector<std::string> ignore_keys = {});
 
   CELLMAP_FIELD_VISITOR_OVERRIDES
+  void inputFile(const char* key, std::filesystem::path& value, const char* doc) override;
 
   /// Throws for the first key in the map that no visit consumed, listing the known keys.
   void finish() const;

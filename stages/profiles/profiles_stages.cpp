@@ -103,8 +103,8 @@ class PathStage final : public Stage {
   struct Config {
     std::filesystem::path file;
     void visit(FieldVisitor& v) {
-      v.path("file", file,
-             "a process path YAML (datasets/README.md); empty: the dataset's process_path");
+      v.inputFile("file", file,
+                  "a process path YAML (datasets/README.md); empty: the dataset's process_path");
     }
   };
   explicit PathStage(Config config) : config_(std::move(config)) {}

@@ -55,6 +55,11 @@ CELLMAP_BAD_INPUTS(config) {
       configCase("too_large", kHead + "#" + std::string(9u << 20, ' ') + "\n",
                  {"run.yaml", "at most 8388608 bytes"}),
       configCase("not_a_map", "- stage: profiles.load\n", {"run.yaml", "must be a map"}),
+      // Preflight: the files stages read exist before the first stage runs.
+      configCase("path_file_missing", kHead + "  - stage: profiles.path\n    file: gone.yaml\n",
+                 {"run.yaml:5", "(profiles.path).file: file does not exist", "gone.yaml"}),
+      configCase("path_file_is_a_folder", kHead + "  - stage: profiles.path\n    file: ds\n",
+                 {"run.yaml:5", "(profiles.path).file: is a folder, expected a file"}),
       configCase("dataset_name_too_long",
                  "dataset: " + std::string(300, 'd') + "\n" + kHead.substr(12),
                  {"run.yaml", "dataset"}),

@@ -279,6 +279,43 @@ TEST(PlanningConfig, FindsThePathFeasibleForTheShippedArm) {
   EXPECT_GT(check.at("min_clearance_m").get<double>(), 0.0);
 }
 
+// Preflight: a file a stage reads that is missing stops the config before the first stage runs,
+// with the key and the line that named it (it used to surface at stage 12, after the work).
+TEST(DefaultConfig, AMissingRobotStopsThePlanBeforeAnythingRuns) {
+  test::TempDir dir;
+  std::string text = test::readFile(test::sourceDir() / "config" / "default.yaml");
+  const std::string datasets = (test::sourceDir() / "datasets").string();
+  for (auto at = text.find("../datasets"); at != std::string::npos; at = text.find("../datasets"))
+    text.replace(at, 11, datasets);
+  const auto at = text.find("robots/cellmap_arm/robot.yaml");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 29, "robots/cellmap_arm/no_robot.yaml");
+  const fs::path config = test::writeFile(dir / "config" / "default.yaml", text);
+  const int line =
+      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  Registry registry;
+  registerAllStages(registry);
+  try {
+    (void)loadPlan(registry, config);
+    FAIL() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("(plan.check_path).robot: file does not exist: " + datasets +
+                                    "/robots/cellmap_arm/no_robot.yaml"));
+    EXPECT_THAT(e.what(), HasSubstr(config.string() + ":" + std::to_string(line)));
+  }
+  // A folder is not a file either.
+  Registry r2;
+  registerAllStages(r2);
+  std::string folder = text;
+  folder.replace(folder.find("robots/cellmap_arm/no_robot.yaml"), 32, "robots/cellmap_arm");
+  try {
+    (void)loadPlan(r2, test::writeFile(dir / "config" / "folder.yaml", folder));
+    FAIL() << "expected an error";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("(plan.check_path).robot: is a folder, expected a file"));
+  }
+}
+
 TEST(DefaultConfig, MisspeltKeyNamesFileLineAndKeyAndWritesNothing) {
   test::TempDir dir;
   std::string text = test::readFile(test::sourceDir() / "config" / "default.yaml");

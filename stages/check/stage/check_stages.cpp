@@ -96,7 +96,7 @@ class CheckPathStage final : public Stage {
     std::string file = "path_check.json";
     std::string on_failure = "warn";
     void visit(FieldVisitor& v) {
-      v.path("robot", robot, "the ROBOT.yaml (datasets/robots/README.md)");
+      v.inputFile("robot", robot, "the ROBOT.yaml (datasets/robots/README.md)");
       v.choice("map", map, {"multimap", "source"},
                "which map to check against: the Multimap, or the full-resolution octree");
       v.text("multimap", multimap, "the Multimap artifact's name (with map: multimap)");

@@ -42,11 +42,11 @@ struct LocalizeIcpConfig {
   std::string path_file = "path_world.yaml";
 
   void visit(FieldVisitor& v) {
-    v.path("mesh", mesh, "the part's CAD mesh (STL/PLY/OBJ); empty: the dataset's part mesh");
+    v.inputFile("mesh", mesh, "the part's CAD mesh (STL/PLY/OBJ); empty: the dataset's part mesh");
     v.choice("units", units, {"dataset", "m", "mm"},
              "units of the mesh's vertices; dataset: as the dataset says");
-    v.path("nominal", nominal,
-           "YAML with the nominal T_world_part; empty: the dataset's nominal pose");
+    v.inputFile("nominal", nominal,
+                "YAML with the nominal T_world_part; empty: the dataset's nominal pose");
     v.choice("initial", initial, {"nominal", "global"},
              "where ICP starts: the nominal pose, or a global search of the whole scan by FPFH "
              "features and sample consensus (no prior; the nominal pose, if any, only picks among "

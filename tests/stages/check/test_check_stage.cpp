@@ -155,23 +155,23 @@ INSTANTIATE_TEST_SUITE_P(BoxOnPallet, CheckPathCases,
 TEST_F(CheckPathOnBoxOnPallet, BadConfigIsNamed) {
   Registry registry;
   registerAllStages(registry);
-  EXPECT_NE(
-      test::configErrorOf(registry, "plan.check_path", "step: 0\nrobot: r.yaml\n").find("step"),
-      std::string::npos);
+  // The robot must exist when the config is read (preflight): the shipped one.
+  const std::string robot = "robot: " + kArm.string() + "\n";
+  EXPECT_NE(test::configErrorOf(registry, "plan.check_path", "step: 0\n" + robot).find("step"),
+            std::string::npos);
   EXPECT_NE(test::configErrorOf(registry, "plan.check_path", "map: source\n").find("robot"),
             std::string::npos);
-  EXPECT_NE(test::configErrorOf(registry, "plan.check_path", "robot: r.yaml\nhome: [0, x]\n")
-                .find("home"),
+  EXPECT_NE(test::configErrorOf(registry, "plan.check_path", robot + "home: [0, x]\n").find("home"),
             std::string::npos);
   const std::string orientation = test::configErrorOf(
-      registry, "plan.check_path", "robot: r.yaml\ntool_orientation: [0, 1, 0]\nheading: 1\n");
+      registry, "plan.check_path", robot + "tool_orientation: [0, 1, 0]\nheading: 1\n");
   EXPECT_NE(orientation.find("tool_orientation"), std::string::npos) << orientation;
+  EXPECT_NE(
+      test::configErrorOf(registry, "plan.check_path", robot + "tool_orientation: [0, 0, 0, 0]\n")
+          .find("the quaternion is zero"),
+      std::string::npos);
   EXPECT_NE(test::configErrorOf(registry, "plan.check_path",
-                                "robot: r.yaml\ntool_orientation: [0, 0, 0, 0]\n")
-                .find("the quaternion is zero"),
-            std::string::npos);
-  EXPECT_NE(test::configErrorOf(registry, "plan.check_path",
-                                "robot: r.yaml\ntool_orientation: [180, 0, 0]\nheading: 1\n")
+                                robot + "tool_orientation: [180, 0, 0]\nheading: 1\n")
                 .find("replaces heading and tilt"),
             std::string::npos);
 }
