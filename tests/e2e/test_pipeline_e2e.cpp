@@ -279,6 +279,21 @@ TEST(PlanningConfig, FindsThePathFeasibleForTheShippedArm) {
   EXPECT_GT(check.at("min_clearance_m").get<double>(), 0.0);
 }
 
+/// The error loadPlan() stops a config with ("no error" if none), and the 1-based line of `at`.
+std::string planError(const fs::path& config) {
+  Registry registry;
+  registerAllStages(registry);
+  try {
+    (void)loadPlan(registry, config);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+int lineOf(const std::string& text, std::size_t at) {
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
 // Preflight: a file a stage reads that is missing stops the config before the first stage runs,
 // with the key and the line that named it (it used to surface at stage 12, after the work).
 TEST(DefaultConfig, AMissingRobotStopsThePlanBeforeAnythingRuns) {
@@ -289,31 +304,18 @@ TEST(DefaultConfig, AMissingRobotStopsThePlanBeforeAnythingRuns) {
     text.replace(at, 11, datasets);
   const auto at = text.find("robots/cellmap_arm/robot.yaml");
   ASSERT_NE(at, std::string::npos);
-  text.replace(at, 29, "robots/cellmap_arm/no_robot.yaml");
-  const fs::path config = test::writeFile(dir / "config" / "default.yaml", text);
-  const int line =
-      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-  Registry registry;
-  registerAllStages(registry);
-  try {
-    (void)loadPlan(registry, config);
-    FAIL() << "expected an error";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("(plan.check_path).robot: file does not exist: " + datasets +
-                                    "/robots/cellmap_arm/no_robot.yaml"));
-    EXPECT_THAT(e.what(), HasSubstr(config.string() + ":" + std::to_string(line)));
-  }
+  std::string missing = text;
+  missing.replace(at, 29, "robots/cellmap_arm/no_robot.yaml");
+  const fs::path config = test::writeFile(dir / "config" / "default.yaml", missing);
+  const std::string error = planError(config);
+  EXPECT_THAT(error, HasSubstr("(plan.check_path).robot: file does not exist: " + datasets +
+                               "/robots/cellmap_arm/no_robot.yaml"));
+  EXPECT_THAT(error, HasSubstr(config.string() + ":" + std::to_string(lineOf(text, at))));
   // A folder is not a file either.
-  Registry r2;
-  registerAllStages(r2);
   std::string folder = text;
-  folder.replace(folder.find("robots/cellmap_arm/no_robot.yaml"), 32, "robots/cellmap_arm");
-  try {
-    (void)loadPlan(r2, test::writeFile(dir / "config" / "folder.yaml", folder));
-    FAIL() << "expected an error";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("(plan.check_path).robot: is a folder, expected a file"));
-  }
+  folder.replace(at, 29, "robots/cellmap_arm");
+  EXPECT_THAT(planError(test::writeFile(dir / "config" / "folder.yaml", folder)),
+              HasSubstr("(plan.check_path).robot: is a folder, expected a file"));
 }
 
 TEST(DefaultConfig, MisspeltKeyNamesFileLineAndKeyAndWritesNothing) {
@@ -325,17 +327,9 @@ TEST(DefaultConfig, MisspeltKeyNamesFileLineAndKeyAndWritesNothing) {
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 10, "leaf_sise:");
   const fs::path config = test::writeFile(dir / "config" / "default.yaml", text);
-  const int line =
-      1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
-  Registry registry;
-  registerAllStages(registry);
-  try {
-    (void)loadPlan(registry, config);
-    FAIL() << "expected an error";
-  } catch (const ConfigError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("(filter.voxel_grid).leaf_sise: unknown key"));
-    EXPECT_THAT(e.what(), HasSubstr(config.string() + ":" + std::to_string(line)));
-  }
+  const std::string error = planError(config);
+  EXPECT_THAT(error, HasSubstr("(filter.voxel_grid).leaf_sise: unknown key"));
+  EXPECT_THAT(error, HasSubstr(config.string() + ":" + std::to_string(lineOf(text, at))));
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
