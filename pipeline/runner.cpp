@@ -291,6 +291,7 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
 
   Artifacts artifacts;
   std::vector<std::string> staged;
+  RunResult result;
   nlohmann::json judgements = nlohmann::json::array();
   for (auto& s : plan.stages) {
     nlohmann::json entry;
@@ -328,8 +329,14 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     entry["warnings"] = context.warnings();
     entry["stats"] = context.stats();
     entry["files"] = context.outputs();
-    for (const auto& j : context.judgements())
+    for (const auto& j : context.judgements()) {
       judgements.push_back({{"stage", s.label}, {"pass", j.pass}, {"summary", j.summary}});
+      result.judgements.push_back(s.label + ": " + j.summary);
+      if (!j.pass)
+        result.verdict = Verdict::Fail;
+      else if (result.verdict == Verdict::Unchecked)
+        result.verdict = Verdict::Pass;
+    }
     entry["status"] = "ok";
     for (const auto& f : context.outputs()) staged.push_back(f);
     report["stages"].push_back(entry);
@@ -344,13 +351,6 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
 
   // Everything succeeded: the verdict and the report, then the whole folder at once, with its
   // manifest.
-  RunResult result;
-  result.verdict = judgements.empty() ? Verdict::Unchecked : Verdict::Pass;
-  for (const auto& j : judgements) {
-    if (!j["pass"].get<bool>()) result.verdict = Verdict::Fail;
-    result.judgements.push_back(j["stage"].get<std::string>() + ": " +
-                                j["summary"].get<std::string>());
-  }
   report["verdict"] = verdictName(result.verdict);
   report["judgements"] = judgements;
   try {

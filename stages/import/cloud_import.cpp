@@ -8,7 +8,6 @@
 #include "pipeline/core/error.hpp"
 #include "pipeline/io/pcd.hpp"
 #include "stages/profiles/cloud_pass.hpp"
-#include "stages/profiles/point_file.hpp"
 
 namespace cellmap::import {
 
@@ -104,12 +103,9 @@ CloudImportSummary importCloud(const CloudImportRequest& r) {
       cloud.origins = CloudOrigins::Fixed;
       cloud.origin_m = *r.origin_m;
     } else if (!r.no_origins) {
-      // What the file has: its own origins, or none.
-      const bool has = !readPointFile(input, dataset.sensor.scale_to_m).origins.empty();
-      cloud.origins = has ? CloudOrigins::PerPoint : CloudOrigins::None;
-      s.origins_implied = !has;
+      // What the file has, its own origins or none, is known once it is read (below).
+      cloud.origins = CloudOrigins::PerPoint;
     }
-    s.origins = cloud.origins;
     pass.cloud = cloud;
     dataset.passes.push_back(pass);
     summary.passes.push_back(s);
@@ -121,10 +117,16 @@ CloudImportSummary importCloud(const CloudImportRequest& r) {
   check.units_key = "--units";
   check.time_key = "--time-field";
   check.refuse_hint = "or give --range MIN MAX";
+  check.per_point_if_present = !r.trajectory && !r.origin_m && !r.no_origins;
   std::size_t total = 0;
   for (std::size_t k = 0; k < dataset.passes.size(); ++k) {
     SensorCloud cloud;
-    const PassLoadStats stats = loadCloudPass(dataset, k, check, cloud);
+    CloudOrigins loaded = CloudOrigins::None;
+    const PassLoadStats stats = loadCloudPass(dataset, k, check, cloud, &loaded);
+    // The dataset says what the pass was loaded with.
+    dataset.passes[k].cloud->origins = loaded;
+    summary.passes[k].origins = loaded;
+    summary.passes[k].origins_implied = check.per_point_if_present && loaded == CloudOrigins::None;
     total += stats.points_read;
     if (total > r.max_points)
       throw InputError("the clouds hold " + std::to_string(total) +

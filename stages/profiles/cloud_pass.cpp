@@ -53,7 +53,7 @@ RayOrigins rayOriginsOf(CloudOrigins origins) {
 }
 
 PassLoadStats loadCloudPass(const Dataset& dataset, std::size_t pass_index,
-                            const CloudPassCheck& check, SensorCloud& cloud) {
+                            const CloudPassCheck& check, SensorCloud& cloud, CloudOrigins* loaded) {
   const auto start = std::chrono::steady_clock::now();
   const PassSpec& pass = dataset.passes[pass_index];
   const CloudPassSpec& spec = *pass.cloud;
@@ -69,8 +69,13 @@ PassLoadStats loadCloudPass(const Dataset& dataset, std::size_t pass_index,
   if (spec.origins == CloudOrigins::Trajectory) read.time_field = spec.time_field;
   read.time_key = check.time_key;
   const PointFile f = readPointFile(spec.file, read);
-  if (spec.origins == CloudOrigins::PerPoint && f.origins.empty())
-    throw InputError("origins: per_point, but the cloud has no fields vp_x vp_y vp_z", at);
+  CloudOrigins origins = spec.origins;
+  if (origins == CloudOrigins::PerPoint && f.origins.empty()) {
+    if (!check.per_point_if_present)
+      throw InputError("origins: per_point, but the cloud has no fields vp_x vp_y vp_z", at);
+    origins = CloudOrigins::None;
+  }
+  if (loaded) *loaded = origins;
   checkSpan(f, dataset.sensor.units, check.units_key, at);
 
   const auto pass_id = static_cast<std::uint32_t>(cloud.passes.size());
@@ -100,7 +105,7 @@ PassLoadStats loadCloudPass(const Dataset& dataset, std::size_t pass_index,
     const Eigen::Vector3d& p = f.points[k];
     std::uint32_t profile = 0;
     bool has_origin = true;
-    switch (spec.origins) {
+    switch (origins) {
       case CloudOrigins::PerPoint: {
         Pose T = Pose::Identity();
         T.translation() = f.origins[k];
@@ -146,7 +151,7 @@ PassLoadStats loadCloudPass(const Dataset& dataset, std::size_t pass_index,
   stats.points_outside_range = rays.outside();
   if (check.implausible_rays == ImplausibleRays::Refuse && rays.any())
     throw InputError(rays.finding(pass.name, f.points.size(), check.range_from) +
-                         "; check the origins (origins: " + cloudOriginsName(spec.origins) +
+                         "; check the origins (origins: " + cloudOriginsName(origins) +
                          ") and the units, " + check.refuse_hint,
                      at);
   stats.points_dropped = stats.points_read - stats.points_kept - implausible_dropped;

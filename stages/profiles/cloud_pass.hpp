@@ -25,6 +25,9 @@ struct CloudPassCheck {
   std::string units_key = "sensor.units";  ///< what sets the units (dataset.yaml key or option)
   std::string time_key = "time_field";     ///< what names the time field
   std::string refuse_hint = "or set profiles.load implausible_rays: drop or keep";
+  /// `origins: per_point` on a file without vp_x vp_y vp_z loads as `none` instead of being
+  /// refused (`cellmap import cloud` without an origin option: the file decides).
+  bool per_point_if_present = false;
 };
 
 /// What a world-cloud pass says about its rays, as SensorCloud::origins.
@@ -36,7 +39,9 @@ struct CloudPassCheck {
 /// naming the file (and point, key or option) for an unreadable cloud, origins the file lacks, a
 /// point whose time the trajectory does not cover, a cloud spanning more than kMaxCloudSpan_m
 /// (naming check.units_key) or, with implausible_rays: refuse, rays outside the range window.
+/// `loaded`, if given, receives the origins the pass was loaded with (see per_point_if_present).
 [[nodiscard]] PassLoadStats loadCloudPass(const Dataset& dataset, std::size_t pass_index,
-                                          const CloudPassCheck& check, SensorCloud& cloud);
+                                          const CloudPassCheck& check, SensorCloud& cloud,
+                                          CloudOrigins* loaded = nullptr);
 
 }  // namespace cellmap

@@ -24,6 +24,18 @@ std::string RayCheck::length(double metres, int mm_decimals) const {
   return number(metres, mm_decimals) + (unit_ == Unit::Millimetre ? " mm" : " m");
 }
 
+namespace {
+/// Whether a ray of squared length `r2` ends within the window; counts the first one outside and
+/// remembers `describe(length)` for it (built only then: this runs for every point).
+template <class Describe>
+bool withinWindow(const RangeWindow& w, double r2, std::size_t& outside, std::string& first,
+                  Describe describe) {
+  if (r2 >= w.min_m * w.min_m && r2 <= w.max_m * w.max_m) return true;
+  if (outside++ == 0) first = describe(std::sqrt(r2));
+  return false;
+}
+}  // namespace
+
 bool RayCheck::plausible(const Eigen::Vector3d& p, std::size_t profile, std::size_t column) {
   const auto where = [&] {
     return "profile " + std::to_string(profile) + ", " + column_word_ + " " +
@@ -33,22 +45,14 @@ bool RayCheck::plausible(const Eigen::Vector3d& p, std::size_t profile, std::siz
     if (behind_++ == 0) first_behind_ = where() + ", z = " + length(p.z(), 3);
     return false;
   }
-  const double r2 = p.squaredNorm();
-  if (!(r2 >= window_.min_m * window_.min_m && r2 <= window_.max_m * window_.max_m)) {
-    if (outside_++ == 0)
-      first_outside_ = where() + ", " + length(std::sqrt(r2), 3) + " from the sensor";
-    return false;
-  }
-  return true;
+  return withinWindow(window_, p.squaredNorm(), outside_, first_outside_,
+                      [&](double d) { return where() + ", " + length(d, 3) + " from the sensor"; });
 }
 
 bool RayCheck::inRange(const Eigen::Vector3d& ray, std::size_t point) {
-  const double r2 = ray.squaredNorm();
-  if (r2 >= window_.min_m * window_.min_m && r2 <= window_.max_m * window_.max_m) return true;
-  if (outside_++ == 0)
-    first_outside_ =
-        column_word_ + " " + std::to_string(point) + ", " + length(std::sqrt(r2), 3) + " from it";
-  return false;
+  return withinWindow(window_, ray.squaredNorm(), outside_, first_outside_, [&](double d) {
+    return column_word_ + " " + std::to_string(point) + ", " + length(d, 3) + " from it";
+  });
 }
 
 std::string RayCheck::finding(const std::string& pass, std::size_t points,
