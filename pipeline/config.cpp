@@ -161,10 +161,12 @@ void ConfigReader::length(const char* key, double& metres, const char*, Range ra
   const auto n = child(key);
   if (!n) return;
   if (!n->isScalar()) fail(key, "expected a length, got " + scalarOf(*n));
+  if (isBareNumber(n->raw().Scalar()))
+    fail(key, bareNumberHint(n->raw().Scalar(), Quantity::Length));
   const auto v = parseQuantity(n->raw().Scalar(), Quantity::Length);
   if (!v)
-    fail(key, "expected a length: a number in m, or a number with one of " +
-                  unitNames(Quantity::Length) + " (e.g. '1 mm'), got '" + n->raw().Scalar() + "'");
+    fail(key, "expected a length: a number with one of " + unitNames(Quantity::Length) +
+                  " (e.g. '1 mm'), got '" + n->raw().Scalar() + "'");
   if (!range.contains(*v))
     fail(key, "must be " + range.describe(1e-3, "mm") + ", got " + n->raw().Scalar());
   metres = *v;
@@ -174,10 +176,12 @@ void ConfigReader::angle(const char* key, double& radians, const char*, Range ra
   const auto n = child(key);
   if (!n) return;
   if (!n->isScalar()) fail(key, "expected an angle, got " + scalarOf(*n));
+  if (isBareNumber(n->raw().Scalar()))
+    fail(key, bareNumberHint(n->raw().Scalar(), Quantity::Angle));
   const auto v = parseQuantity(n->raw().Scalar(), Quantity::Angle);
   if (!v)
-    fail(key, "expected an angle: a number in rad, or a number with one of " +
-                  unitNames(Quantity::Angle) + " (e.g. '10 deg'), got '" + n->raw().Scalar() + "'");
+    fail(key, "expected an angle: a number with one of " + unitNames(Quantity::Angle) +
+                  " (e.g. '10 deg'), got '" + n->raw().Scalar() + "'");
   if (!range.contains(*v))
     fail(key, "must be " + range.describe(M_PI / 180.0, "deg") + ", got " + n->raw().Scalar());
   radians = *v;
@@ -223,9 +227,12 @@ void ConfigReader::point(const char* key, Eigen::Vector3d& metres, const char*) 
   const auto n = child(key);
   if (!n) return;
   if (!n->isSequence() || n->raw().size() != 3)
-    fail(key, "expected three lengths [x, y, z] (m, or each with a unit)");
+    fail(key, "expected three lengths [x, y, z], each with its unit ([0 m, 0 m, 1.5 m])");
   for (std::size_t i = 0; i < 3; ++i) {
     const YAML::Node e = n->raw()[i];
+    if (e.IsScalar() && isBareNumber(e.Scalar()))
+      fail(key,
+           "element " + std::to_string(i) + ": " + bareNumberHint(e.Scalar(), Quantity::Length));
     const auto v = e.IsScalar() ? parseQuantity(e.Scalar(), Quantity::Length) : std::nullopt;
     if (!v)
       fail(key, "element " + std::to_string(i) + " is not a length: '" +
@@ -257,9 +264,11 @@ void ConfigReader::lengthList(const char* key, std::vector<double>& metres, cons
   if (!n) return;
   std::vector<double> out;
   const auto parseOne = [&](const YAML::Node& e) {
+    if (e.IsScalar() && isBareNumber(e.Scalar()))
+      fail(key, bareNumberHint(e.Scalar(), Quantity::Length));
     const auto v = e.IsScalar() ? parseQuantity(e.Scalar(), Quantity::Length) : std::nullopt;
     if (!v)
-      fail(key, "expected a list of lengths (m, or each with a unit, e.g. [70 mm, 140 mm]), got '" +
+      fail(key, "expected a list of lengths, each with its unit (e.g. [70 mm, 140 mm]), got '" +
                     (e.IsScalar() ? e.Scalar() : std::string("a nested list")) + "'");
     if (!each.contains(*v))
       fail(key, "every element must be " + each.describe(1e-3, "mm") + ", got " + e.Scalar());

@@ -21,8 +21,12 @@ ProcessPath readProcessPath(const std::filesystem::path& file) {
   } else {
     root["frame"].fail("expected part or world, got '" + frame + "'");
   }
+  // The coordinates' unit is declared: a path in m read as mm (or the reverse) is 1000x off
+  // and would still build a Multimap (README "Units").
+  if (!root.has("units"))
+    root.fail("a process path declares the unit of its coordinates: add units: m or units: mm");
   double scale = 1.0;
-  if (root.has("units")) {
+  {
     const std::string units = root["units"].asString();
     if (units == "mm") {
       scale = 1e-3;
@@ -39,7 +43,7 @@ ProcessPath readProcessPath(const std::filesystem::path& file) {
     const YamlNode w = list[i];
     w.expectOnlyKeys({"position", "orientation", "tolerance"});
     Waypoint wp;
-    wp.position = w["position"].asVector3(scale);
+    wp.position = w["position"].asPosition(scale);
     if (w.has("orientation")) {
       const auto q = w["orientation"].asDoubles(4);
       const Eigen::Vector4d v(q[0], q[1], q[2], q[3]);
@@ -47,7 +51,7 @@ ProcessPath readProcessPath(const std::filesystem::path& file) {
       wp.orientation = Eigen::Quaterniond(v[3], v[0], v[1], v[2]).normalized();
     }
     if (w.has("tolerance")) {
-      wp.tolerance_m = w["tolerance"].asLength(scale == 1.0 ? "" : "mm");
+      wp.tolerance_m = w["tolerance"].asLength(scale == 1.0 ? "m" : "mm");
       if (!(wp.tolerance_m >= 0)) w["tolerance"].fail("must be >= 0");
     }
     path.waypoints.push_back(wp);

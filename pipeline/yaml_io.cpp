@@ -287,6 +287,8 @@ bool YamlNode::asBool() const {
 
 double YamlNode::asLength(const std::string& default_unit) const {
   if (!node_.IsScalar()) fail("expected a length");
+  if (default_unit.empty() && isBareNumber(node_.Scalar()))
+    fail(bareNumberHint(node_.Scalar(), Quantity::Length));
   const auto v = parseQuantity(node_.Scalar(), Quantity::Length, default_unit);
   if (!v)
     fail("expected a length (a number, or a number with one of " + unitNames(Quantity::Length) +
@@ -296,6 +298,8 @@ double YamlNode::asLength(const std::string& default_unit) const {
 
 double YamlNode::asAngle(const std::string& default_unit) const {
   if (!node_.IsScalar()) fail("expected an angle");
+  if (default_unit.empty() && isBareNumber(node_.Scalar()))
+    fail(bareNumberHint(node_.Scalar(), Quantity::Angle));
   const auto v = parseQuantity(node_.Scalar(), Quantity::Angle, default_unit);
   if (!v)
     fail("expected an angle (a number, or a number with one of " + unitNames(Quantity::Angle) +
@@ -318,9 +322,23 @@ Eigen::Vector3d YamlNode::asVector3(double scale) const {
   return Eigen::Vector3d(v[0], v[1], v[2]) * scale;
 }
 
+Eigen::Vector3d YamlNode::asPosition(double scale) const {
+  if (!node_.IsSequence() || node_.size() != 3) fail("expected a list of 3 numbers");
+  Eigen::Vector3d out;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const YamlNode e = (*this)[i];
+    // An element with its own unit ("1500 mm") means it; a bare one is in the file's unit.
+    const auto with_unit = e.isScalar() && !isBareNumber(e.raw().Scalar())
+                               ? parseQuantity(e.raw().Scalar(), Quantity::Length, "no unit")
+                               : std::nullopt;
+    out[static_cast<Eigen::Index>(i)] = with_unit ? *with_unit : e.asDouble() * scale;
+  }
+  return out;
+}
+
 Pose YamlNode::asPose(double scale) const {
   expectOnlyKeys({"position", "orientation"});
-  const Eigen::Vector3d p = (*this)["position"].asVector3(scale);
+  const Eigen::Vector3d p = (*this)["position"].asPosition(scale);
   const auto q = (*this)["orientation"].asDoubles(4);
   try {
     return makePose(p, Eigen::Vector4d(q[0], q[1], q[2], q[3]));
@@ -332,12 +350,19 @@ Pose YamlNode::asPose(double scale) const {
 Pose readPartPose(const std::filesystem::path& file, double scale) {
   const YamlNode root = YamlNode::loadFile(file);
   if (!root.isMap()) root.fail("a part pose file must be a map with the key T_world_part");
-  root.expectOnlyKeys({"T_world_part"});
+  root.expectOnlyKeys({"T_world_part", "units"});
+  // A file that declares its unit means it, whatever the caller assumed.
+  if (root.has("units")) {
+    const auto declared = unitScale(root["units"].asString(), Quantity::Length);
+    if (!declared)
+      root["units"].fail("expected a length unit (" + unitNames(Quantity::Length) + ")");
+    scale = *declared;
+  }
   return root["T_world_part"].asPose(scale);
 }
 
-void emitPose(YAML::Emitter& out, const Pose& T) {
-  const Eigen::Vector3d p = T.translation();
+void emitPose(YAML::Emitter& out, const Pose& T, double scale) {
+  const Eigen::Vector3d p = T.translation() / scale;
   const Eigen::Vector4d q = quaternionXYZW(T);
   out << YAML::Flow << YAML::BeginMap;
   out << YAML::Key << "position" << YAML::Value << YAML::Flow << YAML::BeginSeq << p.x() << p.y()

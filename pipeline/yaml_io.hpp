@@ -52,13 +52,17 @@ class YamlNode {
   [[nodiscard]] double asDouble() const;  ///< finite number
   [[nodiscard]] long long asInt() const;
   [[nodiscard]] bool asBool() const;
-  /// A length: a number in `default_unit` (m if empty) or a string with a unit ("3.2 mm").
+  /// A length with its unit ("3.2 mm"), or a bare number in `default_unit` where the file declares
+  /// one; with no default unit a bare non-zero number is refused (units.hpp).
   [[nodiscard]] double asLength(const std::string& default_unit = "") const;
-  /// An angle: radians by default, or with a unit ("10 deg").
+  /// An angle with its unit ("10 deg"), the same rule.
   [[nodiscard]] double asAngle(const std::string& default_unit = "") const;
   /// A sequence of exactly n finite numbers (any n if n == 0).
   [[nodiscard]] std::vector<double> asDoubles(std::size_t n = 0) const;
   [[nodiscard]] Eigen::Vector3d asVector3(double scale = 1.0) const;
+  /// Three lengths [x, y, z]: each with its unit ([0 m, 0 m, 1500 mm]), or bare in the file's
+  /// unit (`scale` to metres: a pose file's positions are m unless it declares `units`).
+  [[nodiscard]] Eigen::Vector3d asPosition(double scale = 1.0) const;
   /// {position: [x, y, z], orientation: [qx, qy, qz, qw]}; position scaled by `scale`.
   [[nodiscard]] Pose asPose(double scale = 1.0) const;
 
@@ -97,11 +101,13 @@ void checkYamlTree(const YAML::Node& root, const std::string& file);
 void checkPlainUniqueKeys(const YamlNode& map, const std::string& label = {});
 
 /// A part pose file: a map with the one key `T_world_part: {position, orientation}` (what
-/// localization writes), the position scaled by `scale`. Throws InputError naming the file, line
+/// localization writes), the position in the file's `units` (m or mm) if it declares them, else
+/// scaled by `scale`. Throws InputError naming the file, line
 /// and key for anything else in it, a NaN or a zero quaternion (others are normalised).
 [[nodiscard]] Pose readPartPose(const std::filesystem::path& file, double scale = 1.0);
 
-/// Writes a pose as {position: [...], orientation: [qx, qy, qz, qw]} into an emitter.
-void emitPose(YAML::Emitter& out, const Pose& T);
+/// Writes a pose as {position: [...], orientation: [qx, qy, qz, qw]} into an emitter, the
+/// position divided by `scale` (1e-3: in mm).
+void emitPose(YAML::Emitter& out, const Pose& T, double scale = 1.0);
 
 }  // namespace cellmap

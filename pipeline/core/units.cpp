@@ -78,4 +78,29 @@ std::optional<double> parseQuantity(const std::string& text, Quantity q,
   return value * *scale;
 }
 
+bool isBareNumber(const std::string& text) {
+  const auto v = parseQuantity(text, Quantity::Length);
+  return v && *v != 0.0 && !parseQuantity(text, Quantity::Length, "no unit");
+}
+
+std::string bareNumberHint(const std::string& text, Quantity q) {
+  std::string t = text;
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+  while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(0, 1);
+  switch (q) {
+    case Quantity::Length:
+      return t + " has no unit: write " + t + " mm or " + t + " m";
+    case Quantity::Angle:
+      return t + " has no unit: write " + t + " deg or " + t + " rad";
+    case Quantity::Time:
+      return t + " has no unit: write " + t + " s or " + t + " ms";
+  }
+  return t + " has no unit";
+}
+
+std::optional<double> parseWithUnit(const std::string& text, Quantity q) {
+  if (isBareNumber(text)) return std::nullopt;
+  return parseQuantity(text, q);
+}
+
 }  // namespace cellmap

@@ -42,7 +42,7 @@ void keep(std::vector<PosePoint>& examples, const PosePoint& p, std::size_t max)
 }  // namespace
 
 Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
-                                        const Location& where) {
+                                        const Location& where, const std::string& bare_unit) {
   const auto fail = [&](const std::string& why) {
     throw ConfigError(why +
                           "; expected a quaternion [qx, qy, qz, qw] or angles [roll, pitch, yaw] "
@@ -70,7 +70,9 @@ Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
   if (values.size() == 3) {
     double a[3] = {};
     for (std::size_t i = 0; i < 3; ++i) {
-      const auto v = parseQuantity(values[i], Quantity::Angle, "deg");
+      if (bare_unit.empty() && isBareNumber(values[i]))
+        fail("angle " + std::to_string(i + 1) + ": " + bareNumberHint(values[i], Quantity::Angle));
+      const auto v = parseQuantity(values[i], Quantity::Angle, bare_unit);
       if (!v) fail("angle " + std::to_string(i + 1) + " is not an angle: '" + values[i] + "'");
       a[i] = *v;
     }

@@ -73,8 +73,10 @@ struct PathCheck {
 /// all zero refused), or three angles [roll, pitch, yaw] about world x, y, z (R = Rz(yaw) *
 /// Ry(pitch) * Rx(roll)), each in degrees or with a unit (180 deg, 3.1416 rad). The torch down
 /// is [0, 1, 0, 0] or [180, 0, 0]. Throws ConfigError at `where` otherwise.
+/// Bare angles are in `bare_unit` (parseJointVector's rule: refused where it is empty).
 [[nodiscard]] Eigen::Quaterniond parseToolOrientation(const std::vector<std::string>& values,
-                                                      const Location& where);
+                                                      const Location& where,
+                                                      const std::string& bare_unit = "deg");
 
 /// How many tool poses samplePath() makes for the path at `step_m` (as a double: it may be far
 /// beyond what fits in memory).

@@ -69,10 +69,15 @@ StateCheck StateChecker::check(const robot::JointVector& q) const {
 
 namespace cellmap::check {
 
-robot::JointVector parseJointVector(const std::vector<std::string>& values, const Location& where) {
+robot::JointVector parseJointVector(const std::vector<std::string>& values, const Location& where,
+                                    const std::string& bare_unit) {
   robot::JointVector q(static_cast<Eigen::Index>(values.size()));
   for (std::size_t i = 0; i < values.size(); ++i) {
-    const auto v = parseQuantity(values[i], Quantity::Angle, "deg");
+    if (bare_unit.empty() && isBareNumber(values[i]))
+      throw ConfigError(
+          "joint " + std::to_string(i + 1) + ": " + bareNumberHint(values[i], Quantity::Angle),
+          where);
+    const auto v = parseQuantity(values[i], Quantity::Angle, bare_unit);
     if (!v)
       throw ConfigError("joint " + std::to_string(i + 1) +
                             ": expected an angle (degrees, or with "

@@ -75,10 +75,13 @@ class StateChecker {
 
 namespace cellmap::check {
 
-/// Joint values as a user writes them: each a number in degrees, or with a unit ("1.2 rad",
-/// "90 deg"). Throws ConfigError at `where` for a value that is not an angle.
+/// Joint values as a user writes them: each with a unit ("1.2 rad", "90 deg"), or a bare number
+/// in `bare_unit`: degrees on the command line and in states files, as a robot's pendant shows
+/// them; refused (bare_unit empty) in YAML, where every angle carries its unit (README "Units").
+/// Throws ConfigError at `where` for a value that is not an angle.
 [[nodiscard]] robot::JointVector parseJointVector(const std::vector<std::string>& values,
-                                                  const Location& where);
+                                                  const Location& where,
+                                                  const std::string& bare_unit = "deg");
 
 /// "0, 90 deg,-1.2 rad" or "0 90 -45": the values as written (commas if there is one, else
 /// whitespace, separate them).

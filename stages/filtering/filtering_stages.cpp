@@ -1,5 +1,6 @@
 #include "stages/filtering/filtering_stages.hpp"
 
+#include "pipeline/core/plausibility.hpp"
 #include "stages/filtering/crop_box.hpp"
 #include "stages/filtering/outlier_removal.hpp"
 #include "stages/filtering/profile_spikes.hpp"
@@ -67,6 +68,10 @@ class VoxelGridStage final : public Stage {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.voxel_grid");
     VoxelGridResult result = voxelGrid(in, config_.options);
+    if (const auto w = coarseVoxel(
+            config_.options.leaf_size_m, largestExtent(in.points), "filter.voxel_grid leaf_size",
+            std::to_string(in.size()) + " points became " + std::to_string(result.cloud.size())))
+      ctx.warn(*w);
     ctx.stats()["voxels_occupied"] = result.voxels_occupied;
     ctx.stats()["voxels_kept"] = result.voxels_kept;
     ctx.stats()["points_in_dropped_voxels"] = result.points_in_dropped_voxels;

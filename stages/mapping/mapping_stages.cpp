@@ -1,5 +1,6 @@
 #include "stages/mapping/mapping_stages.hpp"
 
+#include "pipeline/core/plausibility.hpp"
 #include "stages/mapping/endpoint_insert.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_io.hpp"
@@ -7,6 +8,15 @@
 
 namespace cellmap {
 namespace {
+
+/// A resolution typed in the wrong unit (0.2 m for 0.2 mm) maps the cloud into a handful of
+/// voxels and exits 0: say so.
+void warnIfCoarse(StageContext& ctx, double resolution_m, const std::string& key) {
+  const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+  if (const auto w = coarseVoxel(resolution_m, largestExtent(cloud.points), key,
+                                 "the map will hold only a few voxels across it"))
+    ctx.warn(*w);
+}
 
 /// A map.* stage's run: `build(cloud, progress)` on the `cloud` artifact, its statistics and
 /// warnings, its tree as the `octree` artifact. `beyond_range_effect` says what happened to the
@@ -81,6 +91,7 @@ class OctomapStage final : public Stage {
     requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.octomap",
                    "carves free space along the ray from each point's sensor origin",
                    "map it with map.endpoints (occupied voxels only, no rays)");
+    warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
     mapCloud(
         ctx, "map.octomap",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {
@@ -121,6 +132,7 @@ class EndpointsStage final : public Stage {
     if (config_.options.max_range_m > 0.0)
       requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.endpoints",
                      "measures max_range from each point's sensor origin", "leave max_range unset");
+    warnIfCoarse(ctx, config_.options.resolution_m, "map.endpoints resolution");
     mapCloud(
         ctx, "map.endpoints",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/plausibility.hpp"
 #include "stages/multimap/octree_node.hpp"
 #include "stages/multimap/tree_access.hpp"
 
@@ -451,6 +452,13 @@ Request prepareRequest(double res, const ProcessPath& path, const MultimapConfig
       << " m; clamped to " << res << " m";
     r.warnings.push_back(s.str());
   }
+  // A path in m labelled mm (or the reverse) is 1000x too small: it shrinks into one voxel.
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.waypoints.size(); ++i)
+    length += (path.waypoints[i].position - path.waypoints[i - 1].position).norm();
+  if (length > 0.0 && length < res)
+    r.warnings.push_back("the path is " + lengthText(length) + " long, shorter than one voxel (" +
+                         lengthText(res) + "): are its coordinates in the unit its file says?");
   r.plan = planDepths(res, config.min_voxel_m, config.max_voxel_m, config.radii_m.size(),
                       config.voxel_m);
   r.areas = pathAreas(path, config.radii_m, r.plan);
@@ -494,6 +502,42 @@ void pathOutside(Request& r, const AlignedBox& known, const MultimapConfig& conf
   r.areas.clear();
 }
 
+// A path whose areas hold no occupied voxel is most likely in the wrong place: the wrong unit,
+// the wrong frame, a part localized elsewhere. The Multimap keeps every occupied voxel, so its
+// own leaves near the path tell.
+void warnIfNothingNear(const OcTree& tree, const ProcessPath& path, double radius,
+                       std::vector<std::string>& warnings) {
+  if (!(radius > 0.0) || path.waypoints.empty()) return;
+  Eigen::Vector3d lo = path.waypoints.front().position, hi = lo;
+  for (const auto& w : path.waypoints) {
+    lo = lo.cwiseMin(w.position);
+    hi = hi.cwiseMax(w.position);
+  }
+  lo -= Eigen::Vector3d::Constant(radius);
+  hi += Eigen::Vector3d::Constant(radius);
+  const double big = 0.4999 * voxelSizeAtDepth(tree.getResolution(), 0);
+  lo = lo.cwiseMax(Eigen::Vector3d::Constant(-big));
+  hi = hi.cwiseMin(Eigen::Vector3d::Constant(big));
+  if ((lo.array() > hi.array()).any()) return;
+  const octomap::point3d a(static_cast<float>(lo.x()), static_cast<float>(lo.y()),
+                           static_cast<float>(lo.z()));
+  const octomap::point3d b(static_cast<float>(hi.x()), static_cast<float>(hi.y()),
+                           static_cast<float>(hi.z()));
+  const auto& w = path.waypoints;
+  for (auto it = tree.begin_leafs_bbx(a, b), end = tree.end_leafs_bbx(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * it.getSize());
+    for (std::size_t s = 0; s < w.size(); ++s)
+      if (segmentBoxDistanceSquared(w[s == 0 ? 0 : s - 1].position, w[s].position, c - half,
+                                    c + half) <= radius * radius)
+        return;
+  }
+  warnings.push_back("no occupied voxel lies within " + lengthText(radius) +
+                     " (the outermost radius) of the path: its areas hold nothing to collide "
+                     "with; check the path's units and frame and where the part was localized");
+}
+
 }  // namespace
 
 Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config) {
@@ -520,6 +564,8 @@ Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConf
   Multimap result =
       build(source, request.areas, request.plan.d_out, config.area_test, config.unknown);
   result.plan = request.plan;
+  if (!request.areas.empty())
+    warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);
   result.warnings = std::move(request.warnings);
   result.stats.build_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -551,6 +597,8 @@ Multimap buildFromBinary(std::string_view data, double resolution_m, const Proce
     pathOutside(request, known, config);
     result = pass(request.areas, known);
   }
+  if (!request.areas.empty())
+    warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);
   result.warnings = std::move(request.warnings);
   result.stats.build_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

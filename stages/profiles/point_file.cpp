@@ -1,10 +1,13 @@
 #include "stages/profiles/point_file.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cmath>
 #include <optional>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/plausibility.hpp"
 #include "pipeline/io/pcd.hpp"
 #include "pipeline/io/ply.hpp"
 
@@ -132,6 +135,10 @@ PointFile readPointFile(const std::filesystem::path& file, const PointFileOption
                                     : "holds no finite point: all " + std::to_string(out.slots) +
                                           " are NaN (no return)",
                      at);
+  if (const auto w = implausibleExtent(largestExtent(out.points), file.string(),
+                                       "If so, give the command's --units mm (render: "
+                                       "--cloud-units mm)."))
+    spdlog::warn("{}", *w);
   return out;
 }
 

@@ -1,5 +1,6 @@
 #include "stages/profiles/profiles_stages.hpp"
 
+#include "pipeline/core/plausibility.hpp"
 #include "pipeline/process_path_io.hpp"
 #include "stages/profiles/load.hpp"
 
@@ -82,6 +83,10 @@ class LoadStage final : public Stage {
         ctx.warn("pass " + p.name + " has no valid point in any of its " +
                  std::to_string(p.profiles) + " profiles");
     }
+    if (const auto w = implausibleExtent(largestExtent(result.cloud.points), "the dataset's cloud",
+                                         "If so, declare sensor.units: mm in dataset.yaml (or "
+                                         "import with --units mm)."))
+      ctx.warn(*w);
     if (!result.cloud.hasOrigins())
       ctx.warn(
           "the cloud has no sensor origins (a world cloud imported without them): only "

@@ -13,61 +13,71 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The units the file declares for its bare numbers: `units` (lengths: positions, sizes and
+/// scalars) and `angle_units`. Without them positions and sizes are m, and every scalar length
+/// and every angle carries its own unit (README "Units").
+struct Declared {
+  std::string length;  ///< "" (undeclared), "m" or "mm"
+  std::string angle;   ///< "" (undeclared), "rad" or "deg"
+  [[nodiscard]] double positionScale() const { return length == "mm" ? 1e-3 : 1.0; }
+};
+
 /// {position: [x, y, z], orientation: [qx, qy, qz, qw]} with the orientation optional.
-Pose readPose(const YamlNode& node) {
-  if (node.has("orientation")) return node.asPose();
+Pose readPose(const YamlNode& node, const Declared& u) {
+  if (node.has("orientation")) return node.asPose(u.positionScale());
   node.expectOnlyKeys({"position", "orientation"});
   Pose T = Pose::Identity();
-  T.translation() = node["position"].asVector3();
+  T.translation() = node["position"].asPosition(u.positionScale());
   return T;
 }
 
-double positiveLength(const YamlNode& node) {
-  const double v = node.asLength();
+double positiveLength(const YamlNode& node, const Declared& u) {
+  const double v = node.asLength(u.length);
   if (!(v > 0.0)) node.fail("must be > 0");
   return v;
 }
 
-collision::Shape readShape(const YamlNode& node) {
+collision::Shape readShape(const YamlNode& node, const Declared& u) {
   const std::string type = node["type"].asString();
   collision::Shape shape;
-  if (node.has("pose")) shape.pose = readPose(node["pose"]);
+  if (node.has("pose")) shape.pose = readPose(node["pose"], u);
   if (type == "sphere") {
     node.expectOnlyKeys({"type", "radius", "pose"});
-    shape.geometry = collision::Sphere{positiveLength(node["radius"])};
+    shape.geometry = collision::Sphere{positiveLength(node["radius"], u)};
   } else if (type == "capsule") {
     node.expectOnlyKeys({"type", "radius", "length", "pose"});
-    const double length = node["length"].asLength();
+    const double length = node["length"].asLength(u.length);
     if (length < 0.0) node["length"].fail("must be >= 0");
-    shape.geometry = collision::Capsule{positiveLength(node["radius"]), length};
+    shape.geometry = collision::Capsule{positiveLength(node["radius"], u), length};
   } else if (type == "box") {
     node.expectOnlyKeys({"type", "size", "pose"});
-    const Eigen::Vector3d size = node["size"].asVector3();
+    const Eigen::Vector3d size = node["size"].asPosition(u.positionScale());
     if (!(size.minCoeff() > 0.0)) node["size"].fail("every edge must be > 0");
     shape.geometry = collision::Box{size};
   } else if (type == "cylinder") {
     node.expectOnlyKeys({"type", "radius", "length", "pose"});
-    shape.geometry = cylinderPrism(positiveLength(node["radius"]), positiveLength(node["length"]));
+    shape.geometry =
+        cylinderPrism(positiveLength(node["radius"], u), positiveLength(node["length"], u));
   } else {
     node["type"].fail("expected sphere, capsule, box or cylinder, got '" + type + "'");
   }
   return shape;
 }
 
-OpwParameters readOpw(const YamlNode& node) {
+OpwParameters readOpw(const YamlNode& node, const Declared& u) {
   node.expectOnlyKeys({"a1", "a2", "b", "c1", "c2", "c3", "c4", "offsets", "sign_corrections"});
   OpwParameters p;
-  p.a1 = node["a1"].asLength();
-  p.a2 = node["a2"].asLength();
-  p.b = node.has("b") ? node["b"].asLength() : 0.0;
-  p.c1 = node["c1"].asLength();
-  p.c2 = positiveLength(node["c2"]);
-  p.c3 = node["c3"].asLength();
-  p.c4 = node["c4"].asLength();
+  p.a1 = node["a1"].asLength(u.length);
+  p.a2 = node["a2"].asLength(u.length);
+  p.b = node.has("b") ? node["b"].asLength(u.length) : 0.0;
+  p.c1 = node["c1"].asLength(u.length);
+  p.c2 = positiveLength(node["c2"], u);
+  p.c3 = node["c3"].asLength(u.length);
+  p.c4 = node["c4"].asLength(u.length);
   if (node.has("offsets")) {
     const YamlNode offsets = node["offsets"];
     if (!offsets.isSequence() || offsets.size() != 6) offsets.fail("expected 6 angles");
-    for (std::size_t i = 0; i < 6; ++i) p.offsets[i] = offsets[i].asAngle();
+    for (std::size_t i = 0; i < 6; ++i) p.offsets[i] = offsets[i].asAngle(u.angle);
   }
   if (node.has("sign_corrections")) {
     const auto signs = node["sign_corrections"].asDoubles(6);
@@ -119,11 +129,24 @@ struct Parsed {
 
 Parsed parse(const fs::path& file) {
   const YamlNode root = YamlNode::loadFile(file);
-  root.expectOnlyKeys(
-      {"urdf", "base", "base_link", "tip_link", "tool", "kinematics", "self_collision", "home"});
+  root.expectOnlyKeys({"urdf", "units", "angle_units", "base", "base_link", "tip_link", "tool",
+                       "kinematics", "self_collision", "home"});
   Parsed out;
+  Declared u;
+  if (root.has("units")) {
+    u.length = root["units"].asString();
+    if (u.length != "m" && u.length != "mm")
+      root["units"].fail("expected m or mm (the unit of the file's bare lengths), got '" +
+                         u.length + "'");
+  }
+  if (root.has("angle_units")) {
+    u.angle = root["angle_units"].asString();
+    if (u.angle != "rad" && u.angle != "deg")
+      root["angle_units"].fail("expected rad or deg (the unit of the file's bare angles), got '" +
+                               u.angle + "'");
+  }
   out.urdf = besideYaml(root["urdf"], file);
-  if (root.has("base")) out.extra.T_world_base = readPose(root["base"]);
+  if (root.has("base")) out.extra.T_world_base = readPose(root["base"], u);
   if (root.has("base_link")) {
     out.base_link = root["base_link"].asString();
     out.base_link_at = root["base_link"].where();
@@ -135,12 +158,12 @@ Parsed parse(const fs::path& file) {
   if (root.has("tool")) {
     const YamlNode tool = root["tool"];
     tool.expectOnlyKeys({"tcp", "shapes", "mesh"});
-    if (tool.has("tcp")) out.extra.T_tip_tcp = readPose(tool["tcp"]);
+    if (tool.has("tcp")) out.extra.T_tip_tcp = readPose(tool["tcp"], u);
     if (tool.has("shapes")) {
       const YamlNode shapes = tool["shapes"];
       if (!shapes.isSequence()) shapes.fail("expected a list of shapes");
       for (std::size_t i = 0; i < shapes.size(); ++i)
-        out.extra.tool_shapes.push_back(readShape(shapes[i]));
+        out.extra.tool_shapes.push_back(readShape(shapes[i], u));
     }
     if (tool.has("mesh")) {
       out.tool_mesh = besideYaml(tool["mesh"], file);
@@ -150,14 +173,14 @@ Parsed parse(const fs::path& file) {
   if (root.has("home")) {
     const YamlNode home = root["home"];
     if (!home.isSequence() || home.size() == 0)
-      home.fail("expected a list of joint angles ([0, 0, 0, 0, 90 deg, 0]; a bare number is rad)");
-    for (std::size_t i = 0; i < home.size(); ++i) out.home.push_back(home[i].asAngle());
+      home.fail("expected a list of joint angles, each with its unit ([0, 0, 0, 0, 90 deg, 0])");
+    for (std::size_t i = 0; i < home.size(); ++i) out.home.push_back(home[i].asAngle(u.angle));
     out.home_at = home.where();
   }
   if (root.has("kinematics")) {
     const YamlNode kinematics = root["kinematics"];
     kinematics.expectOnlyKeys({"opw"});
-    out.extra.opw = readOpw(kinematics["opw"]);
+    out.extra.opw = readOpw(kinematics["opw"], u);
     out.kinematics_at = kinematics["opw"].where();
   }
   if (root.has("self_collision")) {

@@ -32,7 +32,8 @@ BadInput statesCase(const std::string& name, const std::string& states,
 }
 
 const std::string kLongPath =
-    "frame: world\nwaypoints:\n  - {position: [0, 0, 0]}\n  - {position: [1000000, 0, 0]}\n";
+    "frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\n  - {position: [1000000, 0, "
+    "0]}\n";
 
 }  // namespace
 
@@ -66,6 +67,9 @@ CELLMAP_BAD_INPUTS(check) {
       checkCase("joints_unit", "--joints 0,0,0,0,0,1kg", {"--joints", "joint 6"}),
       // --path options, before the map
       pathCase("step_zero", "--step 0", {"--step", "> 0"}),
+      pathCase("step_bare", "--step 2", {"--step", "2 has no unit: write 2 mm or 2 m"}),
+      pathCase("path_without_units", "", {"path.yaml", "add units: m or units: mm"},
+               "frame: world\nwaypoints:\n  - {position: [0, 1.5, 0.4]}\n"),
       pathCase("step_negative", "--step -1mm", {"--step", "> 0"}),
       pathCase("step_nan", "--step nan", {"--step"}),
       pathCase("step_inf", "--step inf", {"--step"}),
@@ -88,7 +92,7 @@ CELLMAP_BAD_INPUTS(check) {
       pathCase("home_count", "--home 0,0", {"--home", "6 joint values"}),
       pathCase("home_text", "--home 0,0,0,0,x,0", {"--home", "joint 5"}),
       pathCase("part_frame", "", {"path.yaml", "frame", "part frame"},
-               "frame: part\nwaypoints:\n  - {position: [0, 0, 0]}\n"),
+               "frame: part\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\n"),
       checkCase("path_missing", "--path gone.yaml", {"gone.yaml", "does not exist"}),
       // --states, before the map
       statesCase("states_empty", "", {"states.txt", "no joint vector"}),

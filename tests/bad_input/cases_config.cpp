@@ -70,6 +70,17 @@ CELLMAP_BAD_INPUTS(config) {
       octomapCase("threads_negative", "    threads: -1\n", {"map.octomap", "threads"}),
       octomapCase("threads_text", "    threads: many\n", {"map.octomap", "threads"}),
       octomapCase("resolution_1_km", "    resolution: 1 km\n", {"map.octomap", "resolution"}),
+      // README "Units": a bare length or angle is refused with the key and both readings.
+      octomapCase(
+          "resolution_bare", "    resolution: 0.5\n",
+          {"run.yaml:5", "(map.octomap).resolution", "0.5 has no unit: write 0.5 mm or 0.5 m"}),
+      setCase("set_resolution_bare", "map.octomap.resolution=0.5",
+              {"resolution", "0.5 has no unit", "--set map.octomap.resolution=0.5"}),
+      configCase(
+          "crop_box_element_bare",
+          kHead +
+              "  - stage: filter.crop_box\n    min: [-1 m, -1, -1 m]\n    max: [1 m, 1 m, 1 m]\n",
+          {"(filter.crop_box).min", "element 1: -1 has no unit"}),
       octomapCase("resolution_1e9_m", "    resolution: 1e9\n", {"map.octomap", "resolution"}),
       octomapCase("resolution_1_nm", "    resolution: 1e-9\n", {"map.octomap", "resolution"}),
       octomapCase("resolution_nan", "    resolution: .nan\n", {"map.octomap", "resolution"}),

@@ -42,11 +42,11 @@ std::string aliasBomb() {
     for (int k = 0; k < 10; ++k) yaml += (k ? ", " : "") + prev;
     yaml += "]\n";
   }
-  return yaml + "frame: world\nwaypoints:\n  - {position: [0, 0, 0]}\n";
+  return yaml + "frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\n";
 }
 
 std::string manyWaypoints(std::size_t n) {
-  std::string yaml = "frame: world\nwaypoints:\n";
+  std::string yaml = "frame: world\nunits: m\nwaypoints:\n";
   for (std::size_t i = 0; i < n; ++i) yaml += "- {position: [0, 0, 0]}\n";
   return yaml;
 }
@@ -57,7 +57,7 @@ CELLMAP_BAD_INPUTS(path) {
   return {
       checkPath("empty", "", {"map with frame"}),
       checkPath("not_a_map", "- frame\n- world\n", {"map with frame"}),
-      checkPath("syntax_error", "frame: world\nwaypoints: [\n", {"not valid YAML"}),
+      checkPath("syntax_error", "frame: world\nunits: m\nwaypoints: [\n", {"not valid YAML"}),
       checkPath("no_frame", "waypoints:\n  - {position: [0, 0, 0]}\n", {"frame"}),
       checkPath("frame_unknown", "frame: tool\nwaypoints:\n  - {position: [0, 0, 0]}\n",
                 {"frame", "part or world"}),
@@ -65,9 +65,10 @@ CELLMAP_BAD_INPUTS(path) {
                 {"units", "m or mm"}),
       checkPath("unknown_key", "frame: world\nspeed: 3\nwaypoints:\n  - {position: [0, 0, 0]}\n",
                 {"speed", "unknown key"}),
-      checkPath("no_waypoints", "frame: world\n", {"waypoints"}),
-      checkPath("waypoints_empty", "frame: world\nwaypoints: []\n", {"waypoints", "non-empty"}),
-      checkPath("waypoints_a_map", "frame: world\nwaypoints: {a: 1}\n", {"waypoints"}),
+      checkPath("no_waypoints", "frame: world\nunits: m\n", {"waypoints"}),
+      checkPath("waypoints_empty", "frame: world\nunits: m\nwaypoints: []\n",
+                {"waypoints", "non-empty"}),
+      checkPath("waypoints_a_map", "frame: world\nunits: m\nwaypoints: {a: 1}\n", {"waypoints"}),
       checkPath("waypoint_unknown_key", pathWith("{position: [0, 0, 0], speed: 2}"),
                 {"waypoints[1].speed"}),
       checkPath("position_two_numbers", pathWith("{position: [0, 0]}"),
@@ -91,7 +92,8 @@ CELLMAP_BAD_INPUTS(path) {
       checkPath("tolerance_text", pathWith("{position: [0, 0, 0], tolerance: wide}"),
                 {"waypoints[1].tolerance", "wide"}),
       checkPath("too_many_waypoints", manyWaypoints(100001), {"waypoints", "at most 100000"}),
-      checkPath("key_twice", "frame: world\nframe: part\nwaypoints:\n  - {position: [0, 0, 0]}\n",
+      checkPath("key_twice",
+                "frame: world\nframe: part\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\n",
                 {"frame", "appears twice"}),
       // The YAML checks of yaml_io, before yaml-cpp.
       checkPath("complex_key", "? [frame, x]\n: world\nwaypoints:\n  - {position: [0, 0, 0]}\n",
@@ -100,29 +102,30 @@ CELLMAP_BAD_INPUTS(path) {
                 {"path.yaml:5", "a key must be a plain name"}),
       checkPath("nul_byte", std::string("frame: world\0\nwaypoints: []\n", 28),
                 {"path.yaml:1", "NUL"}),
-      checkPath("control_character", "frame: world\nwaypoints:\n  - {position: [0, 0, 0]}\x07\n",
-                {"path.yaml:3", "control character"}),
+      checkPath("control_character",
+                "frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\x07\n",
+                {"path.yaml:4", "control character"}),
       checkPath("escape_character", "frame: wor\x1bld\nwaypoints: []\n",
                 {"path.yaml:1", "control character"}),
-      checkPath(
-          "flow_nesting_deep",
-          "frame: world\nwaypoints: " + std::string(10000, '[') + std::string(10000, ']') + "\n",
-          {"path.yaml:2", "nest deeper than 64"}),
+      checkPath("flow_nesting_deep",
+                "frame: world\nunits: m\nwaypoints: " + std::string(10000, '[') +
+                    std::string(10000, ']') + "\n",
+                {"path.yaml:3", "nest deeper than 64"}),
       checkPath("block_nesting_deep",
                 [] {
-                  std::string yaml = "frame: world\nwaypoints:\n";
+                  std::string yaml = "frame: world\nunits: m\nwaypoints:\n";
                   for (int i = 0; i < 100; ++i) yaml += std::string(i, ' ') + "- \n";
                   return yaml;
                 }(),
                 {"nest deeper than 64"}),
       checkPath("dash_nesting_deep",
-                "frame: world\nwaypoints:\n" +
+                "frame: world\nunits: m\nwaypoints:\n" +
                     [] {
                       std::string line;
                       for (int i = 0; i < 100; ++i) line += "- ";
                       return line + "x\n";
                     }(),
-                {"path.yaml:3", "nest deeper than 64"}),
+                {"path.yaml:4", "nest deeper than 64"}),
       checkPath("alias_bomb", aliasBomb(), {"YAML nodes", "alias"}),
       checkPath("too_large", "frame: world\n#" + std::string(9u << 20, 'x') + "\n",
                 {"bytes", "at most 8388608"}),

@@ -137,8 +137,9 @@ TEST_P(LocalizeStage, BadKeysAreNamedInTheStagesTerms) {
     return test::configErrorOf(registry, GetParam(), yaml);
   };
   EXPECT_THAT(error("initial: somewhere"), HasSubstr("initial"));
-  EXPECT_THAT(error("global_search_box: [0, 0, 0, 1, 1]"), HasSubstr("global_search_box"));
-  EXPECT_THAT(error("global_search_box: [0, 0, 0, 1, -1, 1]"), HasSubstr("global_search_box"));
+  EXPECT_THAT(error("global_search_box: [0, 0, 0, 1 m, 1 m]"), HasSubstr("global_search_box"));
+  EXPECT_THAT(error("global_search_box: [0, 0, 0, 1 m, -1 m, 1 m]"),
+              HasSubstr("global_search_box"));
   EXPECT_THAT(error("global_voxel: 0 mm"), HasSubstr("global_voxel"));
   EXPECT_THAT(error("global_runs: 0"), HasSubstr("global_runs"));
   EXPECT_THAT(error("plane_distance: 0 mm"), HasSubstr("plane_distance"));
@@ -147,7 +148,8 @@ TEST_P(LocalizeStage, BadKeysAreNamedInTheStagesTerms) {
   EXPECT_THAT(error("convergence_translation: 0 mm"), HasSubstr("convergence_translation"));
   EXPECT_THAT(error("convergence_rotation: -1 deg"), HasSubstr("convergence_rotation"));
   EXPECT_THAT(error("fill_openings: maybe"), HasSubstr("fill_openings"));
-  EXPECT_EQ(error("initial: global\nglobal_search_box: [-1, -1, 0, 1, 1, 1]"), "no error");
+  EXPECT_EQ(error("initial: global\nglobal_search_box: [-1 m, -1 m, 0, 1 m, 1 m, 1 m]"),
+            "no error");
 }
 
 TEST(LocalizeConfig, ConvergenceAndFillKeysReachTheAlgorithms) {
@@ -212,7 +214,7 @@ TEST(LocalizeOnBoxOnPallet, GlobalFindsTheBoxOnNineOfTenRandomPlacements) {
                         "  - stage: profiles.load\n"
                         "  - stage: localize.icp\n"
                         "    initial: global\n"
-                        "    global_search_box: [-0.6, -0.4, 0.15, 0.6, 0.4, 0.6]\n"
+                        "    global_search_box: [-0.6 m, -0.4 m, 0.15 m, 0.6 m, 0.4 m, 0.6 m]\n"
 
                         "    transform_path: false\n"
                         "    on_failure: warn\n");

@@ -58,8 +58,9 @@ TEST(LocalizeCli, AViewpointLimitsTheModelToTheFacesSeenFromIt) {
                              (dir.path() / "config.yaml").string() + " --json -o ";
   const test::CliRun all =
       test::cellmapCli("localize " + common + (dir.path() / "a.yaml").string());
-  const test::CliRun above = test::runCli(
-      CELLMAP_EXE, "localize " + common + (dir.path() / "b.yaml").string() + " --viewpoint 0 0 1");
+  const test::CliRun above =
+      test::runCli(CELLMAP_EXE, "localize " + common + (dir.path() / "b.yaml").string() +
+                                    " --viewpoint 0 0 1 m");
   ASSERT_EQ(all.code, 0) << all.out;
   ASSERT_EQ(above.code, 0) << above.out;
   const long n_all = modelSamples(all.out), n_above = modelSamples(above.out);

@@ -28,7 +28,7 @@ LocalizeIcpConfig shippedConfig() {
   return readConfig<LocalizeIcpConfig>(reader);
 }
 
-// As `cellmap localize --viewpoint 0 0 944` (mm) makes it.
+// As `cellmap localize --units mm --viewpoint 0 0 944` makes it.
 LocalizationScan sickScan(const std::filesystem::path& folder) {
   PointFile file = readPointFile(folder / "data.ply", 1e-3);
   LocalizationScan scan;

@@ -50,7 +50,7 @@ std::string errorOf(const std::string& yaml) {
 TEST(Config, ReadsValuesWithUnitsAndDefaults) {
   const Example e = read(
       "leaf_size: 2 mm\ncount: 5\nflag: true\nmode: exact\nmin: [0, 0, 0]\n"
-      "max: [1 m, 200 mm, 3]\nangle: 10 deg\nfile: sub/b.txt\n");
+      "max: [1 m, 200 mm, 3 m]\nangle: 10 deg\nfile: sub/b.txt\n");
   EXPECT_DOUBLE_EQ(e.leaf_size_m, 0.002);
   EXPECT_EQ(e.count, 5);
   EXPECT_TRUE(e.flag);
@@ -64,6 +64,20 @@ TEST(Config, ReadsValuesWithUnitsAndDefaults) {
 }
 
 using ::testing::HasSubstr;
+
+// README "Units": a bare non-zero length or angle is refused with a hint; zero needs no unit.
+TEST(Config, ABareLengthOrAngleIsRefusedWithTheKeyAndAHint) {
+  EXPECT_THAT(errorOf("leaf_size: 0.5\n"),
+              HasSubstr("stages[1] (x.y).leaf_size: 0.5 has no unit: write 0.5 mm or 0.5 m "
+                        "(cfg.yaml:1)"));
+  EXPECT_THAT(errorOf("angle: 30\n"), HasSubstr("angle: 30 has no unit: write 30 deg or 30 rad"));
+  EXPECT_THAT(errorOf("max: [1 m, 2, 3 m]\n"),
+              HasSubstr("max: element 1: 2 has no unit: write 2 mm or 2 m"));
+  EXPECT_THAT(errorOf("leaf_size: -2e-3\n"), HasSubstr("-2e-3 has no unit"));
+  const Example zero = read("angle: 0\nmin: [0, 0, 0]\nmax: [1 m, 1 mm, 1 m]\n");
+  EXPECT_EQ(zero.angle_rad, 0.0);
+  EXPECT_DOUBLE_EQ(zero.max.y(), 0.001);
+}
 
 TEST(Config, UnknownKeyNamesKeyAndLine) {
   const auto msg = errorOf("count: 2\nleaf_sise: 1 mm\n");
@@ -85,8 +99,8 @@ TEST(Config, WrongTypeNamesKeyAndLine) {
 }
 
 TEST(Config, OutOfRangeValuesNameTheRule) {
-  EXPECT_THAT(errorOf("leaf_size: -0.001\n"),
-              HasSubstr("stages[1] (x.y).leaf_size: must be > 0 mm, got -0.001 (cfg.yaml:1)"));
+  EXPECT_THAT(errorOf("leaf_size: -1 mm\n"),
+              HasSubstr("stages[1] (x.y).leaf_size: must be > 0 mm, got -1 mm (cfg.yaml:1)"));
   EXPECT_THAT(errorOf("count: 0\n"), HasSubstr("count: must be >= 1, got 0"));
   EXPECT_THAT(errorOf("angle: 200 deg\n"), HasSubstr("angle: must be [0, 180] deg"));
   EXPECT_THAT(errorOf("leaf_size: .nan\n"), HasSubstr("leaf_size: expected a length"));
@@ -104,12 +118,12 @@ TEST(Config, NumbersAreDecimalOnly) {
   EXPECT_THAT(errorOf("leaf_size: 0x10\n"), HasSubstr("expected a length"));
   EXPECT_THAT(errorOf("leaf_size: inf\n"), HasSubstr("expected a length"));
   EXPECT_THAT(errorOf("leaf_size: 1e\n"), HasSubstr("expected a length"));
-  EXPECT_DOUBLE_EQ(read("leaf_size: 2e-3\n").leaf_size_m, 0.002);
+  EXPECT_DOUBLE_EQ(read("leaf_size: 2e-3 m\n").leaf_size_m, 0.002);
   EXPECT_DOUBLE_EQ(read("leaf_size: .5 mm\n").leaf_size_m, 0.0005);
 }
 
 TEST(Config, CrossFieldCheckNamesTheKey) {
-  EXPECT_THAT(errorOf("min: [0, 0, 0]\nmax: [1, -1, 1]\n"),
+  EXPECT_THAT(errorOf("min: [0, 0, 0]\nmax: [1 m, -1 m, 1 m]\n"),
               HasSubstr("stages[1] (x.y).max: must be above min in every axis (cfg.yaml:2)"));
 }
 

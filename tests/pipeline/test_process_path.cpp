@@ -45,16 +45,21 @@ TEST(ProcessPath, ReadsUnitsOrientationsAndTolerances) {
 TEST(ProcessPath, BadFilesNameKeyAndLine) {
   EXPECT_THAT(errorOf("frame: tool\nwaypoints: [{position: [0, 0, 0]}]\n"),
               HasSubstr("frame: expected part or world, got 'tool'"));
-  EXPECT_THAT(errorOf("frame: world\nwaypoints: []\n"), HasSubstr("non-empty list of waypoints"));
-  EXPECT_THAT(errorOf("frame: world\nwaypoints:\n  - {position: [0, .nan, 0]}\n"),
+  EXPECT_THAT(errorOf("frame: world\nunits: m\nwaypoints: []\n"),
+              HasSubstr("non-empty list of waypoints"));
+  EXPECT_THAT(errorOf("frame: world\nunits: m\nwaypoints:\n  - {position: [0, .nan, 0]}\n"),
               HasSubstr("waypoints[0].position[1]: expected a finite number"));
-  EXPECT_THAT(errorOf("frame: world\nwaypoints:\n  - {position: [0, 0, 0], tolerence: 1}\n"),
-              HasSubstr("waypoints[0].tolerence: unknown key"));
-  EXPECT_THAT(errorOf("frame: world\nwaypoints:\n  - {position: [0, 0, 0], tolerance: -1}\n"),
-              HasSubstr("tolerance: must be >= 0"));
+  EXPECT_THAT(
+      errorOf("frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0], tolerence: 1}\n"),
+      HasSubstr("waypoints[0].tolerence: unknown key"));
+  EXPECT_THAT(
+      errorOf("frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0], tolerance: -1}\n"),
+      HasSubstr("tolerance: must be >= 0"));
+  EXPECT_THAT(errorOf("frame: world\nwaypoints:\n  - {position: [0, 0, 0.4]}\n"),
+              HasSubstr("add units: m or units: mm"));
   EXPECT_THAT(errorOf("frame: world\nunits: inch\nwaypoints:\n  - {position: [0, 0, 0]}\n"),
               HasSubstr("units: expected m or mm"));
-  EXPECT_THAT(errorOf("frame: world\nwaypoints:\n  - {position: [0, 0, 0]}\n"),
+  EXPECT_THAT(errorOf("frame: world\nunits: m\nwaypoints:\n  - {position: [0, 0, 0]}\n"),
               HasSubstr("no error"));
 }
 

@@ -92,6 +92,35 @@ TEST(YamlIo, APartPoseFileHoldsOnlyTheTransform) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("fitness: unknown key"));
   }
+  // A file that declares its unit means it, whatever the caller assumed; elements may carry
+  // their own.
+  const auto in_mm = test::writeFile(
+      dir / "mm.yaml",
+      "units: mm\nT_world_part: {position: [1, 2, 3 m], orientation: [0, 0, 0, 1]}\n");
+  const Pose M = readPartPose(in_mm, 1.0);
+  EXPECT_NEAR(M.translation().x(), 0.001, 1e-12);
+  EXPECT_NEAR(M.translation().z(), 3.0, 1e-12);
+}
+
+TEST(YamlIo, ALengthOrAngleWithoutUnitIsRefusedUnlessTheFileDeclaresOne) {
+  const YamlNode root =
+      YamlNode::loadText("a: 0.022\nb: 22 mm\nc: 0\nd: 90\ne: 90 deg\n", "t.yaml");
+  EXPECT_DOUBLE_EQ(root["b"].asLength(), 0.022);
+  EXPECT_DOUBLE_EQ(root["c"].asLength(), 0.0);
+  EXPECT_DOUBLE_EQ(root["a"].asLength("m"), 0.022);
+  EXPECT_NEAR(root["e"].asAngle(), M_PI / 2, 1e-12);
+  try {
+    (void)root["a"].asLength();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("a: 0.022 has no unit: write 0.022 mm or 0.022 m (t.yaml:1)"));
+  }
+  try {
+    (void)root["d"].asAngle();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("d: 90 has no unit: write 90 deg or 90 rad"));
+  }
 }
 
 }  // namespace

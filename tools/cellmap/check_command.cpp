@@ -152,9 +152,11 @@ int CheckCommand::run() const {
     std::optional<ProcessPath> path;
     std::vector<std::pair<std::string, robot::JointVector>> states;
     if (!a.path.empty()) {
-      const auto step = parseQuantity(a.step, Quantity::Length);
+      const auto step = parseWithUnit(a.step, Quantity::Length);
       if (!step || !(*step > 0.0) || !std::isfinite(*step))
-        throw ConfigError("expected a length > 0 (1 mm), got '" + a.step + "'",
+        throw ConfigError(isBareNumber(a.step)
+                              ? bareNumberHint(a.step, Quantity::Length)
+                              : "expected a length > 0 (1 mm), got '" + a.step + "'",
                           Location{"--step", std::nullopt, {}});
       po.step_m = *step;
       po.max_poses = a.max_poses;

@@ -30,6 +30,7 @@
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/check_command.hpp"
+#include "tools/cellmap/cli_units.hpp"
 #include "tools/cellmap/import_command.hpp"
 #include "tools/cellmap/render_robot.hpp"
 #include "tools/render/render.hpp"
@@ -147,34 +148,41 @@ int printStats(const fs::path& map, bool json) {
   return 0;
 }
 
-/// "0.07,0.14,0.25" -> metres (times `scale`); throws naming the option.
-std::vector<double> parseList(const std::string& text, const char* option, double scale) {
+/// One length of an option, in m: with its unit ("40 mm"), or bare in the declared --units.
+double lengthOption(const std::string& text, const char* option, const std::string& units) {
+  const auto v = units.empty() ? cellmap::parseWithUnit(text, cellmap::Quantity::Length)
+                               : cellmap::parseQuantity(text, cellmap::Quantity::Length, units);
+  if (!v)
+    throw cellmap::ConfigError(
+        cellmap::isBareNumber(text)
+            ? cellmap::bareNumberHint(text, cellmap::Quantity::Length) + ", or give --units"
+            : "expected a length with its unit (40 mm), got '" + text + "'",
+        cellmap::Location{std::string("--") + option, std::nullopt, {}});
+  return *v;
+}
+
+/// "70 mm,140 mm,250 mm" (or bare numbers with --units) -> metres; throws naming the option.
+std::vector<double> parseList(const std::string& text, const char* option,
+                              const std::string& units) {
   std::vector<double> out;
   std::stringstream in(text);
   std::string item;
-  while (std::getline(in, item, ',')) {
-    const auto v = cellmap::parseQuantity(item, cellmap::Quantity::Length);
-    if (!v)
-      throw cellmap::ConfigError("expected comma-separated numbers, got '" + item + "'",
-                                 cellmap::Location{std::string("--") + option, std::nullopt, {}});
-    out.push_back(*v * scale);
-  }
+  while (std::getline(in, item, ',')) out.push_back(lengthOption(item, option, units));
   return out;
 }
 
 struct MultimapArgs {
-  std::string map, path, out, radii = "0.07,0.14,0.25", units = "m", area_test = "intersects",
+  std::string map, path, out, radii = "70 mm,140 mm,250 mm", min_voxel = "40 mm",
+                              max_voxel = "300 mm", units, area_test = "intersects",
                               unknown = "keep";
-  double min_voxel = 0.04, max_voxel = 0.30;
   bool json = false, allow_outside = false;
 };
 
 int multimapCommand(const MultimapArgs& a) {
-  const double scale = a.units == "mm" ? 1e-3 : 1.0;
   cellmap::multimap::MultimapConfig config;
-  config.radii_m = parseList(a.radii, "radii", scale);
-  config.min_voxel_m = a.min_voxel * scale;
-  config.max_voxel_m = a.max_voxel * scale;
+  config.radii_m = parseList(a.radii, "radii", a.units);
+  config.min_voxel_m = lengthOption(a.min_voxel, "min-voxel", a.units);
+  config.max_voxel_m = lengthOption(a.max_voxel, "max-voxel", a.units);
   config.area_test = a.area_test == "center" ? cellmap::multimap::AreaTest::Center
                                              : cellmap::multimap::AreaTest::Intersects;
   config.unknown = a.unknown == "occupied" ? cellmap::multimap::UnknownPolicy::Occupied
@@ -309,8 +317,8 @@ int renderCommand(RenderArgs a) {
 
 struct LocalizeArgs {
   std::string scene, mesh, initial, nominal, config, out, units = "m";
-  std::vector<double> viewpoint;
-  bool json = false;
+  std::vector<std::string> viewpoint;
+  bool units_given = false, json = false;
 };
 
 int localizeCommand(const LocalizeArgs& a) {
@@ -339,10 +347,11 @@ int localizeCommand(const LocalizeArgs& a) {
   scan.points = std::move(file.points);
   scan.origins = std::move(file.origins);
   if (!a.viewpoint.empty()) {
-    if (a.viewpoint.size() != 3)
-      throw cellmap::ConfigError("expected three numbers x y z",
-                                 cellmap::Location{"--viewpoint", std::nullopt, {}});
-    scan.viewpoint = scale * Eigen::Vector3d(a.viewpoint[0], a.viewpoint[1], a.viewpoint[2]);
+    // Three bare numbers are in the declared --units; otherwise each carries its unit.
+    auto tokens = a.viewpoint;
+    if (tokens.size() == 3 && a.units_given) tokens.push_back(a.units);
+    const auto v = cellmap::cli::lengths(tokens, 3, "--viewpoint", "--viewpoint 0 0 1.5 m");
+    scan.viewpoint = Eigen::Vector3d(v[0], v[1], v[2]);
     // One sensor there, looking at the scene: the direction visible_only samples the faces for.
     Eigen::Vector3d centre = Eigen::Vector3d::Zero();
     for (const auto& p : scan.points) centre += p;
@@ -361,7 +370,8 @@ int localizeCommand(const LocalizeArgs& a) {
   const cellmap::Localization& r = pose.result;
   const auto failure = cellmap::gateFailure(r, config);
   pose.accepted = !failure;
-  if (!failure || config.on_failure == "warn") cellmap::writePartPose(r.T_world_part, a.out);
+  if (!failure || config.on_failure == "warn")
+    cellmap::writePartPose(r.T_world_part, a.out, a.units);
   if (a.json) {
     auto j = cellmap::toJson(pose);
     for (const auto& [k, v] : stats.items()) j[k] = v;
@@ -389,11 +399,11 @@ int localizeCommand(const LocalizeArgs& a) {
                   pose.global->fitness, pose.global->hypotheses.size(), verdict.c_str(),
                   pose.global->seconds);
     }
-    const Eigen::Vector3d p = r.T_world_part.translation();
+    const Eigen::Vector3d p = r.T_world_part.translation() / scale;
     const Eigen::Vector4d q = cellmap::quaternionXYZW(r.T_world_part);
     std::printf(
-        "T_world_part: position [%.6f, %.6f, %.6f] m, orientation [%.6f, %.6f, %.6f, %.6f]\n",
-        p.x(), p.y(), p.z(), q[0], q[1], q[2], q[3]);
+        "T_world_part: position [%.6f, %.6f, %.6f] %s, orientation [%.6f, %.6f, %.6f, %.6f]\n",
+        p.x(), p.y(), p.z(), a.units.c_str(), q[0], q[1], q[2], q[3]);
     std::printf("moved %.2f mm and %.3f deg from the start; converged %s after %d iterations\n",
                 cellmap::translationDistance(T_start, r.T_world_part) * 1e3,
                 cellmap::rotationAngle(T_start, r.T_world_part) * 180.0 / M_PI,
@@ -467,13 +477,18 @@ int main(int argc, char** argv) {
   mm->add_option("--path", margs.path, "the process path (YAML, frame: world)")->required();
   mm->add_option("--radii", margs.radii, "area radii, innermost first, comma-separated")
       ->capture_default_str();
-  mm->add_option("--min-voxel", margs.min_voxel, "requested voxel of the innermost area")
+  mm->add_option("--min-voxel", margs.min_voxel,
+                 "requested voxel of the innermost area; the Multimap uses the largest "
+                 "resolution x 2^k not above it (40 mm on a 3.2 mm map: 25.6 mm; on 5 mm: 40 mm)")
       ->capture_default_str();
-  mm->add_option("--max-voxel", margs.max_voxel, "requested voxel outside every area")
+  mm->add_option("--max-voxel", margs.max_voxel,
+                 "requested voxel outside every area, rounded down the same way (300 mm on "
+                 "3.2 mm: 204.8 mm)")
       ->capture_default_str();
-  mm->add_option("--units", margs.units, "units of radii and voxels")
-      ->check(CLI::IsMember({"m", "mm"}))
-      ->capture_default_str();
+  mm->add_option("--units", margs.units,
+                 "the unit of bare numbers in --radii, --min-voxel and --max-voxel (without it "
+                 "each carries its own: 70mm,140mm)")
+      ->check(CLI::IsMember({"m", "mm"}));
   mm->add_option("--area-test", margs.area_test,
                  "intersects (guarantees the tube) or center (the paper's point test)")
       ->check(CLI::IsMember({"intersects", "center"}))
@@ -537,13 +552,16 @@ int main(int argc, char** argv) {
   lc->add_option("--nominal", largs.nominal,
                  "with --initial global: a pose (YAML) that picks among equally good fits");
   lc->add_option("--viewpoint", largs.viewpoint,
-                 "where the sensor was, x y z: the global search turns normals towards it (for "
-                 "a scene without vp_x vp_y vp_z fields; default: 1 m above the scene's "
-                 "centroid), and visible_only samples the faces seen from it")
-      ->expected(3);
+                 "where the sensor was, X Y Z with units (0 0 1.5 m; bare numbers in --units if "
+                 "given): the global search turns normals towards it (for a scene without vp_x "
+                 "vp_y vp_z fields; default: 1 m above the scene's centroid), and visible_only "
+                 "samples the faces seen from it")
+      ->expected(3, 4);
   lc->add_option("--config", largs.config,
                  "the keys of localize.icp (a YAML map), see `cellmap stages`");
-  lc->add_option("--units", largs.units, "units of the scene, the mesh and the start position")
+  lc->add_option("--units", largs.units,
+                 "units of the scene, the mesh and the poses (a pose file's own units: win); the "
+                 "found pose is written and printed in them")
       ->check(CLI::IsMember({"m", "mm"}))
       ->capture_default_str();
   lc->add_option("-o,--output", largs.out, "the found pose (YAML)")->required();
@@ -584,6 +602,7 @@ int main(int argc, char** argv) {
       if (*sim) return simulate(scene, sim_out, quiet);
       if (*mm) return multimapCommand(margs);
       if (*rd) return renderCommand(rargs);
+      largs.units_given = lc->count("--units") > 0;
       if (*lc) return localizeCommand(largs);
       if (import_command.chosen()) return import_command.run();
       if (check_command.chosen()) return check_command.run();

@@ -142,7 +142,7 @@ SweepConfig parsePass(const YamlNode& node, std::size_t index) {
     sweep.kind = SweepConfig::Kind::Arc;
   else
     node["sweep"].fail("expected 'line' or 'arc', got '" + kind + "'");
-  const Eigen::Vector3d start = node["start"].asVector3();
+  const Eigen::Vector3d start = node["start"].asPosition();
   Eigen::Matrix3d R;
   if (node.has("orientation")) {
     if (node.has("sensor_z") || node.has("sensor_x"))
@@ -162,11 +162,11 @@ SweepConfig parsePass(const YamlNode& node, std::size_t index) {
   if (sweep.kind == SweepConfig::Kind::Line) {
     for (const char* k : {"center", "axis", "angle"})
       if (node.has(k)) node[k].fail("only for sweep: arc");
-    sweep.end = node["end"].asVector3();
+    sweep.end = node["end"].asPosition();
     if ((sweep.end - start).norm() < 1e-9) node["end"].fail("must differ from start");
   } else {
     if (node.has("end")) node["end"].fail("only for sweep: line");
-    sweep.center = node["center"].asVector3();
+    sweep.center = node["center"].asPosition();
     sweep.axis = node.has("axis") ? node["axis"].asVector3() : Eigen::Vector3d::UnitZ();
     if (sweep.axis.norm() < 1e-9) node["axis"].fail("must not be zero");
     sweep.axis.normalize();

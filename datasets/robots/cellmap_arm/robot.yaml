@@ -9,13 +9,13 @@ tool:
   tcp: {position: [0.050572, 0.0, 0.425170], orientation: [0, 0.190809, 0, 0.981627]}
   shapes:
     - {type: box, size: [0.08, 0.08, 0.05], pose: {position: [0, 0, 0.025]}}        # the clamp
-    - {type: capsule, radius: 0.022, length: 0.21, pose: {position: [0, 0, 0.175]}}  # the body
+    - {type: capsule, radius: 22 mm, length: 210 mm, pose: {position: [0, 0, 0.175]}}  # the body
     # The neck and nozzle: from the body's end on the flange axis (z = 0.3) along the neck, its
     # rounded end the nozzle's face, 15 mm short of the TCP. The wire's stick-out is no collision
     # shape: it touches the seam by design; the nozzle must not.
     - type: capsule
-      radius: 0.013
-      length: 0.107
+      radius: 13 mm
+      length: 107 mm
       pose: {position: [0.020041, 0.0, 0.349604], orientation: [0, 0.190809, 0, 0.981627]}
 # OPW parameters (checked against arm.urdf's chain on load): the KR 16-2's lengths.
 # The rest pose planning starts from (and a path check's first IK solution is chosen nearest

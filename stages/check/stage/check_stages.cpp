@@ -103,8 +103,9 @@ class CheckPathStage final : public Stage {
       v.length("step", options.step_m, "distance between checked tool poses along the path",
                Range::positive());
       v.textList("home", home,
-                 "joint vector the first pose's IK solution is chosen nearest to, degrees or "
-                 "with a unit (default: the ROBOT.yaml's home, else all zeros); later poses: "
+                 "joint vector the first pose's IK solution is chosen nearest to, each angle with "
+                 "its unit: [0, -90 deg, 90 deg, 0, 0, 0] (default: the ROBOT.yaml's home, else "
+                 "all zeros); later poses: "
                  "nearest the previous one");
       v.angle("heading", options.heading_rad,
               "tool orientation where no waypoint gives one: the torch down (TCP z along world "
@@ -112,8 +113,8 @@ class CheckPathStage final : public Stage {
       v.angle("tilt", options.tilt_rad, "... and tilted by this about the TCP's x axis");
       v.textList("tool_orientation", tool_orientation,
                  "instead of heading and tilt: the TCP's world orientation where no waypoint "
-                 "gives one, [qx, qy, qz, qw] or [roll, pitch, yaw] about world x, y, z (degrees "
-                 "or with a unit); the torch down is [180, 0, 0] (default: empty, heading and "
+                 "gives one, [qx, qy, qz, qw] or [roll, pitch, yaw] about world x, y, z (each "
+                 "with its unit); the torch down is [180 deg, 0, 0] (default: empty, heading and "
                  "tilt)");
       v.angle("max_joint_jump", options.max_joint_jump_rad,
               "a larger change of a joint between neighbouring poses is a jump (a configuration "
@@ -144,11 +145,12 @@ class CheckPathStage final : public Stage {
       c.require(!file.empty() && file.find('/') == std::string::npos, "file",
                 "must be a plain file name");
       for (const auto& h : home)
-        c.require(parseQuantity(h, Quantity::Angle, "deg").has_value(), "home",
-                  "'" + h + "' is not an angle");
+        c.require(
+            parseWithUnit(h, Quantity::Angle).has_value(), "home",
+            isBareNumber(h) ? bareNumberHint(h, Quantity::Angle) : "'" + h + "' is not an angle");
       if (!tool_orientation.empty()) {
         try {
-          (void)check::parseToolOrientation(tool_orientation, {});
+          (void)check::parseToolOrientation(tool_orientation, {}, "");
         } catch (const ConfigError& e) {
           c.require(false, "tool_orientation", e.message());
         }
@@ -185,7 +187,7 @@ class CheckPathStage final : public Stage {
     const robot::RobotModel robot = robot::loadRobot(config_.robot);
     check::PathCheckOptions options = config_.options;
     if (!config_.home.empty()) {
-      options.home = check::parseJointVector(config_.home, Location{{}, std::nullopt, "home"});
+      options.home = check::parseJointVector(config_.home, Location{{}, std::nullopt, "home"}, "");
       if (static_cast<std::size_t>(options.home.size()) != robot.dof())
         throw ConfigError("expected " + std::to_string(robot.dof()) + " joint values for " +
                               robot.name() + ", got " + std::to_string(options.home.size()),
@@ -193,7 +195,7 @@ class CheckPathStage final : public Stage {
     }
     if (!config_.tool_orientation.empty())
       options.tool_orientation = check::parseToolOrientation(
-          config_.tool_orientation, Location{{}, std::nullopt, "tool_orientation"});
+          config_.tool_orientation, Location{{}, std::nullopt, "tool_orientation"}, "");
     const check::StateChecker checker(robot, map, config_.state);
     const check::PathCheck result = check::checkPath(checker, path, options);
     nlohmann::json j = toJson(result);

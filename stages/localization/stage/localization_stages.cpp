@@ -58,11 +58,14 @@ nlohmann::json toJson(const PartPose& pose) {
   return j;
 }
 
-void writePartPose(const Pose& T_world_part, const std::filesystem::path& file) {
+void writePartPose(const Pose& T_world_part, const std::filesystem::path& file,
+                   const std::string& units) {
   YAML::Emitter out;
   out.SetDoublePrecision(10);
-  out << YAML::BeginMap << YAML::Key << "T_world_part" << YAML::Value;
-  emitPose(out, T_world_part);
+  const double scale = units == "mm" ? 1e-3 : 1.0;
+  out << YAML::BeginMap << YAML::Key << "units" << YAML::Value << (units == "mm" ? "mm" : "m")
+      << YAML::Key << "T_world_part" << YAML::Value;
+  emitPose(out, T_world_part, scale);
   out << YAML::EndMap;
   writeTextAtomically(
       file, std::string("# the part's pose found by cellmap localization\n") + out.c_str() + "\n");

@@ -205,8 +205,10 @@ struct ArtifactTraits<PartPose> {
 /// started, and with initial: global the search's fitness, hypotheses and ambiguity.
 [[nodiscard]] nlohmann::json toJson(const PartPose& pose);
 
-/// Writes `T_world_part: {position, orientation}` (DESIGN.md), atomically.
-void writePartPose(const Pose& T_world_part, const std::filesystem::path& file);
+/// Writes `units` and `T_world_part: {position, orientation}` (DESIGN.md), the position in
+/// `units` (m or mm), atomically.
+void writePartPose(const Pose& T_world_part, const std::filesystem::path& file,
+                   const std::string& units = "m");
 
 /// The scan a part is localized in (world frame, m).
 struct LocalizationScan {

@@ -57,9 +57,14 @@ class BuildStage final : public Stage {
       v.lengthList("radii", options.radii_m,
                    "radii of the resolution areas around every path segment, innermost first",
                    Range::positive());
-      v.length("min_voxel", options.min_voxel_m, "requested voxel of the innermost area",
-               Range::positive());
-      v.length("max_voxel", options.max_voxel_m, "requested voxel outside every area",
+      v.length(
+          "min_voxel", options.min_voxel_m,
+          "requested voxel of the innermost area; the Multimap uses the largest map resolution x "
+          "2^k not above it (40 mm on a 3.2 mm map: 25.6 mm; on a 5 mm map: 40 mm)",
+          Range::positive());
+      v.length("max_voxel", options.max_voxel_m,
+               "requested voxel outside every area, rounded down the same way (300 mm on a 3.2 mm "
+               "map: 204.8 mm)",
                Range::positive());
       v.lengthList("voxels", voxels,
                    "optional explicit voxel per area (0: interpolated between min and max)",

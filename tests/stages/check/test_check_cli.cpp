@@ -97,7 +97,7 @@ TEST_F(CheckCli, APathThroughTheObstacleAndOneOutOfReach) {
   EXPECT_EQ(both.code, 2) << both.out;
   EXPECT_NE(both.out.find("--tool-orientation"), std::string::npos) << both.out;
   test::writeFile(dir_ / "far.yaml",
-                  "frame: world\nwaypoints:\n  - {position: [0, 1.5, 0.4]}\n"
+                  "frame: world\nunits: m\nwaypoints:\n  - {position: [0, 1.5, 0.4]}\n"
                   "  - {position: [0.1, 1.5, 0.4]}\n");
   const CliRun far = cellmap(base_ + " --path " + (dir_ / "far.yaml").string() + " --json");
   EXPECT_EQ(far.code, 1) << far.out;

@@ -164,14 +164,14 @@ TEST_F(CheckPathOnBoxOnPallet, BadConfigIsNamed) {
   EXPECT_NE(test::configErrorOf(registry, "plan.check_path", robot + "home: [0, x]\n").find("home"),
             std::string::npos);
   const std::string orientation = test::configErrorOf(
-      registry, "plan.check_path", robot + "tool_orientation: [0, 1, 0]\nheading: 1\n");
+      registry, "plan.check_path", robot + "tool_orientation: [0, 1 deg, 0]\nheading: 1 deg\n");
   EXPECT_NE(orientation.find("tool_orientation"), std::string::npos) << orientation;
   EXPECT_NE(
       test::configErrorOf(registry, "plan.check_path", robot + "tool_orientation: [0, 0, 0, 0]\n")
           .find("the quaternion is zero"),
       std::string::npos);
   EXPECT_NE(test::configErrorOf(registry, "plan.check_path",
-                                robot + "tool_orientation: [180, 0, 0]\nheading: 1\n")
+                                robot + "tool_orientation: [180 deg, 0, 0]\nheading: 1 deg\n")
                 .find("replaces heading and tilt"),
             std::string::npos);
 }

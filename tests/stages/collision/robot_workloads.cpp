@@ -20,10 +20,10 @@ tool:
   tcp: {position: [0.050572, 0.0, 0.425170], orientation: [0, 0.190809, 0, 0.981627]}
   shapes:
     - {type: box, size: [0.08, 0.08, 0.05], pose: {position: [0, 0, 0.025]}}
-    - {type: capsule, radius: 0.022, length: 0.21, pose: {position: [0, 0, 0.175]}}
+    - {type: capsule, radius: 22 mm, length: 210 mm, pose: {position: [0, 0, 0.175]}}
     - type: capsule
-      radius: 0.013
-      length: 0.107
+      radius: 13 mm
+      length: 107 mm
       pose: {position: [0.020041, 0.0, 0.349604], orientation: [0, 0.190809, 0, 0.981627]}
 )";
 

@@ -50,14 +50,14 @@ TEST(CropBoxStage, WarnsWhenNothingIsLeft) {
   test::TempDir dir;
   Artifacts a;
   a.put("cloud", grid());
-  const auto run = test::runStage(registry(), "filter.crop_box", "min: [1, 1, 1]\nmax: [2, 2, 2]",
-                                  a, dir.path());
+  const auto run = test::runStage(registry(), "filter.crop_box",
+                                  "min: [1 m, 1 m, 1 m]\nmax: [2 m, 2 m, 2 m]", a, dir.path());
   EXPECT_TRUE(a.get<SensorCloud>("cloud").empty());
   ASSERT_EQ(run.warnings.size(), 1u);
 }
 
 TEST(CropBoxStage, InvertedBoxIsAConfigErrorAtTheKey) {
-  EXPECT_THAT(configError("filter.crop_box", "min: [0, 0, 0]\nmax: [1, -1, 1]"),
+  EXPECT_THAT(configError("filter.crop_box", "min: [0, 0, 0]\nmax: [1 m, -1 m, 1 m]"),
               HasSubstr("stages[0] (filter.crop_box).min: must not exceed max on axis y"));
   EXPECT_THAT(configError("filter.crop_box", "min: [0, 0]"),
               HasSubstr("min: expected three lengths"));

@@ -138,7 +138,7 @@ TEST(EndpointsStage, RefusesAnEmptyCloudAndWarnsOnFarPoints) {
   SensorCloud c = lineProfile();
   Artifacts a;
   a.put("cloud", c);
-  const auto run = test::runStage(registry(), "map.endpoints", "resolution: 10 mm\nmax_range: 0.2",
+  const auto run = test::runStage(registry(), "map.endpoints", "resolution: 10 mm\nmax_range: 0.2 m",
                                   a, dir.path());
   ASSERT_EQ(run.warnings.size(), 2u);
   EXPECT_THAT(run.warnings[0],
@@ -172,7 +172,7 @@ TEST(OctomapStage, WarnsWhenRaysAreCutOrNothingIsOccupied) {
   Artifacts a;
   a.put("cloud", c);
   const auto run =
-      test::runStage(registry(), "map.octomap", "resolution: 10 mm\nmax_range: 0.2", a, dir.path());
+      test::runStage(registry(), "map.octomap", "resolution: 10 mm\nmax_range: 0.2 m", a, dir.path());
   ASSERT_EQ(run.warnings.size(), 2u);
   EXPECT_THAT(run.warnings[0], HasSubstr("21 of 21 points lie beyond max_range"));
   EXPECT_THAT(run.warnings[1], HasSubstr("no voxel is occupied"));

@@ -243,7 +243,9 @@ TEST(Multimap, PathChecks) {
   EXPECT_EQ(key_of(pathOf({{4, 1, 1}, {6, 1, 1}}), config), "");
   {
     const Multimap above = build(*tree, pathOf({{1, 1, 4.001}, {3, 1, 4.001}}), config);
-    EXPECT_TRUE(above.warnings.empty());
+    // The cube is all free: the only warning says that the areas hold no occupied voxel.
+    ASSERT_EQ(above.warnings.size(), 1u);
+    EXPECT_NE(above.warnings[0].find("no occupied voxel lies within"), std::string::npos);
     ASSERT_EQ(above.areas.size(), 1u);
   }
   // The refusal says why and names the switch as the caller calls it.
@@ -276,6 +278,32 @@ TEST(Multimap, PathChecks) {
   EXPECT_EQ(firstDifference(*outside.tree, *build(*tree, {}, outside.plan.d_out).tree), "");
 }
 
+// README "Units": a path in the wrong unit is 1000x off; the Multimap says what it sees.
+TEST(Multimap, APathThatHoldsNothingOrShrankIntoAVoxelIsNamed) {
+  octomap::OcTree tree(0.01);
+  for (int i = 0; i < 20; ++i)
+    tree.updateNode(octomap::point3d(0.1f + 0.01f * static_cast<float>(i), 0.1f, 0.1f), true);
+  MultimapConfig config;
+  config.radii_m = {0.05, 0.1};
+  config.min_voxel_m = 0.02;
+  config.max_voxel_m = 0.16;
+  const auto warned = [](const Multimap& m, const std::string& what) {
+    for (const auto& w : m.warnings)
+      if (w.find(what) != std::string::npos) return true;
+    return false;
+  };
+  // Along the occupied row: no warning.
+  const Multimap near = build(tree, pathOf({{0.1, 0.1, 0.12}, {0.3, 0.1, 0.12}}), config);
+  EXPECT_TRUE(near.warnings.empty()) << near.warnings.front();
+  // 0.3 m above it: inside the known box (the path's areas reach it) but nothing to collide with.
+  tree.updateNode(octomap::point3d(0.1f, 0.1f, 0.45f), false);
+  const Multimap far = build(tree, pathOf({{0.1, 0.1, 0.45}, {0.3, 0.1, 0.45}}), config);
+  EXPECT_TRUE(warned(far, "no occupied voxel lies within 100 mm (the outermost radius)"));
+  // A 0.2 m path read as mm: 0.2 mm long, inside one 10 mm voxel.
+  const Multimap speck = build(tree, pathOf({{0.1, 0.1, 0.1}, {0.1002, 0.1, 0.1}}), config);
+  EXPECT_TRUE(warned(speck, "the path is 0.2 mm long, shorter than one voxel (10 mm)"));
+}
+
 TEST(Multimap, SingleWaypointGivesSpheresAndFineRequestsAreClamped) {
   const auto tree = cubeWithHole(false);
   MultimapConfig config;
@@ -287,7 +315,7 @@ TEST(Multimap, SingleWaypointGivesSpheresAndFineRequestsAreClamped) {
   EXPECT_TRUE(dynamic_cast<const Sphere*>(mm.areas[0].shape.get()));
   EXPECT_EQ(mm.plan.d_min, 16);
   EXPECT_EQ(mm.plan.d_out, 14);
-  ASSERT_EQ(mm.warnings.size(), 1u);
+  ASSERT_EQ(mm.warnings.size(), 2u);  // min_voxel clamped; the free cube holds nothing near
   EXPECT_NE(mm.warnings[0].find("min_voxel"), std::string::npos);
   // The leaf holding the waypoint is kept at full depth.
   const octomap::OcTreeNode* n = mm.tree->search(tree->coordToKey(octomap::point3d(1, 1, 1)));

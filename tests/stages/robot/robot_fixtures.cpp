@@ -19,10 +19,12 @@ fs::path sharedRobotYaml(const std::string& robot, const fs::path& folder,
   const std::string stem = robot == "kuka_kr16_2" ? "kr16_2" : "irb2400";
   const YAML::Node derived = YAML::LoadFile((data / (stem + "_kinematics_DERIVED.yaml")).string());
   YAML::Emitter out;
+  // The DERIVED files' own units ("Units: m, rad"), declared so their OPW block is copied as is.
   out << YAML::BeginMap << YAML::Key << "urdf" << YAML::Value
-      << (data / (stem + "_collision.urdf")).string() << YAML::Key << "kinematics" << YAML::Value
-      << YAML::BeginMap << YAML::Key << "opw" << YAML::Value << derived["opw"] << YAML::EndMap
-      << YAML::EndMap;
+      << (data / (stem + "_collision.urdf")).string() << YAML::Key << "units" << YAML::Value << "m"
+      << YAML::Key << "angle_units" << YAML::Value << "rad" << YAML::Key << "kinematics"
+      << YAML::Value << YAML::BeginMap << YAML::Key << "opw" << YAML::Value << derived["opw"]
+      << YAML::EndMap << YAML::EndMap;
   return writeFile(folder / (robot + ".yaml"), std::string(out.c_str()) + "\n" + extra);
 }
 

@@ -102,10 +102,10 @@ class RobotYamlErrors : public ::testing::Test {
 
 TEST_F(RobotYamlErrors, AnUnknownKeyIsAConfigErrorWithFileLineAndKey) {
   expectError<ConfigError>(write("bsae: {position: [0, 0, 0]}\n"), "unknown key", 2, "bsae");
-  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: sphere, radius: 0.1}\n    - "
-                                 "{type: capsule, radius: 0.1, lenght: 0.2}\n"),
+  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: sphere, radius: 0.1 m}\n    - "
+                                 "{type: capsule, radius: 0.1 m, lenght: 0.2 m}\n"),
                            "unknown key", 5, "tool.shapes[1].lenght");
-  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: cone, radius: 0.1}\n"),
+  expectError<ConfigError>(write("tool:\n  shapes:\n    - {type: cone, radius: 0.1 m}\n"),
                            "expected sphere, capsule, box or cylinder", 4, "tool.shapes[0].type");
   expectError<ConfigError>(write("tool: {shapes: [{type: sphere, radius: -1 mm}]}\n"),
                            "must be > 0", 2, "tool.shapes[0].radius");
@@ -113,11 +113,13 @@ TEST_F(RobotYamlErrors, AnUnknownKeyIsAConfigErrorWithFileLineAndKey) {
 
 TEST_F(RobotYamlErrors, OpwParametersThatDisagreeWithTheUrdfAreRefused) {
   const std::string opw =
-      "kinematics:\n  opw: {a1: 0.26, a2: -0.035, c1: 0.675, c2: 0.68, c3: 0.67, c4: 0.158, "
+      "kinematics:\n  opw: {a1: 0.26 m, a2: -0.035 m, c1: 0.675 m, c2: 0.68 m, c3: 0.67 m, "
+      "c4: 0.158 m, "
       "offsets: [0, 0, -90 deg, 0, 0, 0]}\n";
   expectError<ConfigError>(write(opw), "disagree with the URDF chain", 3, "kinematics.opw");
   expectError<ConfigError>(
-      write("kinematics:\n  opw: {a1: 0.26, a2: 0.035, c1: 0.675, c2: 0.68, c3: 0.67, c4: 0.158, "
+      write("kinematics:\n  opw: {a1: 0.26 m, a2: 0.035 m, c1: 0.675 m, c2: 0.68 m, c3: 0.67 m, "
+            "c4: 0.158 m, "
             "sign_corrections: [1, 1, 2, 1, 1, 1]}\n"),
       "must be 1 or -1", 3, "kinematics.opw.sign_corrections[2]");
 }

@@ -87,7 +87,7 @@ TEST_F(RenderCli, AlongAPathSomePosesAndTheUnreachableOnesAreNamed) {
   EXPECT_GT(inkOf(png_).robot, 1000u);
 
   test::writeFile(dir_ / "far.yaml",
-                  "frame: world\nwaypoints:\n  - {position: [0, -0.8, 0.5]}\n"
+                  "frame: world\nunits: m\nwaypoints:\n  - {position: [0, -0.8, 0.5]}\n"
                   "  - {position: [0, 1.5, 0.5]}\n");
   const CliRun far = cellmap(base_ + " --robot " + kArm.string() + " --path " +
                              (dir_ / "far.yaml").string() + " --robot-poses 2");

@@ -1,4 +1,5 @@
 frame: world
+units: m
 waypoints:
 - 
  - 
