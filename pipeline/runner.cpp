@@ -302,8 +302,10 @@ RunResult runPlan(Plan& plan, const RunOptions& options) {
     for (const auto& in : s.stage->inputs()) counts_in[in.name] = artifacts.count(in.name);
     entry["inputs"] = counts_in;
 
+    // On a terminal the stage's line shows from its start; the line below replaces it at its end.
     ProgressLine line(s.name, options.show_progress);
-    StageContext context(artifacts, plan.dataset, staging, [&line](double f) { line.update(f); });
+    line.start();
+    StageContext context(artifacts, plan.dataset, staging, line.callback());
     const auto t0 = std::chrono::steady_clock::now();
     try {
       s.stage->run(context);

@@ -10,13 +10,14 @@
 #include <vector>
 
 #include "pipeline/artifacts.hpp"
+#include "pipeline/core/progress_callback.hpp"
 
 namespace cellmap {
 
 class StageContext {
  public:
   StageContext(Artifacts& artifacts, std::filesystem::path dataset, std::filesystem::path staging,
-               std::function<void(double)> progress)
+               ProgressCallback progress)
       : artifacts_(artifacts),
         dataset_(std::move(dataset)),
         staging_(std::move(staging)),
@@ -30,11 +31,13 @@ class StageContext {
   [[nodiscard]] std::filesystem::path output(const std::string& name);
   [[nodiscard]] const std::vector<std::string>& outputs() const { return outputs_; }
 
-  /// Progress of a long stage, 0..1; shown on a terminal only.
-  void progress(double fraction) const {
-    if (progress_) progress_(fraction);
+  /// Progress of a long stage: `done` of `total` `unit`s of its current step (ProgressCallback).
+  /// A stage that may take over a second reports; the runner draws it (rate, ETA) on a terminal.
+  void progress(std::uint64_t done, std::uint64_t total, const char* unit) const {
+    if (progress_) progress_(done, total, unit);
   }
-  [[nodiscard]] const std::function<void(double)>& progressCallback() const { return progress_; }
+  /// The same, for the computations below the pipeline that take a ProgressCallback.
+  [[nodiscard]] const ProgressCallback& progressCallback() const { return progress_; }
   /// A warning goes to the log and into the report.
   void warn(const std::string& message);
   [[nodiscard]] const std::vector<std::string>& warnings() const { return warnings_; }
@@ -55,7 +58,7 @@ class StageContext {
   Artifacts& artifacts_;
   std::filesystem::path dataset_;
   std::filesystem::path staging_;
-  std::function<void(double)> progress_;
+  ProgressCallback progress_;
   std::vector<std::string> warnings_;
   std::vector<Judgement> judgements_;
   std::vector<std::string> outputs_;

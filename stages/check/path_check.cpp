@@ -163,7 +163,7 @@ std::vector<std::optional<robot::JointVector>> solveAlong(
 }
 
 PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
-                    const PathCheckOptions& options) {
+                    const PathCheckOptions& options, const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   const robot::RobotModel& robot = checker.robot();
   robot::JointVector previous = options.home.size() == 0 ? robot.homeOrZero() : options.home;
@@ -175,7 +175,8 @@ PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
   const auto poses = samplePath(path, options);
   const auto solved = solveAlong(robot, poses, previous);
   bool have_previous = false;
-  for (std::size_t i = 0; i < poses.size(); ++i) {
+  ProgressTicker ticker(progress, poses.size(), "poses", 8);
+  for (std::size_t i = 0; i < poses.size(); ++i, ticker.tick()) {
     PosePoint p;
     p.index = i;
     p.segment = poses[i].first;

@@ -15,6 +15,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/core/process_path.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/check/state_check.hpp"
 
 namespace cellmap::check {
@@ -93,8 +94,9 @@ struct PathCheck {
     const robot::RobotModel& robot, const std::vector<std::pair<std::size_t, Pose>>& poses,
     const robot::JointVector& home);
 
-/// Checks every sampled pose with `checker`.
+/// Checks every sampled pose with `checker`; `progress` counts the poses checked.
 [[nodiscard]] PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
-                                  const PathCheckOptions& options);
+                                  const PathCheckOptions& options,
+                                  const ProgressCallback& progress = {});
 
 }  // namespace cellmap::check

@@ -10,6 +10,7 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
+#include "pipeline/progress.hpp"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "cloud_writer writes the host's bytes as little endian"
@@ -20,7 +21,7 @@ namespace cellmap {
 namespace {
 
 /// The documented record layout (cloud_writer.hpp), as one PCLPointCloud2.
-pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud) {
+pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud, const ProgressCallback& progress) {
   checkConsistent(cloud);
   pcl::PCLPointCloud2 out;
   std::vector<std::pair<std::string, std::uint8_t>> fields = {{"x", pcl::PCLPointField::FLOAT32},
@@ -54,7 +55,8 @@ pcl::PCLPointCloud2 toPointCloud2(const SensorCloud& cloud) {
   out.data.resize(static_cast<std::size_t>(out.row_step));
 
   std::uint8_t* p = out.data.data();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
+  ProgressTicker ticker(progress, cloud.size(), "points");
+  for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
     const ProfileInfo& info = cloud.profiles[cloud.profile[i]];
     const Eigen::Vector3f origin = info.origin().cast<float>();
     float f[7];
@@ -83,9 +85,12 @@ namespace {
 
 /// A binary little-endian PLY with one vertex property per field, written by hand: PCL's PLY
 /// writer does not report a failed write, which would defeat the atomic rename.
-bool writePly(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out) return false;
+bool writePly(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob,
+              const ProgressCallback& progress) {
+  std::ofstream file_out(file, std::ios::binary | std::ios::trunc);
+  if (!file_out) return false;
+  CountingStreambuf counted(file_out.rdbuf(), progress, blob.data.size());
+  std::ostream out(&counted);
   out << "ply\nformat binary_little_endian 1.0\n"
       << "comment cellmap point cloud: world frame, m; origin_* = sensor origin of the point's "
          "profile\n"
@@ -96,8 +101,9 @@ bool writePly(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob
   out << "end_header\n";
   out.write(reinterpret_cast<const char*>(blob.data.data()),
             static_cast<std::streamsize>(blob.data.size()));
-  out.close();
-  return static_cast<bool>(out);
+  out.flush();
+  file_out.close();
+  return out && file_out;
 }
 
 bool writePcd(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob) {
@@ -118,15 +124,16 @@ bool writePcd(const std::filesystem::path& file, const pcl::PCLPointCloud2& blob
 
 }  // namespace
 
-void writeCloud(const SensorCloud& cloud, const std::filesystem::path& path) {
+void writeCloud(const SensorCloud& cloud, const std::filesystem::path& path,
+                const ProgressCallback& progress) {
   const std::string ext = lowerExtension(path);
   if (ext != ".pcd" && ext != ".ply")
     throw Error("unknown point cloud file extension '" + path.extension().string() +
                     "'; allowed: .pcd, .ply",
                 Location{path.string(), std::nullopt, {}});
-  const pcl::PCLPointCloud2 blob = toPointCloud2(cloud);
+  const pcl::PCLPointCloud2 blob = toPointCloud2(cloud, progress);
   writeAtomically(path, [&](const std::filesystem::path& tmp) {
-    return ext == ".pcd" ? writePcd(tmp, blob) : writePly(tmp, blob);
+    return ext == ".pcd" ? writePcd(tmp, blob) : writePly(tmp, blob, progress);
   });
 }
 

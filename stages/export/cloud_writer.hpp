@@ -3,6 +3,7 @@
 /// MeshLab) opens, keeping each point's ray.
 #include <filesystem>
 
+#include "pipeline/core/progress_callback.hpp"
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
@@ -24,6 +25,8 @@ namespace cellmap {
 // clang-format on
 /// Throws Error naming the file for an unknown extension (allowed: .pcd, .ply) or a failed write;
 /// a failed write leaves an existing file at `path` untouched.
-void writeCloud(const SensorCloud& cloud, const std::filesystem::path& path);
+/// `progress` counts the points converted, then the bytes written.
+void writeCloud(const SensorCloud& cloud, const std::filesystem::path& path,
+                const ProgressCallback& progress = {});
 
 }  // namespace cellmap

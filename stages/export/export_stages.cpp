@@ -42,7 +42,7 @@ class CloudExportStage final : public Stage {
     const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
     if (cloud.empty())
       throw InputError("export.cloud got an empty cloud; refusing to write an empty file");
-    for (const auto& f : config_.files) writeCloud(cloud, ctx.output(f));
+    for (const auto& f : config_.files) writeCloud(cloud, ctx.output(f), ctx.progressCallback());
   }
 
  private:
@@ -65,7 +65,7 @@ class OctreeExportStage final : public Stage {
   std::vector<Port> outputs() const override { return {}; }
   void run(StageContext& ctx) override {
     const auto& tree = ctx.artifacts().get<octomap::OcTree>("octree");
-    for (const auto& f : config_.files) writeOctree(tree, ctx.output(f));
+    for (const auto& f : config_.files) writeOctree(tree, ctx.output(f), ctx.progressCallback());
   }
 
  private:

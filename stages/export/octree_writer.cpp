@@ -10,7 +10,8 @@
 
 namespace cellmap {
 
-void writeOctree(const octomap::OcTree& tree, const std::filesystem::path& path) {
+void writeOctree(const octomap::OcTree& tree, const std::filesystem::path& path,
+                 const ProgressCallback& progress) {
   const std::string ext = lowerExtension(path);
   if (ext != ".bt" && ext != ".ot")
     throw Error("unknown OctoMap file extension '" + path.extension().string() +
@@ -23,8 +24,15 @@ void writeOctree(const octomap::OcTree& tree, const std::filesystem::path& path)
     // OctoMap's file-name writers do not report stream failures; check the stream ourselves.
     bool ok = false;
     {
+      // The size to expect: .ot 5 bytes a node (value and child flags), .bt 2 bits per child of
+      // an inner node, about a quarter of a byte a node.
+      const std::uint64_t nodes = tree.size();
+      CountingStreambuf counted(out.rdbuf(), progress, binary ? nodes / 4 : 5 * nodes);
+      std::ostream counted_out(&counted);
       const SilenceStderr quiet;
-      ok = binary ? tree.writeBinaryConst(out) : tree.write(out);
+      ok = binary ? tree.writeBinaryConst(counted_out) : tree.write(counted_out);
+      counted_out.flush();
+      ok = ok && static_cast<bool>(counted_out);
     }
     out.close();
     return ok && static_cast<bool>(out);

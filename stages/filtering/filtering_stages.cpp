@@ -66,7 +66,7 @@ class VoxelGridStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.voxel_grid");
-    VoxelGridResult result = voxelGrid(in, config_.options);
+    VoxelGridResult result = voxelGrid(in, config_.options, ctx.progressCallback());
     ctx.stats()["voxels_occupied"] = result.voxels_occupied;
     ctx.stats()["voxels_kept"] = result.voxels_kept;
     ctx.stats()["points_in_dropped_voxels"] = result.points_in_dropped_voxels;
@@ -98,7 +98,8 @@ class StatisticalOutlierStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.statistical_outlier");
-    OutlierRemovalResult result = statisticalOutlierRemoval(in, config_.options);
+    OutlierRemovalResult result =
+        statisticalOutlierRemoval(in, config_.options, ctx.progressCallback());
     ctx.stats()["points_removed"] = result.points_removed;
     ctx.artifacts().put("cloud", std::move(result.cloud));
   }

@@ -4,6 +4,7 @@
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
 
 #include <cmath>
 #include <string>
@@ -66,12 +67,49 @@ void RadiusOutlierOptions::validate() const {
 }
 
 OutlierRemovalResult statisticalOutlierRemoval(const SensorCloud& cloud,
-                                               const StatisticalOutlierOptions& options) {
+                                               const StatisticalOutlierOptions& options,
+                                               const ProgressCallback& progress) {
   options.validate();
-  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> filter;
-  filter.setMeanK(options.mean_k);
-  filter.setStddevMulThresh(options.stddev_mul);
-  return keepFiltered(cloud, filter);
+  checkConsistent(cloud);
+  OutlierRemovalResult result;
+  if (cloud.empty()) {
+    result.cloud = cloud;
+    return result;
+  }
+  // pcl::StatisticalOutlierRemoval's two passes, written out so that the neighbour searches,
+  // nearly all of its time, can report progress (PCL's filter has no callback). The arithmetic
+  // is PCL's, to the bit: a test compares the kept points with PCL's filter.
+  const auto points = toPcl(cloud);
+  pcl::search::KdTree<pcl::PointXYZ> tree(false);  // unsorted, as PCL's filter builds it
+  tree.setInputCloud(points);
+  const int k = options.mean_k + 1;  // the point itself is its nearest neighbour
+  pcl::Indices nn_indices(static_cast<std::size_t>(k));
+  std::vector<float> nn_dists(static_cast<std::size_t>(k));
+  std::vector<float> distances(cloud.size(), 0.0f);
+  std::size_t valid = 0;
+  ProgressTicker ticker(progress, cloud.size(), "points");
+  for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
+    if (tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists) == 0) continue;
+    double sum = 0.0;
+    for (std::size_t j = 1; j < static_cast<std::size_t>(k); ++j)
+      sum += std::sqrt(static_cast<double>(nn_dists[j]));
+    distances[i] = static_cast<float>(sum / options.mean_k);
+    ++valid;
+  }
+  double sum = 0.0, sq_sum = 0.0;
+  for (const float d : distances) {
+    sum += d;
+    sq_sum += d * d;
+  }
+  const double n = static_cast<double>(valid);
+  const double mean = sum / n;
+  const double stddev = std::sqrt((sq_sum - sum * sum / n) / (n - 1.0));
+  const double threshold = mean + options.stddev_mul * stddev;
+  std::vector<bool> keep(cloud.size(), false);
+  for (std::size_t i = 0; i < cloud.size(); ++i) keep[i] = !(distances[i] > threshold);
+  result.cloud = selectPoints(cloud, keep);
+  result.points_removed = cloud.size() - result.cloud.size();
+  return result;
 }
 
 OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,

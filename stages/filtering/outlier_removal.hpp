@@ -3,6 +3,7 @@
 /// every surviving point keeps its profile, and so its sensor origin.
 #include <cstddef>
 
+#include "pipeline/core/progress_callback.hpp"
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
@@ -37,9 +38,11 @@ struct OutlierRemovalResult {
 };
 
 /// pcl::StatisticalOutlierRemoval on the points. Throws ConfigError for bad options and Error
-/// for an inconsistent cloud or a non-finite point.
+/// for an inconsistent cloud or a non-finite point. `progress` counts the points whose
+/// neighbours were searched.
 [[nodiscard]] OutlierRemovalResult statisticalOutlierRemoval(
-    const SensorCloud& cloud, const StatisticalOutlierOptions& options);
+    const SensorCloud& cloud, const StatisticalOutlierOptions& options,
+    const ProgressCallback& progress = {});
 
 /// pcl::RadiusOutlierRemoval on the points. Throws as statisticalOutlierRemoval().
 [[nodiscard]] OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,

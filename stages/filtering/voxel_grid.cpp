@@ -36,13 +36,17 @@ using Key = std::array<std::int32_t, 3>;
 /// keys is exactly one PCL output point.
 class Grid {
  public:
-  Grid(const SensorCloud& cloud, const VoxelGridOptions& options, VoxelGridResult& result)
-      : cloud_(cloud), options_(options), result_(result) {
+  Grid(const SensorCloud& cloud, const VoxelGridOptions& options, VoxelGridResult& result,
+       const ProgressCallback& progress)
+      : cloud_(cloud),
+        options_(options),
+        result_(result),
+        ticker_(progress, 3 * static_cast<std::uint64_t>(cloud.size()), "points") {
     const float leaf = static_cast<float>(options.leaf_size_m);
     inverse_leaf_ = 1.0f / leaf;  // as pcl::VoxelGrid::setLeafSize
     keys_.resize(cloud.size());
     constexpr float kLimit = 16777216.0f;  // 2^24: PCL's float index arithmetic is exact below
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
+    for (std::size_t i = 0; i < cloud.size(); ++i, ticker_.tick()) {
       const Eigen::Vector3f& p = cloud.points[i];
       if (!p.allFinite()) throw Error("voxel grid: point " + std::to_string(i) + " is not finite");
       for (int a = 0; a < 3; ++a) {
@@ -143,6 +147,7 @@ class Grid {
         result_.points_in_dropped_voxels += e - b;
       b = e;
     }
+    ticker_.tick(idx.size());
 
     std::vector<Eigen::Vector3f> centroids;
     if (cloud_.hasIntensity()) {
@@ -159,6 +164,7 @@ class Grid {
       checkSize(out.size(), groups.size());
       for (const auto& q : out) centroids.emplace_back(q.x, q.y, q.z);
     }
+    ticker_.tick(idx.size());
 
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const Eigen::Vector3f& c = centroids[g];
@@ -187,13 +193,15 @@ class Grid {
   const SensorCloud& cloud_;
   const VoxelGridOptions& options_;
   VoxelGridResult& result_;
+  ProgressTicker ticker_;
   float inverse_leaf_ = 1.0f;
   std::vector<Key> keys_;
 };
 
 }  // namespace
 
-VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& options) {
+VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& options,
+                          const ProgressCallback& progress) {
   options.validate();
   checkConsistent(cloud);
   VoxelGridResult result;
@@ -205,7 +213,7 @@ VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& opti
   if (cloud.size() > std::numeric_limits<std::uint32_t>::max())
     throw Error("voxel grid: more than 2^32 points");
 
-  Grid grid(cloud, options, result);
+  Grid grid(cloud, options, result, progress);
   std::vector<std::uint32_t> all(cloud.size());
   std::iota(all.begin(), all.end(), 0u);
   grid.run(std::move(all));

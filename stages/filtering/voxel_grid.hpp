@@ -4,6 +4,7 @@
 /// cast its ray.
 #include <cstddef>
 
+#include "pipeline/core/progress_callback.hpp"
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
@@ -38,6 +39,8 @@ struct VoxelGridResult {
 /// which gives the same result as one grid. Throws ConfigError for bad options and Error if a point
 /// is not finite or lies so far out that its voxel index cannot be represented exactly (2^24 voxels
 /// from the origin).
-[[nodiscard]] VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& options);
+/// `progress` counts each point three times: its voxel key, its voxel's grouping, PCL's filter.
+[[nodiscard]] VoxelGridResult voxelGrid(const SensorCloud& cloud, const VoxelGridOptions& options,
+                                        const ProgressCallback& progress = {});
 
 }  // namespace cellmap

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/localization/icp.hpp"
 #include "stages/localization/model.hpp"
 
@@ -121,10 +122,15 @@ struct Convergence {
 /// A step needs 6 matches; a little Levenberg-Marquardt damping keeps directions the surface
 /// leaves free bounded, and more of it stops a step that turns back on the last one. Adds to
 /// result.iterations and sets result.converged; returns the pose.
+/// `progress` counts iterations of levels x max_iterations (a converged level skips the rest).
 template <typename Prepare, typename Term>
 Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<IcpLevel>& schedule,
                   const Convergence& stop, int threads, Pose T_part_world, Prepare&& prepare,
-                  Term&& term, Localization& result) {
+                  Term&& term, Localization& result, const ProgressCallback& progress = {}) {
+  const auto per_level = static_cast<std::uint64_t>(stop.max_iterations);
+  const std::uint64_t total = per_level * schedule.size();
+  std::uint64_t level_start = 0;
+  if (progress) progress(0, total, "iterations");
   std::vector<Matrix6> H_parts(static_cast<std::size_t>(threads));
   std::vector<Vector6> g_parts(static_cast<std::size_t>(threads));
   std::vector<int> match_parts(static_cast<std::size_t>(threads));
@@ -137,6 +143,8 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
     Vector6 previous = Vector6::Zero();
     for (int iteration = 0; iteration < stop.max_iterations; ++iteration) {
       ++result.iterations;
+      if (progress)
+        progress(level_start + static_cast<std::uint64_t>(iteration), total, "iterations");
       // parallelFor may run fewer workers than threads (few points): unused parts stay zero.
       std::fill(H_parts.begin(), H_parts.end(), Matrix6::Zero());
       std::fill(g_parts.begin(), g_parts.end(), Vector6::Zero());
@@ -194,6 +202,8 @@ Pose coarseToFine(const std::vector<Eigen::Vector3d>& scene, const std::vector<I
         break;
       }
     }
+    level_start += per_level;
+    if (progress) progress(level_start, total, "iterations");
   }
   return T_part_world;
 }

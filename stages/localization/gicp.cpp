@@ -57,7 +57,8 @@ void GicpOptions::validate() const {
 }
 
 Localization alignGicp(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
-                       const Pose& T_world_part_initial, const GicpOptions& options) {
+                       const Pose& T_world_part_initial, const GicpOptions& options,
+                       const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   options.validate();
   alignment::checkInputs(scene, model, T_world_part_initial);
@@ -103,7 +104,7 @@ Localization alignGicp(const std::vector<Eigen::Vector3d>& scene, const SampledM
   const Pose T_part_world = alignment::coarseToFine(
       scene, options.schedule,
       {options.max_iterations, options.convergence_translation_m, options.convergence_rotation_rad},
-      threads, T_world_part_initial.inverse(), prepare, term, result);
+      threads, T_world_part_initial.inverse(), prepare, term, result, progress);
   result.T_world_part = T_part_world.inverse();
   alignment::qualityMetrics(scene, model, model_tree, T_part_world, options.max_correspondence_m,
                             threads, result);

@@ -44,6 +44,7 @@ struct GicpOptions {
 /// in the result; fitness and inlier RMSE are point-to-plane, as for align().
 [[nodiscard]] Localization alignGicp(const std::vector<Eigen::Vector3d>& scene,
                                      const SampledModel& model, const Pose& T_world_part_initial,
-                                     const GicpOptions& options);
+                                     const GicpOptions& options,
+                                     const ProgressCallback& progress = {});
 
 }  // namespace cellmap

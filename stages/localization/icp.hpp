@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/localization/model.hpp"
 
 namespace cellmap {
@@ -66,6 +67,6 @@ struct Localization {
 /// initial pose, and ConfigError on invalid options. Non-convergence is reported in the result.
 [[nodiscard]] Localization align(const std::vector<Eigen::Vector3d>& scene,
                                  const SampledModel& model, const Pose& T_world_part_initial,
-                                 const IcpOptions& options);
+                                 const IcpOptions& options, const ProgressCallback& progress = {});
 
 }  // namespace cellmap

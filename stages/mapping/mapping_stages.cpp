@@ -17,7 +17,7 @@ void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
   const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
   if (cloud.empty()) throw InputError(stage + " got an empty cloud: there is nothing to map");
   OctomapResult result = build(cloud, [&ctx](std::size_t done, std::size_t total) {
-    ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+    ctx.progress(done, total, "profiles");
   });
   const auto& s = result.stats;
   auto& stats = ctx.stats();

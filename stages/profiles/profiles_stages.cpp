@@ -49,7 +49,7 @@ class LoadStage final : public Stage {
                                : config_.implausible_rays == "keep" ? ImplausibleRays::Keep
                                                                     : ImplausibleRays::Refuse;
     LoadResult result = loadDataset(dataset, options, [&ctx](std::size_t done, std::size_t total) {
-      ctx.progress(total ? static_cast<double>(done) / static_cast<double>(total) : 1.0);
+      ctx.progress(done, total, "profiles");
     });
     auto& stats = ctx.stats();
     stats["dataset"] = dataset.name;

@@ -153,7 +153,8 @@ void applyPassCorrection(SensorCloud& cloud, std::uint32_t pass, const Pose& T_c
     if (info.pass == pass) info.T_world_sensor = T_correction * info.T_world_sensor;
 }
 
-RegistrationResult registerPasses(const SensorCloud& cloud, const RegistrationOptions& options) {
+RegistrationResult registerPasses(const SensorCloud& cloud, const RegistrationOptions& options,
+                                  const ProgressCallback& progress) {
   options.validate();
   checkConsistent(cloud);
   const int threads = alignment::threadCount(options.threads);
@@ -166,7 +167,8 @@ RegistrationResult registerPasses(const SensorCloud& cloud, const RegistrationOp
   Points aligned;
   SampledModel target;
   bool have_reference = false;
-  for (std::uint32_t p = 0; p < cloud.passes.size(); ++p) {
+  ProgressTicker ticker(progress, cloud.passes.size(), "passes", 1);
+  for (std::uint32_t p = 0; p < cloud.passes.size(); ++p, ticker.tick()) {
     PassCorrection c;
     c.pass = p;
     c.name = cloud.passes[p];

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "pipeline/core/sensor_cloud.hpp"
 
 namespace cellmap {
@@ -100,9 +101,11 @@ struct RegistrationResult {
 
 /// Aligns the passes (see RegistrationOptions). Passes without points are left alone (not
 /// accepted, identity). Throws ConfigError for bad options and cellmap::Error for an inconsistent
-/// cloud; a pass that fails to align is reported (accepted = false), not thrown.
+/// cloud; a pass that fails to align is reported (accepted = false), not thrown. `progress`
+/// counts the passes.
 [[nodiscard]] RegistrationResult registerPasses(const SensorCloud& cloud,
-                                                const RegistrationOptions& options);
+                                                const RegistrationOptions& options,
+                                                const ProgressCallback& progress = {});
 
 /// Moves the points of pass `pass` and the sensor poses of its profiles by T_correction
 /// (T_world_sensor <- T_correction * T_world_sensor).

@@ -118,7 +118,7 @@ class RegistrationStage final : public Stage {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     if (in.empty())
       throw InputError("registration got an empty cloud: an earlier stage removed every point");
-    RegistrationResult result = registerPasses(in, config_.options);
+    RegistrationResult result = registerPasses(in, config_.options, ctx.progressCallback());
     nlohmann::json passes = nlohmann::json::array();
     std::vector<std::string> failures;
     for (const PassCorrection& c : result.passes) {

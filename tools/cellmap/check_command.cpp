@@ -12,6 +12,7 @@
 #include "pipeline/core/error.hpp"
 #include "pipeline/core/units.hpp"
 #include "pipeline/process_path_io.hpp"
+#include "pipeline/progress.hpp"
 #include "stages/check/stage/check_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/robot/robot_yaml.hpp"
@@ -199,7 +200,10 @@ int CheckCommand::run() const {
     const check::StateChecker checker(robot, *tree, options);
 
     if (path) {
-      const check::PathCheck result = check::checkPath(checker, *path, po);
+      ProgressLine line("check --path", spdlog::should_log(spdlog::level::info));
+      line.start();
+      const check::PathCheck result = check::checkPath(checker, *path, po, line.callback());
+      line.finish();
       if (a.json) {
         nlohmann::json out = toJson(result);
         out["map"] = a.map;
@@ -229,8 +233,20 @@ int CheckCommand::run() const {
 
     bool all_free = true;
     nlohmann::json out = nlohmann::json::array();
-    for (const auto& [label, q] : states) {
-      const check::StateCheck r = checker.check(q);
+    std::vector<check::StateCheck> results;
+    {
+      ProgressLine line("check --states", spdlog::should_log(spdlog::level::info));
+      line.start();
+      const ProgressCallback progress = line.callback();
+      ProgressTicker ticker(progress, states.size(), "states", 8);
+      for (const auto& state : states) {
+        results.push_back(checker.check(state.second));
+        ticker.tick();
+      }
+    }
+    for (std::size_t i = 0; i < states.size(); ++i) {
+      const auto& [label, q] = states[i];
+      const check::StateCheck& r = results[i];
       all_free = all_free && r.free();
       if (a.json) {
         nlohmann::json j = toJson(r);

@@ -1,6 +1,5 @@
 // cellmap: the command line. Every subcommand is a thin shell over the library; errors are one
 // message naming the file, line or key, and a non-zero exit.
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -40,7 +39,7 @@ namespace {
 namespace fs = std::filesystem;
 
 void setUpLogging(bool quiet) {
-  auto logger = spdlog::stderr_color_mt("cellmap");
+  auto logger = cellmap::makeStderrLogger("cellmap");
   logger->set_pattern("%^%l%$ %v");
   spdlog::set_default_logger(logger);
   spdlog::set_level(quiet ? spdlog::level::warn : spdlog::level::info);
@@ -411,6 +410,7 @@ int localizeCommand(const LocalizeArgs& a) {
 int simulate(const fs::path& scene, const fs::path& out, bool quiet) {
   cellmap::checkWritable(out, "-o", true);
   cellmap::ProgressLine line("simulate", !quiet);
+  line.start();
   const auto summary = cellmap::sim::simulate(scene, out, [&line](double f) { line.update(f); });
   spdlog::info(
       "simulated {} passes, {} profiles, {} points ({} dropouts, {} outliers) in {:.2f} s -> {}",

@@ -195,7 +195,8 @@ class CheckPathStage final : public Stage {
       options.tool_orientation = check::parseToolOrientation(
           config_.tool_orientation, Location{{}, std::nullopt, "tool_orientation"});
     const check::StateChecker checker(robot, map, config_.state);
-    const check::PathCheck result = check::checkPath(checker, path, options);
+    const check::PathCheck result =
+        check::checkPath(checker, path, options, ctx.progressCallback());
     nlohmann::json j = toJson(result);
     j["robot"] = config_.robot.string();
     j["map"] = config_.map;

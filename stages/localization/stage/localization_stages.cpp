@@ -139,7 +139,7 @@ class LocalizeIcpStage final : public Stage {
     // A world cloud without sensor poses says nothing about which way its sensor looked.
     if (cloud.origins == RayOrigins::SensorPoses) scan.view_directions = viewDirections(cloud);
     auto& stats = ctx.stats();
-    PartPose pose = localizePart(scan, model, nominal, config_, &stats);
+    PartPose pose = localizePart(scan, model, nominal, config_, &stats, ctx.progressCallback());
     const Localization& result = pose.result;
     const Pose& T_start = pose.T_world_part_initial;
 
@@ -225,7 +225,7 @@ std::optional<std::string> gateFailure(const Localization& r, const LocalizeIcpC
 
 PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
                       const std::optional<Pose>& nominal, const LocalizeIcpConfig& config,
-                      nlohmann::json* stats) {
+                      nlohmann::json* stats, const ProgressCallback& progress) {
   PartPose pose;
   OpeningFill fill;
   const TriangleModel model =
@@ -343,9 +343,9 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
       gicp.convergence_translation_m = icp.convergence_translation_m;
       gicp.convergence_rotation_rad = icp.convergence_rotation_rad;
       gicp.schedule = icp.schedule;
-      run.result = alignGicp(run.prepared.points, samples, T_start, gicp);
+      run.result = alignGicp(run.prepared.points, samples, T_start, gicp, progress);
     } else {
-      run.result = align(run.prepared.points, samples, T_start, icp);
+      run.result = align(run.prepared.points, samples, T_start, icp, progress);
     }
     return run;
   };

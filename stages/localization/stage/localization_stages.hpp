@@ -226,11 +226,12 @@ struct LocalizationScan {
 /// fitted anew in the crop), the model sampled (only the faces seen along the view directions, if
 /// visible_only), ICP.
 /// Throws InputError when too few scan points lie near the part, or the search finds no pose.
-/// `accepted` is left false: see gateFailure().
+/// `accepted` is left false: see gateFailure(). `progress` counts the fine alignment's iterations.
 [[nodiscard]] PartPose localizePart(const LocalizationScan& scan, const TriangleModel& model,
                                     const std::optional<Pose>& nominal,
                                     const LocalizeIcpConfig& config,
-                                    nlohmann::json* stats = nullptr);
+                                    nlohmann::json* stats = nullptr,
+                                    const ProgressCallback& progress = {});
 
 /// Why a result fails the quality gate (not converged, fitness below min_fitness, RMSE above
 /// max_rmse), or nothing when it passes.
