@@ -67,7 +67,7 @@ class VoxelGridStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.voxel_grid");
-    VoxelGridResult result = voxelGrid(in, config_.options);
+    VoxelGridResult result = voxelGrid(in, config_.options, ctx.progressCallback());
     if (const auto w = coarseVoxel(
             config_.options.leaf_size_m, largestExtent(in.points), "filter.voxel_grid leaf_size",
             std::to_string(in.size()) + " points became " + std::to_string(result.cloud.size())))
@@ -103,7 +103,8 @@ class StatisticalOutlierStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.statistical_outlier");
-    OutlierRemovalResult result = statisticalOutlierRemoval(in, config_.options);
+    OutlierRemovalResult result =
+        statisticalOutlierRemoval(in, config_.options, ctx.progressCallback());
     ctx.stats()["points_removed"] = result.points_removed;
     ctx.artifacts().put("cloud", std::move(result.cloud));
   }
