@@ -199,6 +199,8 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
     throw ConfigError("expected a non-empty list of stages", stages.where());
 
   std::map<std::string, std::pair<std::string, std::string>> produced;  // name -> (type, label)
+  Artifacts known;  // what preflights learn of the artifacts before the work
+  PreflightContext preflight(known, plan.dataset);
   for (std::size_t i = 0; i < stages.size(); ++i) {
     const YamlNode entry = stages[i];
     const std::string prefix = "stages[" + std::to_string(i) + "]";
@@ -228,6 +230,16 @@ Plan loadPlan(const Registry& registry, const fs::path& config_file,
         throw ConfigError("needs '" + in.name + "' as a " + in.type + ", but " + it->second.second +
                               " produces it as a " + it->second.first,
                           at);
+    }
+    // The files it reads and what its inputs will be, before any stage runs; an error that names
+    // no file of its own is placed at this stage's entry.
+    try {
+      planned.stage->preflight(preflight);
+    } catch (const Error& e) {
+      if (!e.where().file.empty()) throw;
+      Location here = at;
+      if (!e.where().key.empty()) here.key += "." + e.where().key;
+      throw Error(e.message(), here, e.exit());
     }
     for (const auto& out : planned.stage->outputs()) produced[out.name] = {out.type, planned.label};
     plan.stages.push_back(std::move(planned));

@@ -62,11 +62,33 @@ class StageContext {
   nlohmann::json stats_ = nlohmann::json::object();
 };
 
+/// What a stage can check when the plan is read, before any stage runs (STYLE 10: a missing file
+/// surfaces before the work, not after it). Stages see it in plan order; `known()` holds what the
+/// earlier stages' preflights learned of their outputs without doing the work: profiles.load puts
+/// the parsed dataset description and a cloud without points that says which passes it holds and
+/// whether it will have ray origins.
+class PreflightContext {
+ public:
+  PreflightContext(Artifacts& known, std::filesystem::path dataset)
+      : known_(known), dataset_(std::move(dataset)) {}
+  /// The dataset folder named in the config (empty if none).
+  [[nodiscard]] const std::filesystem::path& dataset() const { return dataset_; }
+  [[nodiscard]] Artifacts& known() { return known_; }
+
+ private:
+  Artifacts& known_;
+  std::filesystem::path dataset_;
+};
+
 class Stage {
  public:
   virtual ~Stage() = default;
   [[nodiscard]] virtual std::vector<Port> inputs() const = 0;
   [[nodiscard]] virtual std::vector<Port> outputs() const = 0;
+  /// Checks, when the plan is read, what can fail without doing the work: the files it will read,
+  /// what its inputs will be. Throws cellmap::Error; one without a file is located at the stage's
+  /// entry in the config.
+  virtual void preflight(PreflightContext& /*context*/) const {}
   virtual void run(StageContext& context) = 0;
 };
 

@@ -36,6 +36,20 @@ void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
   ctx.artifacts().put("octree", std::shared_ptr<octomap::OcTree>(std::move(result.tree)));
 }
 
+/// map.octomap's rays need their origins.
+void requireRays(const SensorCloud& cloud) {
+  requireOrigins(cloud, "map.octomap",
+                 "carves free space along the ray from each point's sensor origin",
+                 "map it with map.endpoints (occupied voxels only, no rays)");
+}
+
+/// map.endpoints' max_range is measured from the origins.
+void requireRangeOrigins(const SensorCloud& cloud, double max_range_m) {
+  if (max_range_m > 0.0)
+    requireOrigins(cloud, "map.endpoints", "measures max_range from each point's sensor origin",
+                   "leave max_range unset");
+}
+
 /// map.octomap: every profile's points inserted with rays from that profile's sensor origin.
 class OctomapStage final : public Stage {
  public:
@@ -77,10 +91,13 @@ class OctomapStage final : public Stage {
   std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
+  /// A cloud known to have no origins is refused when the plan is read, not after the load.
+  void preflight(PreflightContext& ctx) const override {
+    if (ctx.known().has("cloud")) requireRays(ctx.known().get<SensorCloud>("cloud"));
+  }
+
   void run(StageContext& ctx) override {
-    requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.octomap",
-                   "carves free space along the ray from each point's sensor origin",
-                   "map it with map.endpoints (occupied voxels only, no rays)");
+    requireRays(ctx.artifacts().get<SensorCloud>("cloud"));
     mapCloud(
         ctx, "map.octomap",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {
@@ -117,10 +134,13 @@ class EndpointsStage final : public Stage {
   std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
   std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
 
+  void preflight(PreflightContext& ctx) const override {
+    if (ctx.known().has("cloud"))
+      requireRangeOrigins(ctx.known().get<SensorCloud>("cloud"), config_.options.max_range_m);
+  }
+
   void run(StageContext& ctx) override {
-    if (config_.options.max_range_m > 0.0)
-      requireOrigins(ctx.artifacts().get<SensorCloud>("cloud"), "map.endpoints",
-                     "measures max_range from each point's sensor origin", "leave max_range unset");
+    requireRangeOrigins(ctx.artifacts().get<SensorCloud>("cloud"), config_.options.max_range_m);
     mapCloud(
         ctx, "map.endpoints",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {

@@ -1,5 +1,8 @@
 #include "stages/profiles/dataset.hpp"
 
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 #include <set>
 
 #include "pipeline/core/error.hpp"
@@ -11,7 +14,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// A path value relative to the dataset folder; the file must exist.
+/// A path value relative to the dataset folder; the file must exist and open for reading, so a
+/// run stops on it before its first stage (the plan's preflight reads dataset.yaml).
 fs::path existingFile(const YamlNode& node, const fs::path& folder) {
   const std::string text = node.asString();
   if (text.empty()) node.fail("expected a file path, got an empty text");
@@ -20,6 +24,9 @@ fs::path existingFile(const YamlNode& node, const fs::path& folder) {
   if (!fs::is_regular_file(p, ec))
     node.fail(std::string(fs::exists(p, ec) ? "is not a regular file: " : "file does not exist: ") +
               p.string());
+  errno = 0;
+  if (!std::ifstream(p, std::ios::binary))
+    node.fail("cannot read " + p.string() + ": " + std::strerror(errno != 0 ? errno : EACCES));
   return p;
 }
 

@@ -265,29 +265,44 @@ Trajectory readTumTrajectory(const fs::path& path) {
   return Trajectory(std::move(poses));
 }
 
+std::vector<std::size_t> selectPasses(const Dataset& dataset,
+                                      const std::vector<std::string>& names) {
+  std::vector<std::size_t> selected;
+  if (names.empty()) {
+    for (std::size_t i = 0; i < dataset.passes.size(); ++i) selected.push_back(i);
+    return selected;
+  }
+  for (const auto& name : names) {
+    const auto i = dataset.findPass(name);
+    if (!i) {
+      std::string all;
+      for (const auto& p : dataset.passes) all += (all.empty() ? "" : ", ") + p.name;
+      throw ConfigError(
+          "dataset " + dataset.yaml.string() + " has no pass '" + name + "'; it has: " + all,
+          Location{{}, {}, "passes"});
+    }
+    if (std::find(selected.begin(), selected.end(), *i) != selected.end())
+      throw ConfigError("pass '" + name + "' is listed twice", Location{{}, {}, "passes"});
+    selected.push_back(*i);
+  }
+  return selected;
+}
+
+SensorCloud expectedCloud(const Dataset& dataset, const LoadOptions& options) {
+  SensorCloud cloud;
+  for (const auto i : selectPasses(dataset, options.passes)) {
+    const PassSpec& pass = dataset.passes[i];
+    cloud.passes.push_back(pass.name);
+    if (pass.cloud) cloud.origins = std::max(cloud.origins, rayOriginsOf(pass.cloud->origins));
+  }
+  return cloud;
+}
+
 LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options,
                        const LoadProgress& progress) {
   const auto start = Clock::now();
 
-  // Which passes, in which order.
-  std::vector<std::size_t> selected;
-  if (options.passes.empty()) {
-    for (std::size_t i = 0; i < dataset.passes.size(); ++i) selected.push_back(i);
-  } else {
-    for (const auto& name : options.passes) {
-      const auto i = dataset.findPass(name);
-      if (!i) {
-        std::string names;
-        for (const auto& p : dataset.passes) names += (names.empty() ? "" : ", ") + p.name;
-        throw ConfigError(
-            "dataset " + dataset.yaml.string() + " has no pass '" + name + "'; it has: " + names,
-            Location{{}, {}, "passes"});
-      }
-      if (std::find(selected.begin(), selected.end(), *i) != selected.end())
-        throw ConfigError("pass '" + name + "' is listed twice", Location{{}, {}, "passes"});
-      selected.push_back(*i);
-    }
-  }
+  const std::vector<std::size_t> selected = selectPasses(dataset, options.passes);
 
   // Everything cheap first (headers, stamps, poses), so a bad file fails before the heavy reading.
   // World-cloud passes are planned as they load (their trajectory first) and carry no intensity.

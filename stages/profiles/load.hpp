@@ -89,6 +89,16 @@ using LoadProgress = std::function<void(std::size_t profiles_done, std::size_t p
 [[nodiscard]] LoadResult loadDataset(const Dataset& dataset, const LoadOptions& options = {},
                                      const LoadProgress& progress = {});
 
+/// The indices of the passes `names` selects, in that order (empty: every pass in dataset
+/// order). Throws ConfigError at key `passes` for a name the dataset lacks or one listed twice.
+[[nodiscard]] std::vector<std::size_t> selectPasses(const Dataset& dataset,
+                                                    const std::vector<std::string>& names);
+
+/// What loadDataset() will return, known from dataset.yaml alone: a cloud without points that
+/// holds the selected passes' names and the ray origins they will have (for the plan's
+/// preflight: map.octomap on passes without origins is refused before any work).
+[[nodiscard]] SensorCloud expectedCloud(const Dataset& dataset, const LoadOptions& options);
+
 /// One row of a pass's stamps.csv.
 struct ProfileStamp {
   std::uint32_t index = 0;   ///< profile index (= row)

@@ -6,6 +6,15 @@
 namespace cellmap {
 namespace {
 
+/// The config's dataset description; a ConfigError if the config names none.
+Dataset readConfigDataset(const std::filesystem::path& folder) {
+  if (folder.empty())
+    throw ConfigError(
+        "profiles.load reads the config's dataset, and the config names none: add "
+        "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
+  return readDataset(folder);
+}
+
 /// profiles.load: reads every pass of the config's dataset, puts each profile at its sensor pose.
 class LoadStage final : public Stage {
  public:
@@ -36,12 +45,15 @@ class LoadStage final : public Stage {
     return {port<Dataset>("dataset"), port<SensorCloud>("cloud")};
   }
 
+  /// dataset.yaml read and every file it names opened (readDataset); the passes it selects.
+  void preflight(PreflightContext& ctx) const override {
+    Dataset dataset = readConfigDataset(ctx.dataset());
+    ctx.known().put("cloud", expectedCloud(dataset, config_.options));
+    ctx.known().put("dataset", std::move(dataset));
+  }
+
   void run(StageContext& ctx) override {
-    if (ctx.dataset().empty())
-      throw ConfigError(
-          "profiles.load reads the config's dataset, and the config names none: add "
-          "'dataset: <folder>' at the top of the config or --set dataset=<folder>");
-    Dataset dataset = readDataset(ctx.dataset());
+    Dataset dataset = readConfigDataset(ctx.dataset());
     LoadOptions options = config_.options;
     if (!config_.range_m.empty())
       options.range = RangeWindow{config_.range_m[0], config_.range_m[1]};
@@ -97,6 +109,15 @@ class LoadStage final : public Stage {
   Config config_;
 };
 
+/// The dataset's process_path, or an InputError saying how to give one.
+std::filesystem::path datasetPath(const Dataset& dataset) {
+  if (!dataset.process_path)
+    throw InputError(
+        "the dataset names no process_path; add one there or give profiles.path a file",
+        Location{dataset.yaml.string(), std::nullopt, "process_path"});
+  return *dataset.process_path;
+}
+
 /// profiles.path: the process path, from a file or the dataset's process_path.
 class PathStage final : public Stage {
  public:
@@ -115,16 +136,15 @@ class PathStage final : public Stage {
   }
   std::vector<Port> outputs() const override { return {port<ProcessPath>("path")}; }
 
+  /// Without a file of its own, the dataset must name a process path.
+  void preflight(PreflightContext& ctx) const override {
+    if (config_.file.empty() && ctx.known().has("dataset"))
+      (void)datasetPath(ctx.known().get<Dataset>("dataset"));
+  }
+
   void run(StageContext& ctx) override {
-    std::filesystem::path file = config_.file;
-    if (file.empty()) {
-      const auto& dataset = ctx.artifacts().get<Dataset>("dataset");
-      if (!dataset.process_path)
-        throw InputError(
-            "the dataset names no process_path; add one there or give profiles.path a file",
-            Location{dataset.yaml.string(), std::nullopt, "process_path"});
-      file = *dataset.process_path;
-    }
+    const std::filesystem::path file =
+        config_.file.empty() ? datasetPath(ctx.artifacts().get<Dataset>("dataset")) : config_.file;
     ProcessPath path = readProcessPath(file);
     ctx.stats()["file"] = file.string();
     ctx.stats()["frame"] = frameName(path.frame);

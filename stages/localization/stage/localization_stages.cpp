@@ -89,6 +89,32 @@ std::vector<Eigen::Vector3d> viewDirections(const SensorCloud& cloud) {
 class LocalizeIcpStage final : public Stage {
  public:
   using Config = LocalizeIcpConfig;
+  /// The files it reads: the config's, else the dataset's part.
+  struct Files {
+    std::filesystem::path mesh;
+    double scale = 1.0;  ///< mesh units to m
+    std::filesystem::path nominal;
+  };
+  [[nodiscard]] Files filesOf(const Dataset& dataset) const {
+    const Location at_dataset{dataset.yaml.string(), std::nullopt, "part"};
+    Files f;
+    f.mesh = config_.mesh;
+    f.scale = config_.units == "mm" ? 1e-3 : 1.0;
+    if (f.mesh.empty()) {
+      if (!dataset.part) throw InputError("the dataset names no part mesh to localize", at_dataset);
+      f.mesh = dataset.part->mesh;
+      if (config_.units == "dataset") f.scale = dataset.part->scale_to_m;
+    }
+    f.nominal = config_.nominal;
+    if (f.nominal.empty() && dataset.part && dataset.part->nominal_pose)
+      f.nominal = *dataset.part->nominal_pose;
+    if (f.nominal.empty() && config_.initial == "nominal")
+      throw InputError(
+          "the dataset names no nominal part pose; give localize a 'nominal' file, or "
+          "initial: global",
+          at_dataset);
+    return f;
+  }
   explicit LocalizeIcpStage(Config config) : config_(std::move(config)) {}
 
   std::vector<Port> inputs() const override {
@@ -102,30 +128,20 @@ class LocalizeIcpStage final : public Stage {
     return out;
   }
 
+  /// The mesh and nominal pose the dataset must name when the config gives none.
+  void preflight(PreflightContext& ctx) const override {
+    if (ctx.known().has("dataset")) (void)filesOf(ctx.known().get<Dataset>("dataset"));
+  }
+
   void run(StageContext& ctx) override {
     const auto& dataset = ctx.artifacts().get<Dataset>("dataset");
     const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
-    const Location at_dataset{dataset.yaml.string(), std::nullopt, "part"};
 
-    // The model.
-    std::filesystem::path mesh = config_.mesh;
-    double scale = config_.units == "mm" ? 1e-3 : 1.0;
-    if (mesh.empty()) {
-      if (!dataset.part) throw InputError("the dataset names no part mesh to localize", at_dataset);
-      mesh = dataset.part->mesh;
-      if (config_.units == "dataset") scale = dataset.part->scale_to_m;
-    }
-    const TriangleModel model = loadModel(mesh, scale);
-
-    // The nominal pose: the start, or with initial: global what picks among equal fits.
-    std::filesystem::path nominal_file = config_.nominal;
-    if (nominal_file.empty() && dataset.part && dataset.part->nominal_pose)
-      nominal_file = *dataset.part->nominal_pose;
-    if (nominal_file.empty() && config_.initial == "nominal")
-      throw InputError(
-          "the dataset names no nominal part pose; give localize a 'nominal' file, or "
-          "initial: global",
-          at_dataset);
+    // The model, and the nominal pose: the start, or with initial: global what picks among equal
+    // fits.
+    const Files files = filesOf(dataset);
+    const TriangleModel model = loadModel(files.mesh, files.scale);
+    const std::filesystem::path& nominal_file = files.nominal;
     std::optional<Pose> nominal;
     if (!nominal_file.empty()) nominal = readPartPose(nominal_file);
 
