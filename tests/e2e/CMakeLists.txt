@@ -39,3 +39,8 @@ add_dependencies(test_localize_cli cellmap)
 cellmap_test(test_run_cli SOURCES test_run_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(test_run_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_run_cli cellmap)
+
+# Preflight, `import`'s next command, `cellmap init` and `cellmap batch` as a user runs them.
+cellmap_test(test_init_batch_cli SOURCES test_init_batch_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(test_init_batch_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_init_batch_cli cellmap)

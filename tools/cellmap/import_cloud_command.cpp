@@ -7,6 +7,7 @@
 #include "pipeline/core/error.hpp"
 #include "stages/import/cloud_import.hpp"
 #include "tools/cellmap/cli_units.hpp"
+#include "tools/cellmap/init_command.hpp"
 
 namespace cellmap::cli {
 
@@ -114,6 +115,7 @@ int ImportCloudCommand::run() const {
           p.name);
   }
   spdlog::info("imported {} cloud pass(es) -> {}", s.passes.size(), s.folder.string());
+  spdlog::info("{}", nextAfterImport(r.output));
   return 0;
 }
 

@@ -9,6 +9,7 @@
 #include "pipeline/core/error.hpp"
 #include "stages/import/import.hpp"
 #include "tools/cellmap/import_cloud_command.hpp"
+#include "tools/cellmap/init_command.hpp"
 
 namespace cellmap::cli {
 
@@ -347,6 +348,7 @@ int ImportCommand::run() const {
   else
     spdlog::info("poses from {}; sensor {:.3f} mm from the vendor's z = 0", s.motion,
                  s.standoff_mm);
+  spdlog::info("{}", nextAfterImport(r.output));
   return 0;
 }
 

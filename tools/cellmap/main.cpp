@@ -31,6 +31,7 @@
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/check_command.hpp"
 #include "tools/cellmap/import_command.hpp"
+#include "tools/cellmap/init_command.hpp"
 #include "tools/cellmap/render_robot.hpp"
 #include "tools/render/render.hpp"
 #include "tools/simulator/simulate.hpp"
@@ -551,6 +552,7 @@ int main(int argc, char** argv) {
 
   const cellmap::cli::ImportCommand import_command(app);
   const cellmap::cli::CheckCommand check_command(app);
+  const cellmap::cli::InitCommand init_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -587,6 +589,7 @@ int main(int argc, char** argv) {
       if (*lc) return localizeCommand(largs);
       if (import_command.chosen()) return import_command.run();
       if (check_command.chosen()) return check_command.run();
+      if (init_command.chosen()) return init_command.run();
       return static_cast<int>(cellmap::Exit::BadInput);
     }();
     // What a command prints (stats, --json) is an output too: lost to a full disk behind a
