@@ -1,7 +1,8 @@
 // The first hour with one's own data, as a user runs it: `cellmap run` stops before its first
 // stage on a missing dataset file or an output it cannot write; `import` ends by printing the
 // next command; `cellmap init` writes a config that runs (the shipped simulated dataset, a real
-// cloud without origins, a real SICK recording).
+// cloud without origins, a real SICK recording); `cellmap batch` runs one config over several
+// datasets and sums them up in a table, batch.json and its exit code.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -145,6 +146,50 @@ TEST(InitCli, PrintsToStdoutWithADash) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_EQ(r.out.rfind("# The pipeline for the dataset tiny", 0), 0u) << r.out;
   EXPECT_FALSE(fs::exists(dir.path() / "ds/cellmap.yaml"));
+}
+
+TEST(BatchCli, TwoGoodDatasetsAndABrokenOneMakeThreeRowsAndExitCode2) {
+  const test::TempDir dir;
+  writeTinyDataset(dir.path() / "a/tiny");
+  writeTinyDataset(dir.path() / "b/tiny");
+  fs::create_directories(dir.path() / "broken");
+  test::writeFile(dir.path() / "run.yaml", kTinyConfig);
+  const auto r = cellmapIn(dir.path(), "batch run.yaml a/tiny b/tiny broken -o out --jobs 2");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out,
+              ::testing::ContainsRegex("\ndataset +status +verdict +time +slowest stages\n"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex(
+                         "\ntiny +ok +unchecked +[0-9.]+ s +[a-z]+\\.[a-z]+ [0-9.]+ s, "));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("\ntiny_2 +ok +unchecked +[0-9.]+ s"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("\nbroken +failed \\(exit 2\\) +- +"));
+  EXPECT_THAT(r.out, HasSubstr("broken: the folder has no dataset.yaml (" +
+                               (dir.path() / "broken").string() + ")"));
+  for (const char* name : {"tiny", "tiny_2"}) {
+    EXPECT_TRUE(fs::exists(dir.path() / "out" / name / "map.bt")) << name;
+    EXPECT_THAT(test::readFile(dir.path() / "out" / name / "cellmap.log"),
+                HasSubstr("map.octomap"));
+  }
+  EXPECT_THAT(test::readFile(dir.path() / "out/broken/cellmap.log"), HasSubstr("error "));
+  const auto j = nlohmann::json::parse(test::readFile(dir.path() / "out/batch.json"));
+  ASSERT_EQ(j["datasets"].size(), 3u);
+  EXPECT_EQ(j["exit_code"], 2);
+  EXPECT_EQ(j["datasets"][0]["status"], "ok");
+  EXPECT_EQ(j["datasets"][1]["name"], "tiny_2");
+  EXPECT_EQ(j["datasets"][2]["exit_code"], 2);
+
+  // Without the broken one: all pass, exit 0.
+  const auto ok = cellmapIn(dir.path(), "batch run.yaml a/tiny b/tiny -o out2");
+  EXPECT_EQ(ok.code, 0) << ok.out;
+}
+
+TEST(BatchCli, AFailingVerdictIsExitCode5) {
+  const test::TempDir dir;
+  const auto r =
+      test::cellmapCli("batch " + (test::sourceDir() / "config/paper_case1.yaml").string() + " " +
+                       (test::sourceDir() / "datasets/box_on_pallet").string() + " -o " +
+                       (dir.path() / "out").string());
+  EXPECT_EQ(r.code, 5) << r.out;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("\nbox_on_pallet +verdict fail +fail +[0-9.]+ s"));
 }
 
 }  // namespace

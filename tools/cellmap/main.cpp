@@ -29,6 +29,7 @@
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
 #include "stages/profiles/point_file.hpp"
+#include "tools/cellmap/batch_command.hpp"
 #include "tools/cellmap/check_command.hpp"
 #include "tools/cellmap/import_command.hpp"
 #include "tools/cellmap/init_command.hpp"
@@ -553,6 +554,7 @@ int main(int argc, char** argv) {
   const cellmap::cli::ImportCommand import_command(app);
   const cellmap::cli::CheckCommand check_command(app);
   const cellmap::cli::InitCommand init_command(app);
+  const cellmap::cli::BatchCommand batch_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -590,6 +592,7 @@ int main(int argc, char** argv) {
       if (import_command.chosen()) return import_command.run();
       if (check_command.chosen()) return check_command.run();
       if (init_command.chosen()) return init_command.run();
+      if (batch_command.chosen()) return batch_command.run();
       return static_cast<int>(cellmap::Exit::BadInput);
     }();
     // What a command prints (stats, --json) is an output too: lost to a full disk behind a
