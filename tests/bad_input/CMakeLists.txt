@@ -9,6 +9,7 @@ cellmap_test(test_bad_input
     cases_config.cpp
     cases_render.cpp
     cases_scene.cpp
-    cases_import_cloud.cpp)
+    cases_import_cloud.cpp
+    cases_render_units.cpp)
 target_compile_definitions(test_bad_input PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_bad_input cellmap)

@@ -58,13 +58,13 @@ BadInput localizePose(const std::string& name, const std::string& pose,
 CELLMAP_BAD_INPUTS(render) {
   return {
       // --cloud-voxel (issue 13 class 6: 1e-12 was "no occupied voxel to draw").
-      renderScan("cloud_voxel_1e_12", "--cloud-voxel 1e-12", {"--cloud-voxel", "1e-06"}),
-      renderScan("cloud_voxel_too_small_for_extent", "--cloud-voxel 1.2e-6",
+      renderScan("cloud_voxel_1e_12", "--cloud-voxel 1e-12 m", {"--cloud-voxel", "1 um"}),
+      renderScan("cloud_voxel_too_small_for_extent", "--cloud-voxel 1.2e-6 m",
                  {"--cloud-voxel", "too small for the cloud's extent", "scan.ply"}),
-      renderScan("cloud_voxel_zero", "--cloud-voxel 0", {"--cloud-voxel"}),
-      renderScan("cloud_voxel_negative", "--cloud-voxel -0.002", {"--cloud-voxel"}),
-      renderScan("cloud_voxel_nan", "--cloud-voxel nan", {"--cloud-voxel"}),
-      renderScan("cloud_voxel_1_km", "--cloud-voxel 1000", {"--cloud-voxel", "100"}),
+      renderScan("cloud_voxel_zero", "--cloud-voxel 0 mm", {"--cloud-voxel"}),
+      renderScan("cloud_voxel_negative", "--cloud-voxel -2 mm", {"--cloud-voxel"}),
+      renderScan("cloud_voxel_nan", "--cloud-voxel nan mm", {"--cloud-voxel"}),
+      renderScan("cloud_voxel_1_km", "--cloud-voxel 1 km", {"--cloud-voxel", "100 m"}),
       renderScan("width_huge", "--width 1000000", {"width", "16384"}),
       renderScan("zoom_zero", "--zoom 0", {"zoom"}),
       // --robot and --robot-poses.

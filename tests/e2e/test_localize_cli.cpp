@@ -87,7 +87,7 @@ TEST(RenderCli, AScanIsDrawnAsTheVoxelsItsPointsHitWithTheModelOnTop) {
   const std::string args = "render " + (dir.path() / "scan.ply").string() + " --model " +
                            (dir.path() / "cube.ply").string() + " --pose " +
                            (dir.path() / "pose.yaml").string() +
-                           " --elevation 90 --model-spacing 0.005 -o ";
+                           " --elevation 90 deg --model-spacing 5 mm -o ";
   const auto picture = dir.path() / "scan.png";
   const test::CliRun run = test::cellmapCli(args + picture.string() + " --fill-openings");
   ASSERT_EQ(run.code, 0) << run.out;
@@ -101,7 +101,7 @@ TEST(RenderCli, AScanIsDrawnAsTheVoxelsItsPointsHitWithTheModelOnTop) {
   EXPECT_NEAR(partDots(run.out) - partDots(open.out), 400, 2) << run.out << open.out;
 
   const auto not_written = dir.path() / "bad.png";
-  const test::CliRun bad = test::cellmapCli(args + not_written.string() + " --cloud-voxel 0");
+  const test::CliRun bad = test::cellmapCli(args + not_written.string() + " --cloud-voxel 0 mm");
   EXPECT_NE(bad.code, 0);
   EXPECT_NE(bad.out.find("--cloud-voxel"), std::string::npos) << bad.out;
   EXPECT_FALSE(std::filesystem::exists(not_written));

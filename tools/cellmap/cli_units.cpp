@@ -33,4 +33,33 @@ std::vector<double> lengths(const std::vector<std::string>& tokens, std::size_t 
   return out;
 }
 
+double length(const std::vector<std::string>& tokens, const std::string& option,
+              const std::string& example) {
+  if (tokens.size() == 1) {
+    const auto bare = parseQuantity(tokens[0], Quantity::Length);
+    if (bare && !parseQuantity(tokens[0], Quantity::Length, "no unit"))
+      throw optionError(option, "give the unit: '" + tokens[0] + " mm' or '" + tokens[0] +
+                                    " m', e.g. " + example);
+  }
+  if (tokens.size() == 1 || tokens.size() == 2) return lengths(tokens, 1, option, example).front();
+  throw optionError(option, "expected one length, e.g. " + example);
+}
+
+double angle(const std::vector<std::string>& tokens, const std::string& option,
+             const std::string& example) {
+  const std::string text = tokens.size() == 2 ? tokens[0] + " " + tokens[1]
+                           : tokens.empty()   ? ""
+                                              : tokens[0];
+  if (tokens.empty() || tokens.size() > 2)
+    throw optionError(option, "expected one angle, e.g. " + example);
+  if (const auto v = parseQuantity(text, Quantity::Angle, "no unit")) return *v;
+  const auto bare = tokens.size() == 1 ? parseQuantity(text, Quantity::Angle) : std::nullopt;
+  if (bare && *bare == 0.0) return 0.0;  // zero is zero in any unit
+  if (bare)
+    throw optionError(option,
+                      "give the unit: '" + text + " deg' or '" + text + " rad', e.g. " + example);
+  throw optionError(option, "expected a finite angle with its unit (" + unitNames(Quantity::Angle) +
+                                "), got '" + text + "'; e.g. " + example);
+}
+
 }  // namespace cellmap::cli

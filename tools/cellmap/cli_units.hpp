@@ -17,4 +17,15 @@ namespace cellmap::cli {
 [[nodiscard]] std::vector<double> lengths(const std::vector<std::string>& tokens, std::size_t n,
                                           const std::string& option, const std::string& example);
 
+/// One length of an option, in m: "2mm", or "2 mm" as two tokens (or quoted). Throws naming the
+/// option, with `example`.
+[[nodiscard]] double length(const std::vector<std::string>& tokens, const std::string& option,
+                            const std::string& example);
+
+/// One angle of an option, in rad: "30deg", "0.5 rad", "30 deg" as two tokens. A bare number is
+/// non-zero number is refused: nobody can tell degrees from radians. Throws naming the option, with
+/// `example`.
+[[nodiscard]] double angle(const std::vector<std::string>& tokens, const std::string& option,
+                           const std::string& example);
+
 }  // namespace cellmap::cli

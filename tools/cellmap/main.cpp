@@ -31,8 +31,7 @@
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/check_command.hpp"
 #include "tools/cellmap/import_command.hpp"
-#include "tools/cellmap/render_robot.hpp"
-#include "tools/render/render.hpp"
+#include "tools/cellmap/render_command.hpp"
 #include "tools/simulator/simulate.hpp"
 
 namespace {
@@ -216,97 +215,6 @@ int multimapCommand(const MultimapArgs& a) {
   return 0;
 }
 
-struct RenderArgs {
-  std::string map, path, out, model, pose, units = "m", cloud_units = "m";
-  double cloud_voxel_m = 0.002;
-  double model_spacing_m = 0.012;
-  bool fill_openings = false;
-  cellmap::render::RenderOptions options;
-  std::vector<double> look_at;
-  cellmap::cli::RenderRobotArgs robot;
-};
-
-int renderCommand(RenderArgs a) {
-  cellmap::checkWritable(a.out, "-o");
-  if (a.model.empty() != a.pose.empty())
-    throw cellmap::ConfigError(
-        "--model and --pose go together: the mesh and where it sits",
-        cellmap::Location{a.model.empty() ? "--pose" : "--model", std::nullopt, {}});
-  std::unique_ptr<octomap::OcTree> tree;
-  std::string ext = fs::path(a.map).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".pcd" || ext == ".ply") {
-    // A scan: every voxel holding a point drawn as occupied (no rays: nothing is carved free).
-    if (!(a.cloud_voxel_m >= cellmap::kMinResolution_m &&
-          a.cloud_voxel_m <= cellmap::kMaxResolution_m))
-      throw cellmap::ConfigError(
-          "must be a length in m within [1e-06, 100], got " + std::to_string(a.cloud_voxel_m),
-          cellmap::Location{"--cloud-voxel", std::nullopt, {}});
-    const std::vector<Eigen::Vector3d> points =
-        cellmap::readPoints(a.map, a.cloud_units == "mm" ? 1e-3 : 1.0);
-    // OctoMap's 16-bit keys reach +-voxel * 2^15 around the origin: a point beyond is dropped,
-    // and a cloud all beyond would be drawn as nothing. Refuse, naming the voxel that fits.
-    double reach = 0.0;
-    for (const Eigen::Vector3d& p : points) reach = std::max(reach, p.cwiseAbs().maxCoeff());
-    if (reach >= a.cloud_voxel_m * 32767.0) {
-      char why[256];
-      std::snprintf(why, sizeof why,
-                    "a voxel of %.3g m is too small for the cloud's extent (%s reaches %.4g m "
-                    "from the origin; a voxel covers +-32767 voxels): use at least %.3g m",
-                    a.cloud_voxel_m, a.map.c_str(), reach, reach / 32767.0 * 1.0001);
-      throw cellmap::ConfigError(why, cellmap::Location{"--cloud-voxel", std::nullopt, {}});
-    }
-    tree = std::make_unique<octomap::OcTree>(a.cloud_voxel_m);
-    for (const Eigen::Vector3d& p : points)
-      tree->updateNode(octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                        static_cast<float>(p.z())),
-                       true, true);
-    tree->updateInnerOccupancy();
-  } else {
-    tree = cellmap::readOctree(a.map);
-  }
-  std::optional<cellmap::ProcessPath> path;
-  if (!a.path.empty()) path = cellmap::readProcessPath(a.path);
-  if (!a.look_at.empty()) {
-    if (a.look_at.size() != 3)
-      throw cellmap::ConfigError("expected three numbers x y z",
-                                 cellmap::Location{"--look-at", std::nullopt, {}});
-    a.options.look_at = Eigen::Vector3d(a.look_at[0], a.look_at[1], a.look_at[2]);
-  }
-  if (!a.model.empty()) {
-    // The part's faces that face the camera, one sample per ~12 mm, placed by the pose.
-    const double scale = a.units == "mm" ? 1e-3 : 1.0;
-    const cellmap::Pose T = cellmap::readPartPose(a.pose);
-    const double az = a.options.azimuth_deg * M_PI / 180.0;
-    const double el = a.options.elevation_deg * M_PI / 180.0;
-    const Eigen::Vector3d ray_world(-std::cos(el) * std::cos(az), -std::cos(el) * std::sin(az),
-                                    -std::sin(el));
-    cellmap::SamplingOptions seen{
-        a.model_spacing_m, 0, std::vector<Eigen::Vector3d>{T.rotation().transpose() * ray_world}};
-    seen.spacing_key = "--model-spacing";
-    cellmap::TriangleModel mesh = cellmap::loadModel(a.model, scale);
-    if (a.fill_openings)
-      mesh = cellmap::fillOpenings(mesh, 2.0 * a.model_spacing_m, nullptr, "--fill-openings");
-    for (const auto& p : cellmap::sampleSurface(mesh, seen).points)
-      a.options.points.push_back(T * p);
-    if (a.options.points.empty())
-      spdlog::warn("{}: the faces seen from the camera hold no dot at --model-spacing {} m",
-                   a.model, a.model_spacing_m);
-  }
-  a.options.solids = cellmap::cli::robotSolids(a.robot, path ? &*path : nullptr);
-  const auto stats = cellmap::render::renderToPng(*tree, path ? &*path : nullptr, a.options, a.out);
-  spdlog::info("drew {} of {} occupied leaves in {} voxel sizes in {:.2f} s -> {}",
-               stats.leaves_drawn, stats.leaves_occupied, stats.sizes.size(), stats.seconds, a.out);
-  if (!a.model.empty())
-    spdlog::info("drew {} of the part's {} surface dots", stats.points_drawn,
-                 a.options.points.size());
-  if (!a.options.solids.empty())
-    spdlog::info("drew {} of {} robot shapes ({} pixels visible)", stats.solids_drawn,
-                 a.options.solids.size(), stats.solid_pixels);
-  return 0;
-}
-
 struct LocalizeArgs {
   std::string scene, mesh, initial, nominal, config, out, units = "m";
   std::vector<double> viewpoint;
@@ -487,46 +395,6 @@ int main(int argc, char** argv) {
   mm->add_option("-o,--output", margs.out, "the Multimap to write (.bt or .ot)")->required();
   mm->add_flag("--json", margs.json, "statistics as JSON instead of the table");
 
-  auto* rd = app.add_subcommand(
-      "render",
-      "a picture of a map: occupied voxels as cubes coloured by size (the paper's Fig. 3)");
-  RenderArgs rargs;
-  rd->add_option("MAP", rargs.map,
-                 "an OctoMap (.bt or .ot), or a scan (.pcd or .ply) drawn as the voxels it hits")
-      ->required();
-  rd->add_option("--cloud-voxel", rargs.cloud_voxel_m, "a scan's voxel size (m)")
-      ->capture_default_str();
-  rd->add_option("--cloud-units", rargs.cloud_units, "units of a scan's points")
-      ->check(CLI::IsMember({"m", "mm"}))
-      ->capture_default_str();
-  rd->add_option("--path", rargs.path, "a process path to draw on top (frame: world)");
-  rd->add_option("-o,--output", rargs.out, "the picture (.png)")->required();
-  rd->add_option("--width", rargs.options.width, "px")->capture_default_str();
-  rd->add_option("--height", rargs.options.height, "px")->capture_default_str();
-  rd->add_option("--azimuth", rargs.options.azimuth_deg, "view direction about z, degrees")
-      ->capture_default_str();
-  rd->add_option("--elevation", rargs.options.elevation_deg,
-                 "view elevation, degrees (90: from above)")
-      ->capture_default_str();
-  rd->add_option("--zoom", rargs.options.zoom, "magnification over the automatic fit")
-      ->capture_default_str();
-  rd->add_option("--look-at", rargs.look_at, "the world point at the picture's centre: x y z (m)")
-      ->expected(3);
-  rd->add_option("--title", rargs.options.title, "a title at the top");
-  rd->add_option("--model", rargs.model,
-                 "a part's mesh (STL/PLY/OBJ) drawn as dots on top, placed by --pose");
-  rd->add_option("--pose", rargs.pose, "the part's pose (YAML with T_world_part, m)");
-  rd->add_option("--model-units", rargs.units, "units of the mesh's vertices")
-      ->check(CLI::IsMember({"m", "mm"}))
-      ->capture_default_str();
-  rd->add_option("--model-spacing", rargs.model_spacing_m, "mean distance of the mesh's dots (m)")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  rd->add_flag("--fill-openings", rargs.fill_openings,
-               "close an open mesh first, as localization's fill_openings does (pieces of "
-               "twice --model-spacing)");
-  cellmap::cli::addRenderRobotOptions(*rd, rargs.robot);
-
   auto* lc = app.add_subcommand("localize", "find a part in a cloud by ICP against its CAD mesh");
   LocalizeArgs largs;
   lc->add_option("SCENE", largs.scene, "the scan (.pcd or .ply)")->required();
@@ -551,6 +419,7 @@ int main(int argc, char** argv) {
 
   const cellmap::cli::ImportCommand import_command(app);
   const cellmap::cli::CheckCommand check_command(app);
+  const cellmap::cli::RenderCommand render_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -583,7 +452,7 @@ int main(int argc, char** argv) {
       if (*stats) return printStats(map, stats_json);
       if (*sim) return simulate(scene, sim_out, quiet);
       if (*mm) return multimapCommand(margs);
-      if (*rd) return renderCommand(rargs);
+      if (render_command.chosen()) return render_command.run();
       if (*lc) return localizeCommand(largs);
       if (import_command.chosen()) return import_command.run();
       if (check_command.chosen()) return check_command.run();

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -46,6 +47,8 @@ constexpr int kMaxSpriteRadiusPx = 600;
 constexpr double kCrackFillPx = 0.55;
 // Cubes at least this many pixels wide get dark edges so neighbouring voxels stay distinguishable.
 constexpr double kEdgeMinPx = 5.0;
+// Pictures smaller than this (px, either side) get no axis triad and scale bar.
+constexpr int kMinAxesPx = 240;
 
 cv::Scalar bgr(const Rgb& c) { return {double(c[2]), double(c[1]), double(c[0])}; }
 
@@ -343,6 +346,9 @@ struct Painter {
   cv::Mat& image;
   cv::Mat* depth = nullptr;  // the front's depth per pixel, when solids are to be drawn
   std::size_t drawn = 0;
+  // Progress: `drawn` of `expected` leaves maps to [progress_lo, progress_hi].
+  const std::function<void(double)>* progress = nullptr;
+  double expected = 1.0, progress_lo = 0.0, progress_hi = 1.0;
 
   void paint(const octomap::OcTreeNode* node, const Eigen::Vector3d& centre, unsigned level) {
     const Eigen::Vector2d px = cam.project(centre);
@@ -362,6 +368,8 @@ struct Painter {
         if (depth) cubeDepth(*depth, cam, centre, 0.5 * tree.getNodeSize(level), r);
       }
       ++drawn;
+      if (progress && *progress && drawn % 8192 == 0)
+        (*progress)(progress_lo + (progress_hi - progress_lo) * std::min(1.0, drawn / expected));
       return;
     }
     const double quarter = 0.25 * tree.getNodeSize(level);
@@ -497,13 +505,15 @@ struct PreparedSolid {
 // the camera than the cubes' front (`map_depth`), shaded by its normal, outlined where it meets
 // another solid, a voxel or the background. Returns the visible pixels per solid.
 std::vector<std::size_t> drawSolids(cv::Mat& image, const cv::Mat& map_depth, const Camera& cam,
-                                    const std::vector<Solid>& solids) {
+                                    const std::vector<Solid>& solids,
+                                    const std::function<void(double)>& progress) {
   const Eigen::Vector3d light = lightDirection(cam), t = cam.towards_camera;
   const double s_origin = t.dot(cam.origin);
   cv::Mat depth(image.rows, image.cols, CV_64F,
                 cv::Scalar(-std::numeric_limits<double>::infinity()));
   cv::Mat id(image.rows, image.cols, CV_32S, cv::Scalar(-1));
   for (std::size_t k = 0; k < solids.size(); ++k) {
+    if (progress) progress(double(k) / double(solids.size()));
     const PreparedSolid solid(solids[k]);
     const Eigen::Vector2d c = cam.project(solid.bound_centre);
     const double r = solid.bound_radius * cam.pixels_per_m + 1.0;
@@ -638,6 +648,85 @@ struct Legend {
   }
 };
 
+// The axis triad (world x, y, z as the camera sees them, red, green and blue, labelled) beside a
+// scale bar of a round length, in a box. Laid out first (its size decides where it goes), drawn
+// last.
+struct AxesBox {
+  double font = 0.5;
+  int thick = 1, pad = 0, arm = 0, square = 0, bar_max_px = 0;
+  cv::Size size;
+
+  AxesBox(int width, int height, double font_scale)
+      : font(font_scale), thick(std::max(1, static_cast<int>(std::lround(font_scale * 1.6)))) {
+    int baseline = 0;
+    const cv::Size em = cv::getTextSize("0", kFont, font, thick, &baseline);
+    pad = em.height;
+    arm = std::max(16, static_cast<int>(0.04 * std::min(width, height)));
+    square = 2 * arm + 3 * em.height;
+    bar_max_px = static_cast<int>(0.15 * width);
+    size = {square + pad + bar_max_px + pad, square};
+  }
+
+  // The bar: the longest round length of at most 15 % of the picture's width.
+  [[nodiscard]] double barLength(const Camera& cam) const {
+    return roundLength(bar_max_px / cam.pixels_per_m);
+  }
+
+  void draw(cv::Mat& image, const cv::Point& at, const Camera& cam) const {
+    const double bar_m = barLength(cam);
+    const int bar_px = static_cast<int>(std::lround(bar_m * cam.pixels_per_m));
+    const std::string bar_label = formatLength(bar_m);
+    int label_baseline = 0;
+    const int label_w = cv::getTextSize(bar_label, kFont, font, thick, &label_baseline).width;
+    const cv::Rect box(at, size);
+    cv::Mat roi = image(box & cv::Rect(0, 0, image.cols, image.rows));
+    cv::addWeighted(roi, 0.15, cv::Mat(roi.size(), roi.type(), cv::Scalar::all(255)), 0.85, 0, roi);
+    cv::rectangle(image, box, cv::Scalar::all(160), 1, cv::LINE_AA);
+
+    // The triad, the axis that points away from the camera first.
+    const cv::Point2d o(box.x + 0.5 * square, box.y + 0.5 * square);
+    std::array<int, 3> order{0, 1, 2};
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return cam.towards_camera[a] < cam.towards_camera[b]; });
+    const int lw = std::max(2, arm / 10);
+    int baseline = 0;
+    const cv::Size em = cv::getTextSize("x", kFont, font, thick, &baseline);
+    for (const int k : order) {
+      const Eigen::Vector3d axis = Eigen::Vector3d::Unit(k);
+      const cv::Point2d d(cam.right.dot(axis), -cam.up.dot(axis));
+      const cv::Scalar colour = bgr(kAxisRgb[static_cast<std::size_t>(k)]);
+      const double len = std::hypot(d.x, d.y);
+      const cv::Point tip(static_cast<int>(std::lround(o.x + arm * d.x)),
+                          static_cast<int>(std::lround(o.y + arm * d.y)));
+      if (len * arm >= 4.0)
+        cv::arrowedLine(image, o, tip, colour, lw, cv::LINE_AA, 0,
+                        std::min(0.35, 8.0 / (len * arm)));
+      else  // along the viewing direction: a dot towards the camera, a ring away from it
+        cv::circle(image, o, 2 * lw, colour, cam.towards_camera[k] > 0 ? cv::FILLED : lw,
+                   cv::LINE_AA);
+      // The label beyond the tip (or beside the dot).
+      const cv::Point2d u = len > 0.2 ? cv::Point2d(d.x / len, d.y / len) : cv::Point2d(0.7, -0.7);
+      const cv::Point2d c = cv::Point2d(o.x + arm * d.x, o.y + arm * d.y) + 1.2 * em.height * u;
+      const std::string name(1, static_cast<char>('x' + k));
+      cv::putText(image, name,
+                  {static_cast<int>(std::lround(c.x - 0.5 * em.width)),
+                   static_cast<int>(std::lround(c.y + 0.5 * em.height))},
+                  kFont, font, colour, thick + 1, cv::LINE_AA);
+    }
+
+    // The scale bar, its length above it.
+    const int x0 = box.x + square + (bar_max_px + 2 * pad - bar_px) / 2;
+    const int y = box.y + square / 2 + em.height;
+    const int tick = std::max(4, em.height / 2);
+    cv::line(image, {x0, y}, {x0 + bar_px, y}, kTextColour, std::max(2, lw), cv::LINE_AA);
+    cv::line(image, {x0, y - tick}, {x0, y + tick}, kTextColour, std::max(1, lw / 2), cv::LINE_AA);
+    cv::line(image, {x0 + bar_px, y - tick}, {x0 + bar_px, y + tick}, kTextColour,
+             std::max(1, lw / 2), cv::LINE_AA);
+    cv::putText(image, bar_label, {x0 + (bar_px - label_w) / 2, y - tick - em.height / 2}, kFont,
+                font, kTextColour, thick, cv::LINE_AA);
+  }
+};
+
 void requirePngName(const std::filesystem::path& file) {
   if (lowerExtension(file) != ".png")
     throw ConfigError("the picture is written as PNG: the file name must end in .png, got \"" +
@@ -702,6 +791,23 @@ std::string formatSizeMm(double size_m) {
   return s + " mm";
 }
 
+std::string formatLength(double length_m) {
+  char buf[64];
+  if (std::abs(length_m) < 1.0)
+    std::snprintf(buf, sizeof buf, "%g mm", length_m * 1000.0);
+  else
+    std::snprintf(buf, sizeof buf, "%g m", length_m);
+  return buf;
+}
+
+double roundLength(double at_most_m) {
+  if (!(at_most_m > 0.0) || !std::isfinite(at_most_m)) return 0.0;
+  const double decade = std::pow(10.0, std::floor(std::log10(at_most_m)));
+  for (const double m : {5.0, 2.0, 1.0})
+    if (m * decade <= at_most_m * (1.0 + 1e-9)) return m * decade;
+  return decade;
+}
+
 RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
                     const RenderOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -754,20 +860,42 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
   const Legend legend(out.stats.sizes, waypoints.size(), font);
   const int legend_gap = margin / 2;
 
-  // The picture of the leaves and the path, along the camera's right and up axes (m).
+  // The picture of everything drawn, along the camera's right and up axes (m): the occupied
+  // leaves (not the free or unknown space), the path, the solids and the points; or the points
+  // alone with a margin.
   Eigen::Vector2d lo = census.lo, hi = census.hi;
-  for (const auto& w : waypoints) {
-    const Eigen::Vector2d p(cam.right.dot(w), cam.up.dot(w));
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  std::vector<std::string> framed{"the occupied voxels"};
+  const auto include = [&](const Eigen::Vector3d& q, double radius) {
+    const Eigen::Vector2d p(cam.right.dot(q), cam.up.dot(q));
+    lo = lo.cwiseMin(p - Eigen::Vector2d::Constant(radius));
+    hi = hi.cwiseMax(p + Eigen::Vector2d::Constant(radius));
+  };
+  if (options.frame_points && !options.points.empty()) {
+    lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    hi = -lo;
+    for (const Eigen::Vector3d& q : options.points) include(q, 0.0);
+    const Eigen::Vector2d margin = 0.5 * (hi - lo);
+    lo -= margin;
+    hi += margin;
+    framed = {"the part's dots with a margin of half their extent"};
+  } else {
+    for (const auto& w : waypoints) include(w, 0.0);
+    for (const Solid& solid : options.solids) {
+      const PreparedSolid ps(solid);
+      include(ps.bound_centre, ps.bound_radius);
+    }
+    for (const Eigen::Vector3d& q : options.points) include(q, 0.0);
+    if (!waypoints.empty()) framed.emplace_back("the path");
+    if (!options.solids.empty()) framed.emplace_back("the robot");
+    if (!options.points.empty()) framed.emplace_back("the part's dots");
   }
-  for (const Solid& solid : options.solids) {
-    const PreparedSolid ps(solid);
-    const Eigen::Vector2d p(cam.right.dot(ps.bound_centre), cam.up.dot(ps.bound_centre));
-    lo = lo.cwiseMin(p - Eigen::Vector2d::Constant(ps.bound_radius));
-    hi = hi.cwiseMax(p + Eigen::Vector2d::Constant(ps.bound_radius));
-  }
-  const double smallest = tree.getResolution();
+  for (std::size_t i = 0; i < framed.size(); ++i)
+    out.stats.framed += (i == 0 ? "" : i + 1 == framed.size() ? " and " : ", ") + framed[i];
+  if (options.look_at) out.stats.framed += ", centred at --look-at";
+  if (options.zoom != 1.0) out.stats.framed += ", zoomed";
+  // The fit spans at least a voxel (the points alone: a micrometre).
+  const double smallest =
+      options.frame_points && !options.points.empty() ? 1e-6 : tree.getResolution();
   const Eigen::Vector2d extent_m = (hi - lo).cwiseMax(Eigen::Vector2d::Constant(smallest));
   const std::vector<Face> faces = visibleFaces(cam);
 
@@ -776,21 +904,27 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
 
   // Fits the scene into the picture less a strip kept free on the left or the top, and paints the
   // leaves back to front, then the path on top.
-  auto paint = [&](int keep_left, int keep_top) {
+  auto paint = [&](int keep_left, int keep_top, int keep_bottom, double progress_lo,
+                   double progress_hi) {
     image.setTo(bgr(kBackgroundRgb));
     const double top = title_h + keep_top;
     const double avail_w = std::max(1, options.width - 2 * margin - keep_left);
-    const double avail_h = std::max(1.0, options.height - 2 * margin - top);
+    const double avail_h = std::max(1.0, options.height - 2 * margin - top - keep_bottom);
     cam.pixels_per_m = options.zoom * std::min(avail_w / extent_m.x(), avail_h / extent_m.y());
     // The world point at the picture's centre; any point along the viewing direction would do.
     cam.origin = options.look_at ? *options.look_at
                                  : Eigen::Vector3d(0.5 * (lo.x() + hi.x()) * cam.right +
                                                    0.5 * (lo.y() + hi.y()) * cam.up);
     cam.centre_px = {keep_left + 0.5 * (options.width - keep_left - 1),
-                     top + 0.5 * (options.height - top - 1)};
+                     top + 0.5 * (options.height - top - keep_bottom - 1)};
 
     // One look per size present: all cubes of a size have the same picture.
     Painter painter{tree, cam, {}, {}, {}, image};
+    painter.progress = &options.progress;
+    painter.expected = static_cast<double>(occupied);
+    const double solid_share = options.solids.empty() ? 0.0 : 0.5;
+    painter.progress_lo = progress_lo;
+    painter.progress_hi = progress_hi - solid_share * (progress_hi - progress_lo);
     for (auto& vs : out.stats.sizes) {
       painter.looks[vs.depth] = makeLook(cam, faces, vs.rgb, vs.size_m, true);
       vs.face_rgb = painter.looks[vs.depth]->face_rgb;
@@ -815,7 +949,10 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     // The solids among the cubes, depth-tested against their fronts.
     out.stats.solids_drawn = out.stats.solid_pixels = 0;
     if (!options.solids.empty())
-      for (const std::size_t n : drawSolids(image, map_depth, cam, options.solids)) {
+      for (const std::size_t n : drawSolids(image, map_depth, cam, options.solids, [&](double f) {
+             if (options.progress)
+               options.progress(painter.progress_hi + f * (progress_hi - painter.progress_hi));
+           })) {
         out.stats.solids_drawn += n > 0;
         out.stats.solid_pixels += n;
       }
@@ -824,15 +961,23 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     const int radius =
         std::max(1, static_cast<int>(std::lround(0.5 * options.point_px * kSubPixel)));
     out.stats.points_drawn = 0;
+    Eigen::Vector2d points_lo = Eigen::Vector2d::Constant(options.width + options.height),
+                    points_hi = -points_lo;
     for (const Eigen::Vector3d& q : options.points) {
       const Eigen::Vector2d p = cam.project(q);
       if (p.x() < 0 || p.y() < 0 || p.x() >= options.width || p.y() >= options.height) continue;
+      points_lo = points_lo.cwiseMin(p);
+      points_hi = points_hi.cwiseMax(p);
       cv::circle(image,
                  cv::Point(static_cast<int>(std::lround(p.x() * kSubPixel)),
                            static_cast<int>(std::lround(p.y() * kSubPixel))),
                  radius, bgr(kPointsRgb), cv::FILLED, cv::LINE_AA, kSubPixelShift);
       ++out.stats.points_drawn;
     }
+    out.stats.points_share = out.stats.points_drawn == 0
+                                 ? 0.0
+                                 : std::max((points_hi.x() - points_lo.x() + 1.0) / options.width,
+                                            (points_hi.y() - points_lo.y() + 1.0) / options.height);
 
     // The path on top: a white halo, the line, a dot per waypoint.
     if (waypoints.empty()) return;
@@ -853,42 +998,72 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
       cv::circle(image, p, dot, bgr(kPathRgb), cv::FILLED, cv::LINE_AA, kSubPixelShift);
     }
   };
-  paint(0, 0);
+  paint(0, 0, 0, 0.0, 0.6);
 
-  // The legend goes into the corner where it hides the least. If every corner would hide more
-  // than a trace of the map, paint again with a strip kept free for it, on the side that costs
-  // the less scale.
-  std::optional<cv::Point> legend_at;
-  if (options.legend) {
-    const int x_right = options.width - legend_gap - legend.size.width;
-    const int y_top = title_h + legend_gap,
-              y_bottom = options.height - legend_gap - legend.size.height;
-    std::size_t least = std::numeric_limits<std::size_t>::max();
-    for (const cv::Point corner : {cv::Point(legend_gap, y_top), cv::Point(x_right, y_top),
-                                   cv::Point(legend_gap, y_bottom), cv::Point(x_right, y_bottom)}) {
-      const std::size_t ink = inkIn(image, cv::Rect(corner, legend.size));
-      if (ink < least) least = ink, legend_at = corner;
+  // The legend, and the axis triad with the scale bar, each go into the corner where they hide
+  // the least (not the same one). If that would hide more than a trace of the map, paint again
+  // with strips kept free for them: one on the left holding both, or one at the top for the
+  // legend and one at the bottom for the axes, whichever costs the less scale. (Not when the
+  // picture shows a part of the scene only: the rest of it fills the strips anyway.)
+  const int y_top = title_h + legend_gap;
+  const auto cornerOf = [&](const cv::Size& size, int i) {
+    const int x = (i % 2 == 0) ? legend_gap : options.width - legend_gap - size.width;
+    const int y = (i < 2) ? y_top : options.height - legend_gap - size.height;
+    return cv::Point(x, y);
+  };
+  // Of the corners (0 top left, 1 top right, 2 bottom left, 3 bottom right) in `order`, the first
+  // where a box hides the least, away from `taken`; sets `ink`.
+  const auto place = [&](const cv::Size& size, const std::array<int, 4>& order,
+                         const cv::Rect& taken, std::size_t& ink) {
+    std::optional<cv::Point> best;
+    ink = std::numeric_limits<std::size_t>::max();
+    for (const int i : order) {
+      const cv::Rect r(cornerOf(size, i), size);
+      if ((r & taken).area() > 0) continue;
+      const std::size_t n = inkIn(image, r);
+      if (n < ink) ink = n, best = r.tl();
     }
-    if (least > static_cast<std::size_t>(legend.size.area()) / 100 && !options.look_at &&
-        options.zoom <= 1.0) {
-      const int keep_left = legend.size.width + legend_gap;
-      const int keep_top = legend.size.height + legend_gap;
-      const double avail_w = options.width - 2.0 * margin,
-                   avail_h = options.height - 2.0 * margin - title_h;
-      const double scale_left =
-          std::min((avail_w - keep_left) / extent_m.x(), avail_h / extent_m.y());
-      const double scale_top =
-          std::min(avail_w / extent_m.x(), (avail_h - keep_top) / extent_m.y());
-      if (scale_left >= scale_top)
-        paint(keep_left, 0);
-      else
-        paint(0, keep_top);
-      legend_at = cv::Point(legend_gap, y_top);
-    }
+    return best;
+  };
+  const AxesBox axes(options.width, options.height, font);
+  // In a small picture the triad and the bar would crowd out the map.
+  const bool draw_axes = options.axes && std::min(options.width, options.height) >= kMinAxesPx;
+  std::optional<cv::Point> legend_at, axes_at;
+  std::size_t legend_ink = 0, axes_ink = 0;
+  if (options.legend) legend_at = place(legend.size, {0, 1, 2, 3}, cv::Rect(), legend_ink);
+  const cv::Rect legend_box = legend_at ? cv::Rect(*legend_at, legend.size) : cv::Rect();
+  if (draw_axes) axes_at = place(axes.size, {2, 3, 1, 0}, legend_box, axes_ink);
+  const bool crowded =
+      (legend_at && legend_ink > static_cast<std::size_t>(legend.size.area()) / 100) ||
+      (draw_axes && (!axes_at || axes_ink > static_cast<std::size_t>(axes.size.area()) / 100));
+  if (crowded && !options.look_at && options.zoom <= 1.0 && !options.frame_points) {
+    const cv::Size l = options.legend ? legend.size : cv::Size();
+    const cv::Size a = draw_axes ? axes.size : cv::Size();
+    const int keep_left = std::max(l.width, a.width) + legend_gap;
+    const int keep_top = l.height > 0 ? l.height + legend_gap : 0;
+    const int keep_bottom = a.height > 0 ? a.height + legend_gap : 0;
+    const double avail_w = options.width - 2.0 * margin,
+                 avail_h = options.height - 2.0 * margin - title_h;
+    const bool left_holds_both = l.height + a.height + 3 * legend_gap <= options.height - title_h;
+    const double scale_left =
+        left_holds_both ? std::min((avail_w - keep_left) / extent_m.x(), avail_h / extent_m.y())
+                        : 0.0;
+    const double scale_strips =
+        std::min(avail_w / extent_m.x(), (avail_h - keep_top - keep_bottom) / extent_m.y());
+    if (scale_left >= scale_strips)
+      paint(keep_left, 0, 0, 0.6, 1.0);
+    else
+      paint(0, keep_top, keep_bottom, 0.6, 1.0);
+    if (options.legend) legend_at = cornerOf(legend.size, 0);
+    if (draw_axes) axes_at = cornerOf(axes.size, 2);
   }
   out.camera = cam;
+  if (axes_at) {
+    out.stats.axes_px = {axes_at->x, axes_at->y, axes.size.width, axes.size.height};
+    out.stats.scale_bar_m = axes.barLength(cam);
+  }
 
-  // Title and legend.
+  // Title, legend, axes.
   if (!options.title.empty()) {
     int baseline = 0;
     const cv::Size ts = cv::getTextSize(options.title, kFont, 1.4 * font, 2, &baseline);
@@ -899,6 +1074,8 @@ RenderResult render(const octomap::OcTree& tree, const ProcessPath* path,
     legend.draw(image, *legend_at, cam, faces, out.stats.sizes, options.path_width_px);
     out.stats.legend_px = {legend_at->x, legend_at->y, legend.size.width, legend.size.height};
   }
+  if (axes_at) axes.draw(image, *axes_at, cam);
+  if (options.progress) options.progress(1.0);
 
   out.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -2,8 +2,9 @@
 /// The picture of an octree (the paper's Fig. 3): every occupied leaf as a flat-shaded cube
 /// coloured by its voxel size, a legend of the sizes with their leaf counts, solids (collision
 /// shapes: a robot at a joint vector) among the cubes, depth-correct, and the process path drawn
-/// on top. Orthographic camera from an azimuth and an elevation, fitted to the occupied leaves
-/// (and the path and the solids) by default. Used by `cellmap render`.
+/// on top, an x/y/z axis triad and a scale bar in a corner. Orthographic camera from an azimuth
+/// and an elevation, fitted by default to everything drawn: the occupied leaves (not the free or
+/// unknown space), the path, the solids and the points. Used by `cellmap render`.
 #include <octomap/OcTree.h>
 
 #include <Eigen/Core>
@@ -11,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,12 +49,18 @@ struct RenderOptions {
   std::string title;           ///< drawn at the top when not empty (ASCII)
   double path_width_px = 4.0;  ///< width of the path's line, px (> 0)
   /// World points (m) drawn on top of the map as dots, under the path: e.g. a localized part's
-  /// surface samples, to show how it sits in the scan. They do not enter the automatic fit.
+  /// surface samples, to show how it sits in the scan. They enter the automatic fit.
   std::vector<Eigen::Vector3d> points;
+  /// Fit the points alone (with a margin of half their extent all round) instead of everything
+  /// drawn: a small part in a large scan. Needs points.
+  bool frame_points = false;
+  bool axes = true;       ///< draw the x/y/z axis triad and the scale bar in a corner
   double point_px = 2.0;  ///< diameter of those dots, px (> 0)
   /// Solids drawn among the cubes (e.g. RobotModel::worldShapes at some joint vectors), under
   /// the points and the path. They enter the automatic fit.
   std::vector<Solid> solids;
+  /// Called now and then with the fraction of the work done, in [0, 1] (may be empty).
+  std::function<void(double)> progress;
 
   /// Throws ConfigError naming the key and the rule.
   void validate() const;
@@ -75,11 +83,20 @@ struct RenderStats {
   std::vector<VoxelSize> sizes;     ///< finest first; the legend lists exactly these
   std::size_t waypoints_drawn = 0;  ///< waypoints of the path drawn on top
   std::size_t points_drawn = 0;     ///< RenderOptions::points that fall inside the picture
-  std::size_t solids_drawn = 0;     ///< RenderOptions::solids with at least one visible pixel
-  std::size_t solid_pixels = 0;     ///< pixels showing a solid
+  /// The box of those points' pixels, as a share of the picture: the larger of its width over the
+  /// picture's width and its height over the picture's height (0 without points).
+  double points_share = 0.0;
+  std::size_t solids_drawn = 0;  ///< RenderOptions::solids with at least one visible pixel
+  std::size_t solid_pixels = 0;  ///< pixels showing a solid
   /// The legend's box in the picture, {x, y, width, height} px (all 0 without a legend). It sits
   /// in the corner where it covers the fewest drawn pixels.
   std::array<int, 4> legend_px{};
+  /// The box of the axis triad and the scale bar, {x, y, width, height} px (all 0 without).
+  std::array<int, 4> axes_px{};
+  double scale_bar_m = 0.0;  ///< the scale bar's length (1, 2 or 5 times a power of ten), m
+  /// What the automatic fit framed, for people ("the occupied voxels and the path"; ", centred
+  /// at --look-at" when a look-at point centred the picture).
+  std::string framed;
   double seconds = 0.0;  ///< wall time of render()
 };
 
@@ -121,6 +138,9 @@ struct RenderResult {
 inline constexpr std::array<std::uint8_t, 3> kPathRgb{228, 26, 28};
 /// The colour of RenderOptions::points, {R, G, B}.
 inline constexpr std::array<std::uint8_t, 3> kPointsRgb{214, 0, 214};
+/// The colours of the axis triad's x, y and z arrows, {R, G, B}.
+inline constexpr std::array<std::array<std::uint8_t, 3>, 3> kAxisRgb{
+    {{220, 0, 0}, {0, 160, 0}, {0, 0, 230}}};
 /// The background, {R, G, B}.
 inline constexpr std::array<std::uint8_t, 3> kBackgroundRgb{255, 255, 255};
 
@@ -142,5 +162,11 @@ RenderStats renderToPng(const octomap::OcTree& tree, const ProcessPath* path,
 
 /// A voxel size for people: "25.6 mm", "204.8 mm", "50 mm".
 [[nodiscard]] std::string formatSizeMm(double size_m);
+
+/// A length for people, in mm below 1 m and in m from 1 m: "0.5 mm", "200 mm", "2 m".
+[[nodiscard]] std::string formatLength(double length_m);
+
+/// The longest 1, 2 or 5 times a power of ten that is at most `at_most_m` (> 0).
+[[nodiscard]] double roundLength(double at_most_m);
 
 }  // namespace cellmap::render

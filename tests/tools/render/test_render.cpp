@@ -461,6 +461,7 @@ TEST(Render, SolidsAreHiddenByAVoxelInFrontAndHideOnesBehind) {
   opt.legend = false;
   opt.look_at = centre;
   opt.zoom = 0.5;
+  opt.axes = false;  // its green arrow is a shade of green
   const auto towards = [&] {
     const double az = opt.azimuth_deg * M_PI / 180, el = opt.elevation_deg * M_PI / 180;
     return Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
@@ -603,6 +604,121 @@ TEST(Render, SizesAreWrittenInMillimetres) {
   EXPECT_EQ(formatSizeMm(0.05), "50 mm");
   EXPECT_EQ(formatSizeMm(0.0032), "3.2 mm");
   EXPECT_EQ(formatSizeMm(0.00125), "1.25 mm");
+}
+
+TEST(Render, LengthsAreWrittenInMillimetresBelowAMetreAndRoundedOneTwoFive) {
+  EXPECT_EQ(formatLength(0.0005), "0.5 mm");
+  EXPECT_EQ(formatLength(0.2), "200 mm");
+  EXPECT_EQ(formatLength(2.0), "2 m");
+  EXPECT_DOUBLE_EQ(roundLength(0.37), 0.2);
+  EXPECT_DOUBLE_EQ(roundLength(0.6), 0.5);
+  EXPECT_DOUBLE_EQ(roundLength(0.19), 0.1);
+  EXPECT_DOUBLE_EQ(roundLength(2.0), 2.0);
+  EXPECT_NEAR(roundLength(0.00042), 0.0002, 1e-15);
+  EXPECT_EQ(formatLength(roundLength(0.00042)), "0.2 mm");
+}
+
+/// The bounding box of the pixels in `rect` that are not background, as {x_lo, y_lo, x_hi, y_hi}.
+std::array<int, 4> inkBox(const RenderResult& r, const std::array<int, 4>& skip) {
+  std::array<int, 4> box{r.width, r.height, -1, -1};
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      const bool skipped =
+          x >= skip[0] && x < skip[0] + skip[2] && y >= skip[1] && y < skip[1] + skip[3];
+      if (skipped || r.rgbAt(x, y) == kBackgroundRgb) continue;
+      box = {std::min(box[0], x), std::min(box[1], y), std::max(box[2], x), std::max(box[3], y)};
+    }
+  return box;
+}
+
+TEST(Render, TheOccupiedBoxFillsThePictureAndTheAxesAndScaleBarSitInACorner) {
+  // A small part (a 60 mm block of 10 mm voxels) far from the origin, in a map whose free space
+  // reaches 2 m: the picture fits the occupied voxels, not the known space or the origin.
+  octomap::OcTree tree(0.01);
+  for (double x = 1.5; x < 1.56; x += 0.01)
+    for (double y = -0.8; y < -0.74; y += 0.01)
+      for (double z = 0.3; z < 0.36; z += 0.01)
+        tree.updateNode(octomap::point3d(float(x + 0.005), float(y + 0.005), float(z + 0.005)),
+                        true);
+  for (double x = -0.5; x < 2.0; x += 0.1)
+    tree.updateNode(octomap::point3d(float(x), 1.0f, 0.0f), false);
+  tree.updateInnerOccupancy();
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  opt.legend = false;
+  const RenderResult r = render(tree, nullptr, opt);
+  EXPECT_EQ(r.stats.framed, "the occupied voxels");
+  const auto [ax, ay, aw, ah] = r.stats.axes_px;
+  ASSERT_GT(aw, 0);
+  ASSERT_GT(ah, 0);
+  // (a) the drawn voxels (outside the axes' box) span at least half the width or the height.
+  const auto box = inkBox(r, r.stats.axes_px);
+  ASSERT_GE(box[2], 0);
+  const double w_share = double(box[2] - box[0] + 1) / r.width,
+               h_share = double(box[3] - box[1] + 1) / r.height;
+  EXPECT_TRUE(w_share >= 0.5 || h_share >= 0.5) << w_share << " x " << h_share;
+  // (b) the triad's red, green and blue arrows and the dark scale bar in the axes' box, a corner.
+  EXPECT_TRUE(ax < r.width / 4 || ax + aw > 3 * r.width / 4);
+  EXPECT_TRUE(ay < r.height / 4 || ay + ah > 3 * r.height / 4);
+  std::array<std::size_t, 3> axis_px{};
+  std::size_t dark = 0;
+  for (int y = ay; y < ay + ah; ++y)
+    for (int x = ax; x < ax + aw; ++x) {
+      const Rgb c = r.rgbAt(x, y);
+      for (std::size_t k = 0; k < 3; ++k) axis_px[k] += c == kAxisRgb[k];
+      dark += c[0] < 90 && c[1] < 90 && c[2] < 90;
+    }
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_GT(axis_px[k], 20u) << "axis " << k;
+  EXPECT_GT(dark, 60u);  // the bar and its label
+  // The bar is a round length of at most 15 % of the width: the block is 60 mm, so mm.
+  EXPECT_GT(r.stats.scale_bar_m, 0.0);
+  EXPECT_LE(r.stats.scale_bar_m * r.camera.pixels_per_m, 0.15 * r.width + 1);
+  EXPECT_GE(r.stats.scale_bar_m * r.camera.pixels_per_m, 0.05 * r.width);
+  EXPECT_DOUBLE_EQ(roundLength(r.stats.scale_bar_m), r.stats.scale_bar_m);
+
+  opt.axes = false;
+  const RenderResult bare = render(tree, nullptr, opt);
+  EXPECT_EQ(bare.stats.axes_px, (std::array<int, 4>{0, 0, 0, 0}));
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_EQ(countPixels(bare, kAxisRgb[k]), 0u);
+}
+
+TEST(Render, ThePointsEnterTheFitAndCanBeFramedAlone) {
+  const auto tree = twoSizeTree();  // within [0, 0.6]^2 x [0, 0.3]
+  RenderOptions opt;
+  opt.width = 640;
+  opt.height = 480;
+  opt.legend = false;
+  // Points 3 m away: the default fit takes them in, so they are all drawn.
+  opt.points = {Vector3d(3.0, 3.0, 0.0), Vector3d(3.3, 3.0, 0.3)};
+  const RenderResult all = render(tree, nullptr, opt);
+  EXPECT_EQ(all.stats.points_drawn, 2u);
+  EXPECT_EQ(all.stats.leaves_drawn, 4u);
+  EXPECT_EQ(all.stats.framed, "the occupied voxels and the part's dots");
+  EXPECT_LT(all.stats.points_share, 0.2);
+  // Framed alone (with a margin of half their extent), they span about half the picture.
+  opt.frame_points = true;
+  const RenderResult part = render(tree, nullptr, opt);
+  EXPECT_EQ(part.stats.points_drawn, 2u);
+  EXPECT_GT(part.stats.points_share, 0.4);
+  EXPECT_LT(part.stats.points_share, 0.6);
+  EXPECT_EQ(part.stats.leaves_drawn, 0u);
+}
+
+TEST(Render, ProgressIsReportedUpToTheEnd) {
+  const auto tree = twoSizeTree();
+  RenderOptions opt;
+  opt.width = 320;
+  opt.height = 240;
+  std::vector<double> seen;
+  opt.progress = [&](double f) { seen.push_back(f); };
+  (void)render(tree, nullptr, opt);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  for (double f : seen) {
+    EXPECT_GE(f, 0.0);
+    EXPECT_LE(f, 1.0);
+  }
 }
 
 std::unique_ptr<octomap::OcTree> readTree(const std::filesystem::path& file) {

@@ -124,5 +124,51 @@ TEST_F(RenderCli, BadInputIsOneMessageNamingTheOptionOrFile) {
       "--robot-poses");
 }
 
+TEST(RenderCliUnits, LookAtIsInWorldLengthsWhateverTheScanUnits) {
+  // A scan in mm: a 40 mm block of points about (0, 0, 500) mm and one far point at x = 2 m, so
+  // that the default fit makes the block small and off centre.
+  const test::TempDir dir;
+  std::string ply;
+  std::size_t n = 0;
+  std::string body;
+  for (int i = -20; i <= 20; i += 2)
+    for (int j = -20; j <= 20; j += 2) {
+      body += std::to_string(i) + " " + std::to_string(j) + " 500\n";
+      ++n;
+    }
+  body += "2000 0 500\n";
+  ++n;
+  ply = "ply\nformat ascii 1.0\nelement vertex " + std::to_string(n) +
+        "\nproperty float x\nproperty float y\nproperty float z\nend_header\n" + body;
+  test::writeFile(dir.path() / "scan.ply", ply);
+  const fs::path png = dir.path() / "scan.png";
+  const std::string base = "render " + (dir.path() / "scan.ply").string() +
+                           " --cloud-units mm --cloud-voxel 4 mm --width 400 --height 300 -o " +
+                           png.string();
+  const auto centreInk = [&]() {
+    const cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
+    std::size_t ink = 0;
+    for (int y = 140; y < 160; ++y)
+      for (int x = 190; x < 210; ++x) ink += image.at<cv::Vec3b>(y, x) != cv::Vec3b(255, 255, 255);
+    return ink;
+  };
+  // Looking at the block's centre, given in mm or in m, magnified: it fills the middle.
+  for (const char* at : {"0 0 500 mm", "0m 0m 0.5m"}) {
+    const CliRun run = cellmap(base + " --look-at " + std::string(at) + " --zoom 8");
+    ASSERT_EQ(run.code, 0) << run.out;
+    EXPECT_NE(run.out.find("centred at --look-at"), std::string::npos) << run.out;
+    EXPECT_GT(centreInk(), 300u) << at;
+  }
+  // 500 m away (what a bare 500 read as metres would be): nothing there.
+  const CliRun far = cellmap(base + " --look-at 0 0 500 m --zoom 8");
+  ASSERT_EQ(far.code, 0) << far.out;
+  EXPECT_EQ(centreInk(), 0u);
+  // A bare --look-at is refused naming the option and the way to write it.
+  const CliRun bare = cellmap(base + " --look-at 0 0 500");
+  EXPECT_EQ(bare.code, 2) << bare.out;
+  EXPECT_NE(bare.out.find("--look-at"), std::string::npos) << bare.out;
+  EXPECT_NE(bare.out.find("give the unit"), std::string::npos) << bare.out;
+}
+
 }  // namespace
 }  // namespace cellmap
