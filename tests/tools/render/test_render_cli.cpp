@@ -5,6 +5,7 @@
 #include <octomap/OcTree.h>
 
 #include <cstdio>
+#include <iostream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -168,6 +169,52 @@ TEST(RenderCliUnits, LookAtIsInWorldLengthsWhateverTheScanUnits) {
   EXPECT_EQ(bare.code, 2) << bare.out;
   EXPECT_NE(bare.out.find("--look-at"), std::string::npos) << bare.out;
   EXPECT_NE(bare.out.find("give the unit"), std::string::npos) << bare.out;
+}
+
+/// The box of the part's dots (magenta) in a picture, as the larger of its shares of the width
+/// and the height.
+double partShare(const fs::path& png) {
+  const cv::Mat image = cv::imread(png.string(), cv::IMREAD_COLOR);
+  int x_lo = image.cols, x_hi = -1, y_lo = image.rows, y_hi = -1;
+  for (int y = 0; y < image.rows; ++y)
+    for (int x = 0; x < image.cols; ++x)
+      if (image.at<cv::Vec3b>(y, x) == cv::Vec3b(214, 0, 214)) {
+        x_lo = std::min(x_lo, x), x_hi = std::max(x_hi, x);
+        y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+      }
+  if (x_hi < 0) return 0.0;
+  return std::max(double(x_hi - x_lo + 1) / image.cols, double(y_hi - y_lo + 1) / image.rows);
+}
+
+TEST(RenderCliSick, TheHousingIsFramedByFramePartAndTheCommandSaysSo) {
+  CELLMAP_REQUIRE_SHARED_DATA(data, "sick_pointcloud_matching");
+  const test::TempDir dir;
+  // The pose config/localize_sick_housing.yaml finds (config/README.md).
+  test::writeFile(dir.path() / "pose.yaml",
+                  "T_world_part: {position: [0.02648, -0.061215, 0.45974], orientation: "
+                  "[-0.2158104, 0.6744151, 0.2397394, 0.6641650]}\n");
+  const fs::path png = dir.path() / "sick.png";
+  const std::string base = "render " + (data / "data.ply").string() + " --cloud-units mm --model " +
+                           (data / "V2D63xModel.ply").string() + " --model-units mm --pose " +
+                           (dir.path() / "pose.yaml").string() + " --width 800 --height 600 -o " +
+                           png.string();
+  // By default the whole scene: the housing is a few per cent of it, and the command says how to
+  // frame it. Its dots are 1/80 of its 138 mm diagonal apart (at 12 mm it was 41 dots).
+  const CliRun all = cellmap(base);
+  ASSERT_EQ(all.code, 0) << all.out;
+  EXPECT_NE(all.out.find("--frame part fits it"), std::string::npos) << all.out;
+  EXPECT_NE(all.out.find("1.72 mm apart"), std::string::npos) << all.out;
+  const double speck = partShare(png);
+  EXPECT_GT(speck, 0.0);
+  EXPECT_LT(speck, 0.1);
+  const CliRun part = cellmap(base + " --frame part");
+  ASSERT_EQ(part.code, 0) << part.out;
+  EXPECT_EQ(part.out.find("--frame part fits it"), std::string::npos) << part.out;
+  EXPECT_NE(part.out.find("framed: the part's dots"), std::string::npos) << part.out;
+  const double framed = partShare(png);
+  EXPECT_GT(framed, 0.4);
+  std::cout << "the housing spans " << 100 * speck << " % of the picture by default, "
+            << 100 * framed << " % with --frame part\n";
 }
 
 }  // namespace
