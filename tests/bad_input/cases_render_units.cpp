@@ -41,6 +41,13 @@ CELLMAP_BAD_INPUTS(render_units) {
       renderUnits("elevation_nan", "--elevation nan deg", {"--elevation", "angle"}),
       renderUnits("elevation_beyond_90", "--elevation 100 deg", {"--elevation", "[-90, 90] deg"}),
       renderUnits("frame_part_without_model", "--frame part", {"--frame", "--model"}),
+      // A scan in mm read as metres: 500 "m" from the origin.
+      {"scan_in_mm_read_as_metres",
+       {{"scan.ply",
+         "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+         "property float z\nend_header\n0 0 500\n10 0 500\n"}},
+       "render scan.ply -o out.png",
+       {"--cloud-voxel", "too small", "--cloud-units mm"}},
   };
 }
 

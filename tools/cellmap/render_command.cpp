@@ -68,12 +68,18 @@ std::unique_ptr<octomap::OcTree> scanTree(const std::string& file, double scale,
   double reach = 0.0;
   for (const Eigen::Vector3d& p : points) reach = std::max(reach, p.cwiseAbs().maxCoeff());
   if (reach >= voxel_m * 32767.0) {
-    char why[320];
-    std::snprintf(why, sizeof why,
-                  "a voxel of %.3g mm is too small for the cloud's extent (%s reaches %.4g m "
-                  "from the origin; a voxel covers +-32767 voxels): use at least %.3g mm",
-                  voxel_m * 1e3, file.c_str(), reach, reach / 32767.0 * 1.0001 * 1e3);
-    throw ConfigError(why, Location{"--cloud-voxel", std::nullopt, {}});
+    char numbers[160];
+    std::snprintf(numbers, sizeof numbers,
+                  " reaches %.4g m from the origin; a voxel covers "
+                  "+-32767 voxels): use at least %.3g mm",
+                  reach, reach / 32767.0 * 1.0001 * 1e3);
+    // A cloud in mm read as metres spans hundreds of "metres": name that mistake too.
+    const std::string hint = scale == 1.0 && reach > 100.0
+                                 ? ", or --cloud-units mm if the points are in millimetres"
+                                 : "";
+    throw ConfigError("a voxel of " + render::formatLength(voxel_m) +
+                          " is too small for the cloud's extent (" + file + numbers + hint,
+                      Location{"--cloud-voxel", std::nullopt, {}});
   }
   auto tree = std::make_unique<octomap::OcTree>(voxel_m);
   SlowProgress progress("render: voxels of the scan");
@@ -121,7 +127,7 @@ RenderCommand::RenderCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       ->capture_default_str();
   sub_->add_option("--look-at", a.look_at,
                    "the world point at the picture's centre: X Y Z, lengths with units "
-                   "(0 0 0.5 m, or 0m 0m 500mm), whatever --cloud-units says")
+                   "(0 0 0.5 m, or 0m 0m 500mm), in the world whatever --cloud-units says")
       ->expected(3, 4);
   sub_->add_option("--title", a.options.title, "a title at the top");
   sub_->add_option("--model", a.model,
@@ -171,6 +177,7 @@ int RenderCommand::run() const {
         angle(a.elevation, "--elevation", "--elevation 35 deg") * 180.0 / M_PI;
     if (!(std::abs(a.options.elevation_deg) <= 90.0 + 1e-9))
       throw optionError("--elevation", "must be within [-90, 90] deg (90 deg looks straight down)");
+    a.options.elevation_deg = std::clamp(a.options.elevation_deg, -90.0, 90.0);  // rounding
   }
   if (!a.look_at.empty()) {
     // World metres, whatever the units of the scan's points.
