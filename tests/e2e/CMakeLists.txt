@@ -44,3 +44,8 @@ add_dependencies(test_run_cli cellmap)
 cellmap_test(test_init_batch_cli SOURCES test_init_batch_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(test_init_batch_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_init_batch_cli cellmap)
+
+# README "Your own data in five commands": its commands run, and print what it shows.
+cellmap_test(test_five_commands SOURCES test_five_commands.cpp)
+target_compile_definitions(test_five_commands PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
+add_dependencies(test_five_commands cellmap)
