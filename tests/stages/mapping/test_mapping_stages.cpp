@@ -138,8 +138,8 @@ TEST(EndpointsStage, RefusesAnEmptyCloudAndWarnsOnFarPoints) {
   SensorCloud c = lineProfile();
   Artifacts a;
   a.put("cloud", c);
-  const auto run = test::runStage(registry(), "map.endpoints", "resolution: 10 mm\nmax_range: 0.2 m",
-                                  a, dir.path());
+  const auto run = test::runStage(registry(), "map.endpoints",
+                                  "resolution: 10 mm\nmax_range: 0.2 m", a, dir.path());
   ASSERT_EQ(run.warnings.size(), 2u);
   EXPECT_THAT(run.warnings[0],
               HasSubstr("21 of 21 points lie beyond max_range: they were not marked"));
@@ -171,8 +171,8 @@ TEST(OctomapStage, WarnsWhenRaysAreCutOrNothingIsOccupied) {
   test::TempDir dir;
   Artifacts a;
   a.put("cloud", c);
-  const auto run =
-      test::runStage(registry(), "map.octomap", "resolution: 10 mm\nmax_range: 0.2 m", a, dir.path());
+  const auto run = test::runStage(registry(), "map.octomap", "resolution: 10 mm\nmax_range: 0.2 m",
+                                  a, dir.path());
   ASSERT_EQ(run.warnings.size(), 2u);
   EXPECT_THAT(run.warnings[0], HasSubstr("21 of 21 points lie beyond max_range"));
   EXPECT_THAT(run.warnings[1], HasSubstr("no voxel is occupied"));
