@@ -68,10 +68,16 @@ class VoxelGridStage final : public Stage {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.voxel_grid");
     VoxelGridResult result = voxelGrid(in, config_.options, ctx.progressCallback());
-    if (const auto w = coarseVoxel(
-            config_.options.leaf_size_m, largestExtent(in.points), "filter.voxel_grid leaf_size",
-            std::to_string(in.size()) + " points became " + std::to_string(result.cloud.size())))
+    const std::string became =
+        std::to_string(in.size()) + " points became " + std::to_string(result.cloud.size());
+    if (const auto w = coarseVoxel(config_.options.leaf_size_m, largestExtent(in.points),
+                                   "filter.voxel_grid leaf_size", became))
       ctx.warn(*w);
+    else if (result.cloud.size() < 1000 && result.cloud.size() * 100 < in.size())
+      // Fewer than 1 % kept, and too few to map: the leaf was most likely typed in m for mm.
+      ctx.warn("filter.voxel_grid leaf_size " + lengthText(config_.options.leaf_size_m) +
+               " kept under 1 % of the cloud (" + became + "); was " +
+               lengthText(config_.options.leaf_size_m * 1e-3) + " meant?");
     ctx.stats()["voxels_occupied"] = result.voxels_occupied;
     ctx.stats()["voxels_kept"] = result.voxels_kept;
     ctx.stats()["points_in_dropped_voxels"] = result.points_in_dropped_voxels;

@@ -75,6 +75,38 @@ TEST(VoxelGridStage, OnePointPerVoxelWithAnInputRay) {
   for (std::size_t i = 1; i < out.size(); ++i) EXPECT_LE(out.profile[i - 1], out.profile[i]);
 }
 
+// README "Units": a leaf typed in m for mm (0.2 m for 0.2 mm) keeps a handful of points; say so.
+TEST(VoxelGridStage, ALeafThatLeavesAHandfulOfPointsIsNamed) {
+  test::TempDir dir;
+  {
+    Artifacts a;
+    a.put("cloud", grid());  // 9 mm across
+    const auto run =
+        test::runStage(registry(), "filter.voxel_grid", "leaf_size: 5 mm", a, dir.path());
+    ASSERT_EQ(run.warnings.size(), 1u);
+    EXPECT_THAT(run.warnings[0], HasSubstr("leaf_size 5 mm is more than a quarter of the "
+                                           "cloud's extent (9 mm)"));
+  }
+  {
+    SensorCloud strip;  // 1 m x 0.2 m of points 1 mm apart
+    strip.passes = {"p"};
+    strip.profiles.resize(1);
+    for (int i = 0; i < 1000; ++i)
+      for (int j = 0; j < 200; ++j) strip.push(Eigen::Vector3f(0.001f * i, 0.001f * j, 0.5f), 0u);
+    Artifacts a;
+    a.put("cloud", std::move(strip));
+    const auto run =
+        test::runStage(registry(), "filter.voxel_grid", "leaf_size: 0.2 m", a, dir.path());
+    ASSERT_EQ(run.warnings.size(), 1u);
+    EXPECT_THAT(run.warnings[0], HasSubstr("kept under 1 % of the cloud (200000 points became"));
+    EXPECT_THAT(run.warnings[0], HasSubstr("was 0.2 mm meant?"));
+  }
+  Artifacts a;
+  a.put("cloud", grid());
+  EXPECT_TRUE(test::runStage(registry(), "filter.voxel_grid", "leaf_size: 1 mm", a, dir.path())
+                  .warnings.empty());
+}
+
 TEST(VoxelGridStage, BadLeafSizeNamesKeyAndRule) {
   EXPECT_THAT(
       configError("filter.voxel_grid", "leaf_size: -1 mm"),
