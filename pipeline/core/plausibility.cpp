@@ -22,7 +22,7 @@ double extentOf(const std::vector<V>& points) {
 
 std::string lengthText(double metres) {
   char buffer[48];
-  if (metres != 0.0 && std::abs(metres) < 1e-3)
+  if (metres != 0.0 && std::abs(metres) < 1e-4)
     std::snprintf(buffer, sizeof buffer, "%.4g um", metres * 1e6);
   else if (std::abs(metres) < 1.0)
     std::snprintf(buffer, sizeof buffer, "%.4g mm", metres * 1e3);

@@ -12,7 +12,7 @@ namespace cellmap {
 /// No robot cell is larger: a cloud or mesh beyond this was most likely read in the wrong unit.
 inline constexpr double kLargestCellM = 100.0;
 
-/// A length for messages: "5 um" below 1 mm, "350 mm" below 1 m, "1.25 m" from 1 m, at most 4
+/// A length for messages: "5 um" below 0.1 mm, "350 mm" below 1 m, "1.25 m" from 1 m, at most 4
 /// significant digits.
 [[nodiscard]] std::string lengthText(double metres);
 
