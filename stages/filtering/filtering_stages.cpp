@@ -131,7 +131,7 @@ class RadiusOutlierStage final : public Stage {
   void run(StageContext& ctx) override {
     const auto& in = ctx.artifacts().get<SensorCloud>("cloud");
     requireCloud(in, "filter.radius_outlier");
-    OutlierRemovalResult result = radiusOutlierRemoval(in, config_.options);
+    OutlierRemovalResult result = radiusOutlierRemoval(in, config_.options, ctx.progressCallback());
     ctx.stats()["points_removed"] = result.points_removed;
     if (result.cloud.empty())
       ctx.warn("filter.radius_outlier removed every point: is the radius below the point spacing?");

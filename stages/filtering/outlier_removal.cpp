@@ -1,7 +1,5 @@
 #include "stages/filtering/outlier_removal.hpp"
 
-#include <pcl/filters/radius_outlier_removal.h>
-#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
@@ -29,20 +27,22 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const SensorCloud& cloud) {
   return out;
 }
 
-/// Runs a PCL filter for the indices it keeps and selects those points.
-template <class Filter>
-OutlierRemovalResult keepFiltered(const SensorCloud& cloud, Filter& filter) {
+/// The points `decide(tree, keep)` keeps, their neighbours searched in a kd-tree built as PCL's
+/// filters build it (unsorted); an empty cloud stays empty.
+using KdTree = pcl::search::KdTree<pcl::PointXYZ>;
+template <class Decide>
+OutlierRemovalResult keepDecided(const SensorCloud& cloud, Decide&& decide) {
   checkConsistent(cloud);
   OutlierRemovalResult result;
   if (cloud.empty()) {
     result.cloud = cloud;
     return result;
   }
-  filter.setInputCloud(toPcl(cloud));
-  pcl::Indices kept;
-  filter.filter(kept);
+  const auto points = toPcl(cloud);
+  KdTree tree(false);
+  tree.setInputCloud(points);
   std::vector<bool> keep(cloud.size(), false);
-  for (const auto i : kept) keep[static_cast<std::size_t>(i)] = true;
+  decide(tree, keep);
   result.cloud = selectPoints(cloud, keep);
   result.points_removed = cloud.size() - result.cloud.size();
   return result;
@@ -70,56 +70,55 @@ OutlierRemovalResult statisticalOutlierRemoval(const SensorCloud& cloud,
                                                const StatisticalOutlierOptions& options,
                                                const ProgressCallback& progress) {
   options.validate();
-  checkConsistent(cloud);
-  OutlierRemovalResult result;
-  if (cloud.empty()) {
-    result.cloud = cloud;
-    return result;
-  }
   // pcl::StatisticalOutlierRemoval's two passes, written out so that the neighbour searches,
   // nearly all of its time, can report progress (PCL's filter has no callback). The arithmetic
   // is PCL's, to the bit: a test compares the kept points with PCL's filter.
-  const auto points = toPcl(cloud);
-  pcl::search::KdTree<pcl::PointXYZ> tree(false);  // unsorted, as PCL's filter builds it
-  tree.setInputCloud(points);
-  const int k = options.mean_k + 1;  // the point itself is its nearest neighbour
-  pcl::Indices nn_indices(static_cast<std::size_t>(k));
-  std::vector<float> nn_dists(static_cast<std::size_t>(k));
-  std::vector<float> distances(cloud.size(), 0.0f);
-  std::size_t valid = 0;
-  ProgressTicker ticker(progress, cloud.size(), "points");
-  for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
-    if (tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists) == 0) continue;
-    double sum = 0.0;
-    for (std::size_t j = 1; j < static_cast<std::size_t>(k); ++j)
-      sum += std::sqrt(static_cast<double>(nn_dists[j]));
-    distances[i] = static_cast<float>(sum / options.mean_k);
-    ++valid;
-  }
-  double sum = 0.0, sq_sum = 0.0;
-  for (const float d : distances) {
-    sum += d;
-    sq_sum += d * d;
-  }
-  const double n = static_cast<double>(valid);
-  const double mean = sum / n;
-  const double stddev = std::sqrt((sq_sum - sum * sum / n) / (n - 1.0));
-  const double threshold = mean + options.stddev_mul * stddev;
-  std::vector<bool> keep(cloud.size(), false);
-  for (std::size_t i = 0; i < cloud.size(); ++i) keep[i] = !(distances[i] > threshold);
-  result.cloud = selectPoints(cloud, keep);
-  result.points_removed = cloud.size() - result.cloud.size();
-  return result;
+  return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
+    const int k = options.mean_k + 1;  // the point itself is its nearest neighbour
+    pcl::Indices nn_indices(static_cast<std::size_t>(k));
+    std::vector<float> nn_dists(static_cast<std::size_t>(k));
+    std::vector<float> distances(cloud.size(), 0.0f);
+    std::size_t valid = 0;
+    ProgressTicker ticker(progress, cloud.size(), "points");
+    for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
+      if (tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists) == 0) continue;
+      double sum = 0.0;
+      for (std::size_t j = 1; j < static_cast<std::size_t>(k); ++j)
+        sum += std::sqrt(static_cast<double>(nn_dists[j]));
+      distances[i] = static_cast<float>(sum / options.mean_k);
+      ++valid;
+    }
+    double sum = 0.0, sq_sum = 0.0;
+    for (const float d : distances) {
+      sum += d;
+      sq_sum += d * d;
+    }
+    const double n = static_cast<double>(valid);
+    const double mean = sum / n;
+    const double stddev = std::sqrt((sq_sum - sum * sum / n) / (n - 1.0));
+    const double threshold = mean + options.stddev_mul * stddev;
+    for (std::size_t i = 0; i < cloud.size(); ++i) keep[i] = !(distances[i] > threshold);
+  });
 }
 
 OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,
-                                          const RadiusOutlierOptions& options) {
+                                          const RadiusOutlierOptions& options,
+                                          const ProgressCallback& progress) {
   options.validate();
-  pcl::RadiusOutlierRemoval<pcl::PointXYZ> filter;
-  filter.setRadiusSearch(options.radius_m);
-  // PCL counts the point itself among its neighbours and removes it at <= this many.
-  filter.setMinNeighborsInRadius(options.min_neighbours);
-  return keepFiltered(cloud, filter);
+  // pcl::RadiusOutlierRemoval on a dense cloud, written out for progress as the statistical
+  // filter above: PCL counts the point itself among its neighbours, so a point is kept iff its
+  // min_neighbours + 1 nearest lie within the radius (the last, farthest, decides).
+  return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
+    const int k = options.min_neighbours + 1;
+    const double max_squared = options.radius_m * options.radius_m;
+    pcl::Indices nn_indices(static_cast<std::size_t>(k));
+    std::vector<float> nn_dists(static_cast<std::size_t>(k));
+    ProgressTicker ticker(progress, cloud.size(), "points");
+    for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
+      const int found = tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists);
+      keep[i] = found == k && !(max_squared < nn_dists[static_cast<std::size_t>(found - 1)]);
+    }
+  });
 }
 
 }  // namespace cellmap

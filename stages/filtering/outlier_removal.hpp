@@ -46,6 +46,7 @@ struct OutlierRemovalResult {
 
 /// pcl::RadiusOutlierRemoval on the points. Throws as statisticalOutlierRemoval().
 [[nodiscard]] OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,
-                                                        const RadiusOutlierOptions& options);
+                                                        const RadiusOutlierOptions& options,
+                                                        const ProgressCallback& progress = {});
 
 }  // namespace cellmap

@@ -69,7 +69,7 @@ void checkPointBudget(const CloudImportRequest& r) {
 
 }  // namespace
 
-CloudImportSummary importCloud(const CloudImportRequest& r) {
+CloudImportSummary importCloud(const CloudImportRequest& r, const ProgressCallback& progress) {
   checkOptions(r);
   std::vector<fs::path> sources = r.inputs;
   if (r.trajectory) sources.push_back(*r.trajectory);
@@ -119,7 +119,8 @@ CloudImportSummary importCloud(const CloudImportRequest& r) {
   check.refuse_hint = "or give --range MIN MAX";
   check.per_point_if_present = !r.trajectory && !r.origin_m && !r.no_origins;
   std::size_t total = 0;
-  for (std::size_t k = 0; k < dataset.passes.size(); ++k) {
+  ProgressTicker ticker(progress, dataset.passes.size(), "clouds", 1);
+  for (std::size_t k = 0; k < dataset.passes.size(); ++k, ticker.tick()) {
     SensorCloud cloud;
     CloudOrigins loaded = CloudOrigins::None;
     const PassLoadStats stats = loadCloudPass(dataset, k, check, cloud, &loaded);

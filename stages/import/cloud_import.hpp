@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/import/dataset_folder.hpp"
 #include "stages/import/recording.hpp"
 #include "stages/profiles/dataset.hpp"
@@ -51,6 +52,8 @@ struct CloudImportSummary {
 /// as profiles.load will (cloud_pass.hpp: every point, origin and time checked, the range window,
 /// the span against the units), and only then writes the folder (writeDatasetWhole). Throws
 /// InputError / ConfigError naming the file (and point) or the option; nothing is written then.
-CloudImportSummary importCloud(const CloudImportRequest& request);
+/// `progress` counts the inputs read ("clouds").
+CloudImportSummary importCloud(const CloudImportRequest& request,
+                               const ProgressCallback& progress = {});
 
 }  // namespace cellmap::import

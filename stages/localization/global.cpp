@@ -386,14 +386,18 @@ std::vector<Eigen::Matrix3d> axisRotations(const Eigen::Matrix3d& model_axes,
 /// refined by ICP on the piece from a fifth of its size down to the inlier distance.
 std::vector<Hypothesis> segmentHypotheses(const Oriented& scene, const Oriented& model,
                                           const alignment::KdTree& model_tree,
-                                          const GlobalOptions& options, int& segments_tried) {
+                                          const GlobalOptions& options, int& segments_tried,
+                                          const ProgressCallback& progress) {
   const alignment::KdTree scene_tree(scene.points);
   const Frame model_frame = principalFrame(model.points);
   const double largest = 1.5 * model_frame.extent.maxCoeff();
   std::vector<Hypothesis> out;
   segments_tried = 0;
-  for (const std::vector<std::size_t>& piece :
-       segmentsOf(scene.points, options.segment_tolerance_m)) {
+  const std::vector<std::vector<std::size_t>> pieces =
+      segmentsOf(scene.points, options.segment_tolerance_m);
+  ProgressTicker ticker(progress, pieces.size(), "segments", 1);
+  for (const std::vector<std::size_t>& piece : pieces) {
+    ticker.tick();
     if (piece.size() < static_cast<std::size_t>(options.min_segment_points)) continue;
     Oriented segment;
     for (const std::size_t i : piece) {
@@ -439,7 +443,8 @@ std::vector<Hypothesis> featureHypotheses(const Cloud::Ptr& scene_cloud,
                                           const Cloud::Ptr& model_cloud, const Oriented& scene,
                                           const Oriented& model,
                                           const alignment::KdTree& model_tree,
-                                          const GlobalOptions& options) {
+                                          const GlobalOptions& options,
+                                          const ProgressCallback& progress) {
   const Features::Ptr scene_features = fpfh(scene_cloud, scene_cloud, options.feature_radius_m);
   const Cloud::Ptr model_keys =
       keypoints(model_cloud, options.keypoint_voxel_m, options.keypoint_fraction);
@@ -462,7 +467,8 @@ std::vector<Hypothesis> featureHypotheses(const Cloud::Ptr& scene_cloud,
   const Eigen::Vector3d to_sensor = meanDirection(scene.to_sensor);
   std::vector<Hypothesis> out;
   Cloud aligned;
-  for (int run = 0; run < options.runs; ++run) {
+  ProgressTicker ticker(progress, static_cast<std::uint64_t>(options.runs), "runs", 1);
+  for (int run = 0; run < options.runs; ++run, ticker.tick()) {
     std::srand(options.seed + static_cast<unsigned>(run));
     prerejective.align(aligned);
     if (!prerejective.hasConverged()) continue;
@@ -555,7 +561,8 @@ std::size_t chooseNearBest(const std::vector<double>& scores, const std::vector<
 
 GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const SampledModel& model,
                          const GlobalOptions& options, std::optional<Pose> nominal,
-                         const std::vector<Eigen::Vector3d>& scene_origins) {
+                         const std::vector<Eigen::Vector3d>& scene_origins,
+                         const ProgressCallback& progress) {
   const auto start = std::chrono::steady_clock::now();
   options.validate();
   if (scene.empty()) throw InputError("the scene is empty");
@@ -590,10 +597,11 @@ GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene, const Sample
     Oriented scene_points = oriented(*scene_cloud);
     scene_points.to_sensor = to_sensor;
     if (options.method == GlobalMethod::Segments)
-      found = segmentHypotheses(scene_points, model_points, model_tree, options, result.segments);
+      found = segmentHypotheses(scene_points, model_points, model_tree, options, result.segments,
+                                progress);
     else
       found = featureHypotheses(scene_cloud, model_cloud, scene_points, model_points, model_tree,
-                                options);
+                                options, progress);
   }
   std::optional<Eigen::Vector4d> plane = options.support_plane;
   if (plane && plane->head<3>().dot(meanDirection(to_sensor)) < 0.0) *plane = -*plane;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "pipeline/core/geometry.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/localization/model.hpp"
 
 namespace cellmap {
@@ -135,11 +136,13 @@ struct GlobalResult {
 /// non-finite or empty scene or model, a non-finite nominal pose or origin, or an origin count
 /// other than the point count, and ConfigError on invalid options. A part not found is reported
 /// in the result (found = false). Seeds the C library's rand() (PCL's sampler draws from it): not
-/// for concurrent use.
+/// for concurrent use. `progress` counts the scene segments tried (method Segments) or the
+/// sample-consensus runs (Features).
 [[nodiscard]] GlobalResult alignGlobal(const std::vector<Eigen::Vector3d>& scene,
                                        const SampledModel& model, const GlobalOptions& options,
                                        std::optional<Pose> nominal = std::nullopt,
-                                       const std::vector<Eigen::Vector3d>& scene_origins = {});
+                                       const std::vector<Eigen::Vector3d>& scene_origins = {},
+                                       const ProgressCallback& progress = {});
 
 /// What an ambiguous result's report says after the pose it wrote: which pose that is (the
 /// near-best nearest the nominal pose, or the best-scoring one without a nominal) and how far (mm,

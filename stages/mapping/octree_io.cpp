@@ -285,13 +285,31 @@ CheckedFile readChecked(const fs::path& path) {
   return f;
 }
 
-/// An input stream over bytes held elsewhere, without copying them.
+/// An input stream over bytes held elsewhere, without copying them, handed out 64 KiB at a time
+/// so that the bytes read so far can be reported (OctoMap's reader has no callback).
 class ViewBuffer : public std::streambuf {
  public:
-  explicit ViewBuffer(std::string_view bytes) {
-    char* begin = const_cast<char*>(bytes.data());
-    setg(begin, begin, begin + bytes.size());
+  ViewBuffer(std::string_view bytes, const ProgressCallback& progress)
+      : begin_(const_cast<char*>(bytes.data())), end_(begin_ + bytes.size()), progress_(progress) {
+    setg(begin_, begin_, progress_ ? begin_ : end_);
   }
+
+ protected:
+  int_type underflow() override {
+    if (gptr() < egptr()) return traits_type::to_int_type(*gptr());
+    char* from = egptr();
+    const auto done = static_cast<std::uint64_t>(from - begin_);
+    if (progress_) progress_(done, static_cast<std::uint64_t>(end_ - begin_), "bytes");
+    if (from == end_) return traits_type::eof();
+    setg(begin_, from, from + std::min<std::ptrdiff_t>(kChunk, end_ - from));
+    return traits_type::to_int_type(*from);
+  }
+
+ private:
+  static constexpr std::ptrdiff_t kChunk = 64 * 1024;
+  char* begin_;
+  char* end_;
+  const ProgressCallback& progress_;
 };
 
 }  // namespace
@@ -310,13 +328,14 @@ BinaryOctree readBinaryOctree(const fs::path& path) {
   return out;
 }
 
-std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path) {
+std::unique_ptr<octomap::OcTree> readOctree(const fs::path& path,
+                                            const ProgressCallback& progress) {
   const CheckedFile f = readChecked(path);
   auto tree = std::make_unique<octomap::OcTree>(f.header.resolution);
   if (f.header.size == 0) return tree;
 
   // Every record has been walked: OctoMap reads exactly those, at most 16 levels deep.
-  ViewBuffer buffer(f.records());
+  ViewBuffer buffer(f.records(), progress);
   std::istream in(&buffer);
   if (f.binary) {
     tree->readBinaryData(in);

@@ -26,6 +26,8 @@
 #include <string>
 #include <string_view>
 
+#include "pipeline/core/progress_callback.hpp"
+
 namespace cellmap {
 
 /// The resolutions a map file may declare, in metres: 1 µm to 100 m. Outside this range no robot
@@ -38,8 +40,10 @@ inline constexpr double kMaxResolution_m = 100.0;
 /// InputError naming the file (and the header line) for a missing file, an extension other than
 /// .bt/.ot, a header that breaks the rules above, a tree of another type, or node records that
 /// are truncated, corrupt, deeper than 16 levels, differ in number from the header or are
-/// followed by other bytes.
-[[nodiscard]] std::unique_ptr<octomap::OcTree> readOctree(const std::filesystem::path& path);
+/// followed by other bytes. `progress` counts the bytes of node records OctoMap has read (the check
+/// before it takes a small part of the time).
+[[nodiscard]] std::unique_ptr<octomap::OcTree> readOctree(const std::filesystem::path& path,
+                                                          const ProgressCallback& progress = {});
 
 /// A `.bt` file checked as readOctree() checks it, but not made into a tree: its resolution and
 /// node records, for building a Multimap straight from them (multimap::buildFromBinary).

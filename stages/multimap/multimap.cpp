@@ -71,13 +71,15 @@ class AreaDescent {
 class Builder : AreaDescent {
  public:
   Builder(const OcTree& source, OcTree& out, const std::vector<Area>& areas, int d_out,
-          AreaTest test, UnknownPolicy unknown, MultimapStats& stats)
+          AreaTest test, UnknownPolicy unknown, MultimapStats& stats,
+          const ProgressCallback& progress)
       : AreaDescent(areas, d_out, test),
         source_(source),
         out_(out),
         unknown_(unknown),
         res_(source.getResolution()),
-        stats_(stats) {}
+        stats_(stats),
+        ticker_(progress, 0, "Multimap nodes", 65536) {}
 
   void run(const OcTreeNode* src_root) {
     OcTreeNode* root = detail::RootAccess::createRoot(out_);
@@ -91,6 +93,7 @@ class Builder : AreaDescent {
   void visit(const OcTreeNode* s, OcTreeNode* m, const NodeId& id, const NodeBox& box) {
     auto& row = stats_.per_depth[static_cast<std::size_t>(id.depth)];
     ++row.multimap_nodes;
+    ticker_.tick();
     if (!source_.nodeHasChildren(s)) {  // a source leaf stays as it is
       ++row.multimap_leaves;
       m->setLogOdds(s->getLogOdds());
@@ -147,6 +150,7 @@ class Builder : AreaDescent {
   UnknownPolicy unknown_;
   double res_;
   MultimapStats& stats_;
+  ProgressTicker ticker_;  // the nodes visited (the kept inner nodes), their number unknown
 };
 
 void initStats(MultimapStats& stats, double resolution_m) {
@@ -395,7 +399,7 @@ std::vector<Area> pathAreas(const ProcessPath& path, const std::vector<double>& 
 }
 
 Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, AreaTest test,
-               UnknownPolicy unknown) {
+               UnknownPolicy unknown, const ProgressCallback& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Multimap result;
   result.areas = areas;
@@ -410,7 +414,8 @@ Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, 
   initStats(stats, source.getResolution());
   result.tree = detail::emptyLike(source);
   if (source.getRoot()) {
-    Builder(source, *result.tree, areas, d_out, test, unknown, stats).run(source.getRoot());
+    Builder(source, *result.tree, areas, d_out, test, unknown, stats, progress)
+        .run(source.getRoot());
   }
   sumStats(stats);
   stats.build_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -540,7 +545,8 @@ void warnIfNothingNear(const OcTree& tree, const ProcessPath& path, double radiu
 
 }  // namespace
 
-Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config) {
+Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config,
+               const ProgressCallback& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const double res = source.getResolution();
   Request request = prepareRequest(res, path, config);
@@ -562,7 +568,7 @@ Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConf
   if (!inside) pathOutside(request, known, config);
 
   Multimap result =
-      build(source, request.areas, request.plan.d_out, config.area_test, config.unknown);
+      build(source, request.areas, request.plan.d_out, config.area_test, config.unknown, progress);
   result.plan = request.plan;
   if (!request.areas.empty())
     warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pipeline/core/process_path.hpp"
+#include "pipeline/core/progress_callback.hpp"
 #include "stages/multimap/area.hpp"
 #include "stages/multimap/depth_plan.hpp"
 #include "stages/multimap/multimap_config.hpp"
@@ -45,9 +46,9 @@ struct Multimap {
 /// One planning request: validates config and path (ConfigError naming "path" for an empty path,
 /// NaN coordinates, or a path entirely outside the map's known bounding box unless
 /// allow_path_outside_map), plans depths, builds. The path's positions are taken in the map's
-/// frame (world).
+/// frame (world). `progress` counts the nodes visited ("Multimap nodes", their number unknown).
 [[nodiscard]] Multimap build(const octomap::OcTree& source, const ProcessPath& path,
-                             const MultimapConfig& config);
+                             const MultimapConfig& config, const ProgressCallback& progress = {});
 
 /// The same request built straight from an OctoMap binary file's node records (`data`: from the
 /// root's record on, validated, e.g. by readBinaryOctree(); `resolution_m` from its header),
@@ -75,7 +76,8 @@ struct Multimap {
 /// stopping at the first one: a cut leaf over fully known space costs its whole subtree.
 [[nodiscard]] Multimap build(const octomap::OcTree& source, const std::vector<Area>& areas,
                              int d_out, AreaTest test = AreaTest::Intersects,
-                             UnknownPolicy unknown = UnknownPolicy::Keep);
+                             UnknownPolicy unknown = UnknownPolicy::Keep,
+                             const ProgressCallback& progress = {});
 
 /// The log-odds `unknown: occupied` gives a cut leaf over unknown space: max(value, the tree's
 /// clamping maximum), and at least the occupancy threshold, so it is occupied for every query.

@@ -13,7 +13,8 @@ using octomap::OcTree;
 using octomap::OcTreeNode;
 
 void countDepths(const OcTree& tree, const OcTreeNode* node, std::size_t depth,
-                 std::vector<MultimapDepthRow>& rows, bool source) {
+                 std::vector<MultimapDepthRow>& rows, bool source, ProgressTicker& ticker) {
+  ticker.tick();
   auto& row = rows[depth];
   const bool leaf = !tree.nodeHasChildren(node);
   (source ? row.source_nodes : row.multimap_nodes) += 1;
@@ -23,13 +24,14 @@ void countDepths(const OcTree& tree, const OcTreeNode* node, std::size_t depth,
   }
   for (unsigned i = 0; i < 8; ++i) {
     if (tree.nodeChildExists(node, i))
-      countDepths(tree, tree.getNodeChild(node, i), depth + 1, rows, source);
+      countDepths(tree, tree.getNodeChild(node, i), depth + 1, rows, source, ticker);
   }
 }
 
 }  // namespace
 
-void addSourceStats(MultimapStats& stats, const OcTree& source, const OcTree& multimap) {
+void addSourceStats(MultimapStats& stats, const OcTree& source, const OcTree& multimap,
+                    const ProgressCallback& progress) {
   stats.resolution_m = source.getResolution();
   stats.per_depth.assign(kTreeDepth + 1, MultimapDepthRow{});
   for (int d = 0; d <= kTreeDepth; ++d) {
@@ -37,8 +39,10 @@ void addSourceStats(MultimapStats& stats, const OcTree& source, const OcTree& mu
     row.depth = d;
     row.voxel_size_m = voxelSizeAtDepth(source.getResolution(), d);
   }
-  if (source.getRoot()) countDepths(source, source.getRoot(), 0, stats.per_depth, true);
-  if (multimap.getRoot()) countDepths(multimap, multimap.getRoot(), 0, stats.per_depth, false);
+  ProgressTicker ticker(progress, source.size() + multimap.size(), "nodes", 65536);
+  if (source.getRoot()) countDepths(source, source.getRoot(), 0, stats.per_depth, true, ticker);
+  if (multimap.getRoot())
+    countDepths(multimap, multimap.getRoot(), 0, stats.per_depth, false, ticker);
   stats.source_nodes = stats.multimap_nodes = stats.source_leaves = stats.multimap_leaves = 0;
   for (auto& row : stats.per_depth) {
     stats.source_nodes += row.source_nodes;

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/core/progress_callback.hpp"
+
 namespace cellmap::multimap {
 
 struct Multimap;
@@ -39,9 +41,10 @@ struct MultimapStats {
 };
 
 /// Adds the source columns, totals, reductions and memory to `stats` (one pass over the source
-/// and the Multimap: O(source nodes), deliberately not part of the timed build).
+/// and the Multimap: O(source nodes), deliberately not part of the timed build). `progress`
+/// counts the nodes of both.
 void addSourceStats(MultimapStats& stats, const octomap::OcTree& source,
-                    const octomap::OcTree& multimap);
+                    const octomap::OcTree& multimap, const ProgressCallback& progress = {});
 
 /// A text table like the paper's Table 1: depth, voxel size, source nodes, Multimap nodes,
 /// reduction in %, Multimap leaves; then totals, memory and build time.

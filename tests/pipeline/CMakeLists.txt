@@ -15,6 +15,6 @@ target_compile_definitions(test_commit_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:ce
 add_dependencies(test_commit_cli cellmap)
 
 # `cellmap run` with stderr in a file: one line per stage, no carriage return, nothing on stdout.
-cellmap_test(test_progress_cli SOURCES test_progress_cli.cpp DEPS GTest::gmock)
+cellmap_test(test_progress_cli SOURCES test_progress_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(test_progress_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_progress_cli cellmap)

@@ -16,6 +16,7 @@
 #include "stages/check/stage/check_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/robot/robot_yaml.hpp"
+#include "tools/cellmap/cli_progress.hpp"
 
 namespace cellmap::cli {
 
@@ -196,7 +197,7 @@ int CheckCommand::run() const {
       states = check::readStatesFile(a.states, robot.dof(), robot.name(), a.max_poses);
     }
 
-    const auto tree = readOctree(a.map);
+    const auto tree = readMapShowingProgress(a.map, "check: reading the map");
     check::StateCheckOptions options;
     options.fcl_cross_check = a.fcl;
     const check::StateChecker checker(robot, *tree, options);

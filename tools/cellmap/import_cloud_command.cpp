@@ -6,6 +6,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "stages/import/cloud_import.hpp"
+#include "tools/cellmap/cli_progress.hpp"
 #include "tools/cellmap/cli_units.hpp"
 #include "tools/cellmap/init_command.hpp"
 
@@ -103,7 +104,12 @@ int ImportCloudCommand::run() const {
   r.folder.command_line = commandLine(a.inputs, *sub_);
   if (a.quiet) spdlog::set_level(spdlog::level::warn);
 
-  const CloudImportSummary s = importCloud(r);
+  CloudImportSummary s;
+  {
+    ProgressLine line("import cloud", showProgress());
+    line.start();
+    s = importCloud(r, line.callback());
+  }
   for (const auto& p : s.passes) {
     spdlog::info("pass {}: {} points ({} valid), origins: {}, {} profile(s)", p.name, p.points,
                  p.valid_points, cloudOriginsName(p.origins), p.profiles);

@@ -8,6 +8,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "stages/import/import.hpp"
+#include "tools/cellmap/cli_progress.hpp"
 #include "tools/cellmap/import_cloud_command.hpp"
 #include "tools/cellmap/init_command.hpp"
 
@@ -340,7 +341,12 @@ int ImportCommand::run() const {
     throw optionError("--calibrate", "only laser-images calibrates (from checkerboard frames)");
   if (r.format == Format::LaserImages && !laserImageOptions(a, r)) return 0;
   if (a.output.empty()) throw optionError("--output", "give the dataset folder to write");
-  const ImportSummary s = importRecording(r);
+  ImportSummary s;
+  {
+    ProgressLine line("import " + a.format, showProgress());  // reading, converting, writing
+    line.start();
+    s = importRecording(r);
+  }
   spdlog::info("imported {} pass(es), {} profiles, {} of {} points valid -> {}", s.passes,
                s.profiles, s.valid_points, s.points, s.folder.string());
   if (r.format == Format::LaserImages)

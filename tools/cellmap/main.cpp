@@ -30,6 +30,7 @@
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/batch_command.hpp"
 #include "tools/cellmap/check_command.hpp"
+#include "tools/cellmap/cli_progress.hpp"
 #include "tools/cellmap/cli_units.hpp"
 #include "tools/cellmap/import_command.hpp"
 #include "tools/cellmap/init_command.hpp"
@@ -137,7 +138,7 @@ int runPipeline(const fs::path& config, const std::vector<std::string>& sets,
 }
 
 int printStats(const fs::path& map, bool json) {
-  const auto tree = cellmap::readOctree(map);
+  const auto tree = cellmap::cli::readMapShowingProgress(map, "stats: reading the map");
   const auto stats = cellmap::octreeStats(*tree);
   if (json) {
     auto j = cellmap::toJson(stats);
@@ -202,17 +203,25 @@ int multimapCommand(const MultimapArgs& a) {
     throw cellmap::ConfigError("the output must end in .bt or .ot",
                                cellmap::Location{a.out, std::nullopt, "-o"});
   cellmap::checkWritable(out, "-o");
-  const auto tree = cellmap::readOctree(a.map);
+  const auto tree = cellmap::cli::readMapShowingProgress(a.map, "multimap: reading the map");
   const cellmap::ProcessPath path = cellmap::readProcessPath(a.path);
   if (path.frame != cellmap::ProcessPath::Frame::World)
     throw cellmap::InputError(
         "the path is in the part frame; the map is in the world: give a "
         "frame: world path (or localize the part first)",
         cellmap::Location{a.path, std::nullopt, "frame"});
-  cellmap::multimap::Multimap m = cellmap::multimap::build(*tree, path, config);
-  cellmap::multimap::addSourceStats(m.stats, *tree, *m.tree);
+  cellmap::ProgressLine building("multimap: building", cellmap::cli::showProgress());
+  building.start();
+  cellmap::multimap::Multimap m =
+      cellmap::multimap::build(*tree, path, config, building.callback());
+  cellmap::multimap::addSourceStats(m.stats, *tree, *m.tree, building.callback());
+  building.finish();
   for (const auto& w : m.warnings) spdlog::warn("{}", w);
-  cellmap::writeOctree(*m.tree, out);
+  {
+    cellmap::ProgressLine writing("multimap: writing", cellmap::cli::showProgress());
+    writing.start();
+    cellmap::writeOctree(*m.tree, out, writing.callback());
+  }
   if (a.json) {
     auto j = cellmap::toJson(m);
     j["source"] = a.map;
@@ -324,6 +333,9 @@ struct LocalizeArgs {
 
 int localizeCommand(const LocalizeArgs& a) {
   cellmap::checkWritable(a.out, "-o");
+  // One line from the first read to the pose: the search's segments or runs, ICP's iterations.
+  cellmap::ProgressLine line("localize", cellmap::cli::showProgress());
+  line.start();
   const double scale = a.units == "mm" ? 1e-3 : 1.0;
   cellmap::LocalizeIcpConfig config;
   if (!a.config.empty()) {
@@ -367,7 +379,9 @@ int localizeCommand(const LocalizeArgs& a) {
   }
   const auto model = cellmap::loadModel(a.mesh, scale);
   nlohmann::json stats;
-  cellmap::PartPose pose = cellmap::localizePart(scan, model, nominal, config, &stats);
+  cellmap::PartPose pose =
+      cellmap::localizePart(scan, model, nominal, config, &stats, line.callback());
+  line.finish();
   const cellmap::Localization& r = pose.result;
   const auto failure = cellmap::gateFailure(r, config);
   pose.accepted = !failure;

@@ -289,8 +289,8 @@ PartPose localizePart(const LocalizationScan& scan, const TriangleModel& mesh,
         config.global_method == "segments" ? GlobalMethod::Segments : GlobalMethod::Features;
     global.support_plane = prepared.plane;
     support_plane = prepared.plane;
-    pose.global =
-        alignGlobal(prepared.points, samplesOf(model, sampling), global, nominal, prepared.origins);
+    pose.global = alignGlobal(prepared.points, samplesOf(model, sampling), global, nominal,
+                              prepared.origins, progress);
     if (stats) {
       (*stats)["global_scene_points"] = prepared.points.size();
       (*stats)["global_support_plane_points_removed"] = prepared.plane_points_removed;

@@ -109,8 +109,8 @@ class BuildStage final : public Stage {
           "stage (localize.icp or localize.gicp) finds; until one runs before "
           "multimap.build, give profiles.path a world-frame path (frame: world)",
           Location{{}, std::nullopt, "path"});
-    multimap::Multimap m = multimap::build(tree, path, config_.options);
-    multimap::addSourceStats(m.stats, tree, *m.tree);
+    multimap::Multimap m = multimap::build(tree, path, config_.options, ctx.progressCallback());
+    multimap::addSourceStats(m.stats, tree, *m.tree, ctx.progressCallback());
     for (const auto& w : m.warnings) ctx.warn(w);
     ctx.stats() = toJson(m);
     ctx.artifacts().put(config_.output, std::move(m));
@@ -151,7 +151,7 @@ class ExportStage final : public Stage {
       if (f == ".json")
         writeTextAtomically(ctx.output(config_.prefix + "_stats.json"), toJson(m).dump(2) + "\n");
       else
-        writeOctree(*m.tree, ctx.output(config_.prefix + f));
+        writeOctree(*m.tree, ctx.output(config_.prefix + f), ctx.progressCallback());
     }
   }
 

@@ -2,6 +2,7 @@
 // and the real line-laser recordings beside the checkout (openlmd robscan, RobCalibrator).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <pcl/filters/radius_outlier_removal.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -325,6 +326,44 @@ TEST(LineLaserFiltersOnRealData, RobCalibratorSphereProfiles) {
       cloud.size(), nan, r.spikes, r.mixed_pixels);
   // A smooth sphere: the filter must leave almost every point.
   EXPECT_LT(r.spikes + r.mixed_pixels, cloud.size() / 200);
+}
+
+// radiusOutlierRemoval writes PCL's filter out to report progress: the same points kept, and the
+// progress reaches every point.
+TEST(RadiusOutlier, KeepsWhatPclsFilterKeepsAndReportsEveryPoint) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(0.0f, 0.05f);
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  cloud.profiles.resize(1);
+  for (int i = 0; i < 3000; ++i) cloud.push({u(rng), u(rng), 0.1f * u(rng)}, 0);
+  auto pcl_cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : cloud.points) pcl_cloud->push_back({p.x(), p.y(), p.z()});
+  for (const int min_neighbours : {1, 3, 6}) {
+    RadiusOutlierOptions options;
+    options.radius_m = 0.002;
+    options.min_neighbours = min_neighbours;
+    std::uint64_t done = 0, total = 0;
+    const OutlierRemovalResult r =
+        radiusOutlierRemoval(cloud, options, [&](std::uint64_t d, std::uint64_t t, const char*) {
+          done = d;
+          total = t;
+        });
+    pcl::RadiusOutlierRemoval<pcl::PointXYZ> filter;
+    filter.setInputCloud(pcl_cloud);
+    filter.setRadiusSearch(options.radius_m);
+    filter.setMinNeighborsInRadius(min_neighbours);
+    pcl::Indices kept;
+    filter.filter(kept);
+    ASSERT_EQ(r.cloud.size(), kept.size()) << min_neighbours;
+    if (min_neighbours == 6) {
+      EXPECT_GT(r.points_removed, 0u);
+    }
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      EXPECT_EQ(r.cloud.points[i], cloud.points[static_cast<std::size_t>(kept[i])]);
+    EXPECT_EQ(done, cloud.size());
+    EXPECT_EQ(total, cloud.size());
+  }
 }
 
 }  // namespace
