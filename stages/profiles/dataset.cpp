@@ -37,22 +37,12 @@ double lengthUnits(const YamlNode& node) {
   return *unitScale(u, Quantity::Length);
 }
 
-/// A length with its unit (a bare number is ambiguous next to sensor.units), in m.
-double lengthWithUnit(const YamlNode& e) {
-  if (!e.isScalar()) e.fail("expected a length with its unit, e.g. 50 mm");
-  const std::string text = e.raw().Scalar();
-  const bool bare =
-      parseQuantity(text, Quantity::Length) && !parseQuantity(text, Quantity::Length, "no unit");
-  if (bare) e.fail("give the unit: '" + text + " mm' or '" + text + " m'");
-  return e.asLength();
-}
-
 /// `range: [min, max]`: two lengths, each with its unit, 0 <= min < max.
 RangeWindow readRange(const YamlNode& node) {
   if (!node.isSequence() || node.size() != 2)
     node.fail("expected [min, max]: two lengths with units, e.g. [50 mm, 450 mm]");
   double v[2];
-  for (std::size_t i = 0; i < 2; ++i) v[i] = lengthWithUnit(node[i]);
+  for (std::size_t i = 0; i < 2; ++i) v[i] = node[i].asLength();
   if (!(v[0] >= 0.0 && v[0] < v[1]))
     node.fail("expected 0 <= min < max, got [" + node[0].raw().Scalar() + ", " +
               node[1].raw().Scalar() + "]");
@@ -143,8 +133,7 @@ CloudPassSpec readCloudPass(const YamlNode& p, const fs::path& folder) {
     const auto o = p["origin"];
     if (!o.isSequence() || o.size() != 3)
       o.fail("expected [x, y, z]: three lengths with units, e.g. [0 m, 0 m, 1.5 m]");
-    for (std::size_t k = 0; k < 3; ++k)
-      c.origin_m[static_cast<Eigen::Index>(k)] = lengthWithUnit(o[k]);
+    for (std::size_t k = 0; k < 3; ++k) c.origin_m[static_cast<Eigen::Index>(k)] = o[k].asLength();
   }
   return c;
 }

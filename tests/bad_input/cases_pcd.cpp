@@ -196,7 +196,7 @@ CELLMAP_BAD_INPUTS(pcd) {
               {profiles, "outside its range [0.5 m, 2 m]", "profiles.load range"}, "",
               "    range: [0.5 m, 2 m]\n"),
       runWith("sensor_range_without_unit", tinyDatasetPcd(),
-              {"dataset.yaml", "sensor.range", "give the unit"}, "  range: [50, 450]\n"),
+              {"dataset.yaml", "sensor.range", "has no unit"}, "  range: [50, 450]\n"),
       runWith("sensor_range_reversed", tinyDatasetPcd(),
               {"dataset.yaml", "sensor.range", "min < max"}, "  range: [1 m, 50 mm]\n"),
       runWith("sensor_range_one_value", tinyDatasetPcd(),

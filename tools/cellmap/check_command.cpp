@@ -17,6 +17,7 @@
 #include "stages/mapping/octree_io.hpp"
 #include "stages/robot/robot_yaml.hpp"
 #include "tools/cellmap/cli_progress.hpp"
+#include "tools/cellmap/cli_units.hpp"
 
 namespace cellmap::cli {
 
@@ -154,13 +155,11 @@ int CheckCommand::run() const {
     std::optional<ProcessPath> path;
     std::vector<std::pair<std::string, robot::JointVector>> states;
     if (!a.path.empty()) {
-      const auto step = parseWithUnit(a.step, Quantity::Length);
-      if (!step || !(*step > 0.0) || !std::isfinite(*step))
-        throw ConfigError(isBareNumber(a.step)
-                              ? bareNumberHint(a.step, Quantity::Length)
-                              : "expected a length > 0 (1 mm), got '" + a.step + "'",
+      const double step = length({a.step}, "--step", "--step 1 mm");
+      if (!(step > 0.0))
+        throw ConfigError("expected a length > 0 (1 mm), got '" + a.step + "'",
                           Location{"--step", std::nullopt, {}});
-      po.step_m = *step;
+      po.step_m = step;
       po.max_poses = a.max_poses;
       po.step_key = "--step";
       po.max_poses_key = "--max-poses";

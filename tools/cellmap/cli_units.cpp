@@ -20,27 +20,27 @@ std::vector<double> lengths(const std::vector<std::string>& tokens, std::size_t 
                                   ") after the numbers, got '" + unit + "'; e.g. " + example);
   for (std::size_t i = 0; i < n; ++i) {
     const std::string& t = tokens[i];
+    // Without a unit after them, each number carries its own: a bare one (zero too) is refused.
     const auto v = parseQuantity(t, Quantity::Length, shared_unit ? unit : "no unit");
-    if (!v) {
-      const bool bare = !shared_unit && parseQuantity(t, Quantity::Length);
-      throw optionError(option, bare
-                                    ? "give the unit: '" + t + " mm' or '" + t +
-                                          " m', or one unit after the numbers, e.g. " + example
+    if (!v)
+      throw optionError(option, !shared_unit && parseQuantity(t, Quantity::Length)
+                                    ? bareNumberHint(t, Quantity::Length) +
+                                          ", or one unit after the numbers, e.g. " + example
                                     : "expected a finite length, got '" + t + "'; e.g. " + example);
-    }
     out.push_back(*v);
   }
   return out;
 }
 
 double length(const std::vector<std::string>& tokens, const std::string& option,
-              const std::string& example) {
-  if (tokens.size() == 1) {
-    const auto bare = parseQuantity(tokens[0], Quantity::Length);
-    if (bare && !parseQuantity(tokens[0], Quantity::Length, "no unit"))
-      throw optionError(option, "give the unit: '" + tokens[0] + " mm' or '" + tokens[0] +
-                                    " m', e.g. " + example);
-  }
+              const std::string& example, const std::string& declared_unit) {
+  if (tokens.size() == 1)  // bare: in the declared unit, or zero (zero in every unit)
+    if (const auto v =
+            parseQuantity(tokens[0], Quantity::Length, declared_unit.empty() ? "m" : declared_unit);
+        v && (!declared_unit.empty() || *v == 0.0))
+      return *v;
+  if (tokens.size() == 1 && isBareNumber(tokens[0]))
+    throw optionError(option, bareNumberHint(tokens[0], Quantity::Length) + ", e.g. " + example);
   if (tokens.size() == 1 || tokens.size() == 2) return lengths(tokens, 1, option, example).front();
   throw optionError(option, "expected one length, e.g. " + example);
 }

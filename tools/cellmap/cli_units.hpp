@@ -17,10 +17,11 @@ namespace cellmap::cli {
 [[nodiscard]] std::vector<double> lengths(const std::vector<std::string>& tokens, std::size_t n,
                                           const std::string& option, const std::string& example);
 
-/// One length of an option, in m: "2mm", or "2 mm" as two tokens (or quoted). Throws naming the
-/// option, with `example`.
+/// One length of an option, in m: "2mm", or "2 mm" as two tokens (or quoted); a bare number only
+/// in `declared_unit` (a command's --units) or if it is zero. Throws naming the option, with
+/// `example`.
 [[nodiscard]] double length(const std::vector<std::string>& tokens, const std::string& option,
-                            const std::string& example);
+                            const std::string& example, const std::string& declared_unit = "");
 
 /// One angle of an option, in rad: "30deg", "0.5 rad", "30 deg" as two tokens, or a bare number
 /// in degrees, as every angle typed on the command line (README "Units": a bare angle never means

@@ -149,26 +149,15 @@ int printStats(const fs::path& map, bool json) {
   return 0;
 }
 
-/// One length of an option, in m: with its unit ("40 mm"), or bare in the declared --units.
-double lengthOption(const std::string& text, const char* option, const std::string& units) {
-  const auto v = units.empty() ? cellmap::parseWithUnit(text, cellmap::Quantity::Length)
-                               : cellmap::parseQuantity(text, cellmap::Quantity::Length, units);
-  if (!v)
-    throw cellmap::ConfigError(
-        cellmap::isBareNumber(text)
-            ? cellmap::bareNumberHint(text, cellmap::Quantity::Length) + ", or give --units"
-            : "expected a length with its unit (40 mm), got '" + text + "'",
-        cellmap::Location{std::string("--") + option, std::nullopt, {}});
-  return *v;
-}
-
 /// "70 mm,140 mm,250 mm" (or bare numbers with --units) -> metres; throws naming the option.
 std::vector<double> parseList(const std::string& text, const char* option,
                               const std::string& units) {
   std::vector<double> out;
   std::stringstream in(text);
   std::string item;
-  while (std::getline(in, item, ',')) out.push_back(lengthOption(item, option, units));
+  while (std::getline(in, item, ','))
+    out.push_back(cellmap::cli::length(
+        {item}, option, "--radii 70mm,140mm,250mm (or --units mm --radii 70,140,250)", units));
   return out;
 }
 
@@ -181,9 +170,11 @@ struct MultimapArgs {
 
 int multimapCommand(const MultimapArgs& a) {
   cellmap::multimap::MultimapConfig config;
-  config.radii_m = parseList(a.radii, "radii", a.units);
-  config.min_voxel_m = lengthOption(a.min_voxel, "min-voxel", a.units);
-  config.max_voxel_m = lengthOption(a.max_voxel, "max-voxel", a.units);
+  config.radii_m = parseList(a.radii, "--radii", a.units);
+  config.min_voxel_m = cellmap::cli::length({a.min_voxel}, "--min-voxel",
+                                            "--min-voxel 40 mm (or --units mm)", a.units);
+  config.max_voxel_m = cellmap::cli::length({a.max_voxel}, "--max-voxel",
+                                            "--max-voxel 300 mm (or --units mm)", a.units);
   config.area_test = a.area_test == "center" ? cellmap::multimap::AreaTest::Center
                                              : cellmap::multimap::AreaTest::Intersects;
   config.unknown = a.unknown == "occupied" ? cellmap::multimap::UnknownPolicy::Occupied

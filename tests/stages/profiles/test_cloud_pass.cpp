@@ -152,7 +152,7 @@ TEST(CloudPass, NoOriginsSaysSoAndBareOriginValuesAreRefused) {
         (void)readDataset(cloudDataset(
             dir, "m", "    cloud: scan.pcd\n    origins: fixed\n    origin: [0, 0, 1.5]\n"));
       },
-      {"dataset.yaml", "origin", "give the unit: '0 mm' or '0 m'"}));
+      {"dataset.yaml", "origin", "1.5 has no unit: write 1.5 mm or 1.5 m"}));
   EXPECT_TRUE(throwsWith<InputError>(
       [&] {
         (void)readDataset(cloudDataset(

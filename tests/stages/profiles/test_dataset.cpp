@@ -65,7 +65,7 @@ TEST(ReadDataset, SensorRangeNeedsTwoLengthsWithUnits) {
                                        {yaml.string() + ":", "sensor.range", what}))
         << range;
   };
-  expectBad("[50, 450]", "give the unit: '50 mm' or '50 m'");
+  expectBad("[50, 450]", "50 has no unit: write 50 mm or 50 m");
   expectBad("[50 mm]", "[min, max]");
   expectBad("50 mm", "[min, max]");
   expectBad("[1 m, 50 mm]", "0 <= min < max");

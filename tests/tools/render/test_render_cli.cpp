@@ -168,7 +168,7 @@ TEST(RenderCliUnits, LookAtIsInWorldLengthsWhateverTheScanUnits) {
   const CliRun bare = cellmap(base + " --look-at 0 0 500");
   EXPECT_EQ(bare.code, 2) << bare.out;
   EXPECT_NE(bare.out.find("--look-at"), std::string::npos) << bare.out;
-  EXPECT_NE(bare.out.find("give the unit"), std::string::npos) << bare.out;
+  EXPECT_NE(bare.out.find("has no unit"), std::string::npos) << bare.out;
 }
 
 /// The box of the part's dots (magenta) in a picture, as the larger of its shares of the width
