@@ -7,12 +7,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cmath>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <string>
 
 #include "tests/support/cli_run.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -31,30 +30,6 @@ std::string lastLine(const std::string& out) {
 
 nlohmann::json readJson(const fs::path& file) {
   return nlohmann::json::parse(test::readFile(file));
-}
-
-/// The number the README states where `pattern` (one group: the number, spaces as thousands
-/// separators allowed) matches its text with every run of whitespace made one space.
-std::string stated(const std::string& readme, const std::string& pattern) {
-  static const std::regex spaces("\\s+");
-  const std::string text = std::regex_replace(readme, spaces, " ");
-  std::smatch m;
-  if (!std::regex_search(text, m, std::regex(pattern))) return "";
-  std::string n = m[1];
-  n.erase(std::remove(n.begin(), n.end(), ' '), n.end());
-  return n;
-}
-
-/// The README's number agrees with the run's to the digits it states (e.g. "8.41" within 0.005).
-void expectStated(const std::string& readme, const std::string& pattern, double actual) {
-  const std::string n = stated(readme, pattern);
-  ASSERT_FALSE(n.empty()) << "README.md no longer states /" << pattern << "/";
-  const auto dot = n.find('.');
-  const double half_digit =
-      0.5 *
-      std::pow(10.0, dot == std::string::npos ? 0.0 : -static_cast<double>(n.size() - dot - 1));
-  EXPECT_NEAR(std::stod(n), actual, half_digit + 1e-12)
-      << "README.md states " << n << " for /" << pattern << "/; the run made " << actual;
 }
 
 TEST(RunCli, DefaultConfigPassesItsPathCheck) {
@@ -77,7 +52,7 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   std::cout << "default run: 341 poses free, clearance " << check["min_clearance_m"] << " m\n";
 
   // Every count the README states about this run is this run's (no drift).
-  const std::string readme = test::readFile(test::sourceDir() / "README.md");
+  const test::Doc readme("README.md");
   const auto stage = [&](const std::string& name) {
     for (const auto& st : report["stages"])
       if (st["name"] == name) return st["stats"];
@@ -89,24 +64,22 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   const auto octomap = stage("map.octomap");
   const auto localized = stage("localize.icp");
   const auto multimap = readJson(out / "multimap_stats.json");
-  expectStated(readme, "four passes, ([0-9]+) k points", load["points_kept"].get<double>() / 1e3);
-  expectStated(readme, "it removes ([0-9][0-9 ]*) points", outliers["points_removed"]);
-  expectStated(readme, "insertion of ([0-9]+) k rays",
-               octomap["points_inserted"].get<double>() / 1e3);
+  readme.expect("four passes, ([0-9]+) k points", load["points_kept"].get<double>() / 1e3);
+  readme.expect("it removes ([0-9][0-9 ]*) points", outliers["points_removed"]);
+  readme.expect("insertion of ([0-9]+) k rays", octomap["points_inserted"].get<double>() / 1e3);
   const auto& tree = octomap["octree"];
-  expectStated(readme, "The map has ([0-9.]+) M nodes", tree["nodes"].get<double>() / 1e6);
-  expectStated(readme, "M nodes, ([0-9]+) k occupied", tree["occupied_leaves"].get<double>() / 1e3);
-  expectStated(readme, "k occupied and ([0-9.]+) M free leaves",
-               tree["free_leaves"].get<double>() / 1e6);
-  expectStated(readme, "the Multimap keeps ([0-9][0-9 ]*) nodes", multimap["multimap_nodes"]);
-  expectStated(readme, "nodes \\(([0-9]+) kB instead of",
-               multimap["multimap_memory_bytes"].get<double>() / 1e3);
-  expectStated(readme, "kB instead of ([0-9]+) MB\\)",
-               multimap["source_memory_bytes"].get<double>() / 1e6);
-  expectStated(readme, "localization [0-9.]+ s \\(([0-9.]+) µm and",
-               localized["error_vs_ground_truth_m"].get<double>() * 1e6);
-  expectStated(readme, "µm and ([0-9.]+)° from the simulation's true pose",
-               localized["error_vs_ground_truth_deg"]);
+  readme.expect("The map has ([0-9.]+) M nodes", tree["nodes"].get<double>() / 1e6);
+  readme.expect("M nodes, ([0-9]+) k occupied", tree["occupied_leaves"].get<double>() / 1e3);
+  readme.expect("k occupied and ([0-9.]+) M free leaves", tree["free_leaves"].get<double>() / 1e6);
+  readme.expect("the Multimap keeps ([0-9][0-9 ]*) nodes", multimap["multimap_nodes"]);
+  readme.expect("nodes \\(([0-9]+) kB instead of",
+                multimap["multimap_memory_bytes"].get<double>() / 1e3);
+  readme.expect("kB instead of ([0-9]+) MB\\)",
+                multimap["source_memory_bytes"].get<double>() / 1e6);
+  readme.expect("localization [0-9.]+ s \\(([0-9.]+) µm and",
+                localized["error_vs_ground_truth_m"].get<double>() * 1e6);
+  readme.expect("µm and ([0-9.]+)° from the simulation's true pose",
+                localized["error_vs_ground_truth_deg"]);
 
   // The same path read back from path_world.yaml, the same step: the same 341 poses.
   const auto again =
