@@ -1,8 +1,10 @@
 # The default pipeline prepared for planning: the same scan, map and localization as
-# config/default.yaml, but the recording's stray returns removed (filter.radius_outlier) and the
-# Multimap at the map's own 3.2 mm within 70 mm of the path (the paper's 25.6 mm innermost voxels
-# swallow a seam 20 mm above the box's edge). Its path check (path_check.json) finds the path
-# feasible for cellmap_arm; the default's finds the stray voxels. Outputs go to out/planning/.
+# config/default.yaml, but the recording's stray returns removed by filter.radius_outlier
+# (default.yaml uses filter.statistical_outlier) and the Multimap at the map's own 3.2 mm within
+# 70 mm of the path (the paper's 25.6 mm innermost voxels swallow a seam 20 mm above the box's
+# edge). Its path check (path_check.json) finds the path feasible for cellmap_arm with more room
+# than default.yaml's; paper_case1.yaml's, with the stray returns kept, finds the stray voxels.
+# Outputs go to out/planning/.
 name: planning
 dataset: ../datasets/box_on_pallet
 output: ../out/planning
@@ -37,8 +39,9 @@ stages:
   # the cell layout's nominal pose. Writes part_pose.yaml and path_world.yaml.
   - stage: localize.icp
 
-  # The paper's Multimap 1 around that path: full 25.6 mm voxels within 70 mm of it, 51.2 mm
-  # within 140 mm, 102.4 mm within 250 mm, 204.8 mm elsewhere.
+  # The paper's Multimap 1 radii around that path, its innermost voxel the map's own: 3.2 mm
+  # voxels within 70 mm of it, 12.8 mm within 140 mm, 51.2 mm within 250 mm (the depths
+  # interpolated evenly), 204.8 mm elsewhere.
   - stage: multimap.build
     radii: [70 mm, 140 mm, 250 mm]
     min_voxel: 3.2 mm

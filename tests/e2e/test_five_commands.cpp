@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tests/support/cli_run.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -73,11 +74,13 @@ TEST(FiveCommands, TheReadmesCommandsPrintWhatTheReadmeShows) {
   ASSERT_EQ(made.code, 0) << made.out;
   fs::copy_file(dir.path() / "default" / "cloud.pcd", dir.path() / "scan.pcd");
 
+  std::string printed_all;
   for (const auto& step : steps) {
     SCOPED_TRACE("cellmap " + step.command);
     const auto run =
         test::runCli("cd '" + dir.path().string() + "' && " + CELLMAP_EXE, step.command);
     ASSERT_EQ(run.code, 0) << run.out;
+    printed_all += run.out;
     std::istringstream printed(run.out);
     std::string line;
     for (const auto& expected : step.expected) {
@@ -91,6 +94,21 @@ TEST(FiveCommands, TheReadmesCommandsPrintWhatTheReadmeShows) {
     }
   }
   EXPECT_TRUE(fs::exists(dir.path() / "my_scan.png"));
+
+  // The prose after the block states what the commands made: the point spacing init measured
+  // (the comment it wrote into the config), and the clearance check printed.
+  const test::Doc readme("README.md");
+  const std::string config = test::readFile(dir.path() / "my_scan" / "cellmap.yaml");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(config, m, std::regex("about ([0-9.]+) mm between neighbouring")))
+      << config;
+  readme.expect("from the data's point spacing \\(([0-9.]+) mm: ([0-9.]+) mm voxels\\)",
+                std::stod(m[1]));
+  ASSERT_TRUE(std::regex_search(config, m, std::regex("resolution: ([0-9.]+) mm"))) << config;
+  readme.expect("from the data's point spacing \\(([0-9.]+) mm: ([0-9.]+) mm voxels\\)",
+                std::stod(m[1]), 2);
+  ASSERT_TRUE(std::regex_search(printed_all, m, std::regex("min clearance ([0-9.]+) mm")));
+  readme.expect("every pose reachable and free, ([0-9.]+) mm to spare", std::stod(m[1]));
 }
 
 }  // namespace

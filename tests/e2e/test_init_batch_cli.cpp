@@ -7,10 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <string>
 
 #include "tests/bad_input/tiny_dataset_case.hpp"
 #include "tests/support/cli_run.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap {
@@ -36,6 +38,17 @@ void writeTinyDataset(const fs::path& ds) {
 const std::string kTinyConfig =
     "stages:\n  - stage: profiles.load\n  - stage: map.octomap\n    resolution: 10 mm\n"
     "  - stage: export.octree\n    files: [map.bt]\n";
+
+/// The point spacing init measured (the comment it writes above the resolution) and the
+/// resolution it chose, in mm.
+std::pair<double, double> initScale(const std::string& yaml) {
+  std::smatch spacing, resolution;
+  EXPECT_TRUE(std::regex_search(yaml, spacing, std::regex("about ([0-9.]+) mm between"))) << yaml;
+  EXPECT_TRUE(std::regex_search(yaml, resolution, std::regex("resolution: ([0-9.]+) mm\n")))
+      << yaml;
+  if (spacing.empty() || resolution.empty()) return {0, 0};
+  return {std::stod(spacing[1]), std::stod(resolution[1])};
+}
 
 /// True if the run printed a stage's timing line (it ran).
 bool ranAStage(const std::string& out) { return out.find(" s  cloud out") != std::string::npos; }
@@ -84,6 +97,12 @@ TEST(InitCli, TheShippedDatasetGetsAConfigThatRunsAndPassesItsPathCheck) {
     EXPECT_THAT(yaml, HasSubstr("- stage: " + std::string(stage))) << stage;
   EXPECT_THAT(yaml, Not(HasSubstr("map.endpoints\n")));
   EXPECT_THAT(yaml, HasSubstr("    resolution: 3.2 mm\n"));
+  const test::Doc readme("README.md");
+  const auto [spacing, resolution] = initScale(yaml);
+  const std::string stated =
+      "The shipped simulated scan gets the paper's ([0-9.]+) mm \\(([0-9.]+) mm spacing\\)";
+  readme.expect(stated, resolution);
+  readme.expect(stated, spacing, 2);
 
   // Never over an existing file without --force.
   const auto again = test::cellmapCli("init " + dataset.string() + " -o " + config.string());
@@ -115,6 +134,10 @@ TEST(InitCli, ARealCloudWithoutOriginsIsMappedByItsEndpoints) {
   EXPECT_THAT(yaml, Not(HasSubstr("- stage: map.octomap")));
   EXPECT_THAT(yaml, HasSubstr("No process_path in dataset.yaml"));
   EXPECT_THAT(yaml, HasSubstr("output: ../out/ds\n"));
+  const auto [spacing, resolution] = initScale(yaml);
+  const test::Doc readme("README.md");
+  readme.expect("the openlmd cloud ([0-9.]+) mm \\(([0-9.]+) mm\\)", resolution);
+  readme.expect("the openlmd cloud ([0-9.]+) mm \\(([0-9.]+) mm\\)", spacing, 2);
   const auto run = cellmapIn(dir.path(), "run ds/cellmap.yaml");
   ASSERT_EQ(run.code, 0) << run.out;
   EXPECT_TRUE(fs::exists(dir.path() / "out/ds/map.bt"));

@@ -10,6 +10,7 @@
 #include "stages/mapping/octree_io.hpp"
 #include "stages/multimap/guarantees.hpp"
 #include "stages/multimap/multimap.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 #include "tools/simulator/mesh_gen.hpp"
 #include "tools/simulator/simulate.hpp"
@@ -277,6 +278,26 @@ TEST(PlanningConfig, FindsThePathFeasibleForTheShippedArm) {
   EXPECT_EQ(check.at("self_colliding").get<int>(), 0);
   EXPECT_TRUE(check.at("ok").get<bool>());
   EXPECT_GT(check.at("min_clearance_m").get<double>(), 0.0);
+
+  // What config/README.md and README.md state about this run.
+  const nlohmann::json multimap =
+      nlohmann::json::parse(test::readFile(dir.path() / "out" / "multimap_stats.json"));
+  const double clearance_mm = check.at("min_clearance_m").get<double>() * 1e3;
+  const test::Doc configs("config/README.md");
+  configs.expect("within 70 mm of the path \\(([0-9]+) k nodes\\)",
+                 multimap.at("multimap_nodes").get<double>() / 1e3);
+  configs.expect(
+      "feasible for `cellmap_arm` \\(([0-9]+) poses, none colliding, clearance ([0-9]+) mm\\)",
+      check.at("poses"));
+  configs.expect(
+      "feasible for `cellmap_arm` \\(([0-9]+) poses, none colliding, clearance ([0-9]+) mm\\)",
+      clearance_mm, 2);
+  configs.expect("along the path: all ([0-9]+) poses free \\(clearance ([0-9]+) mm",
+                 check.at("poses"));
+  configs.expect("along the path: all ([0-9]+) poses free \\(clearance ([0-9]+) mm", clearance_mm,
+                 2);
+  test::Doc("README.md")
+      .expect("keeps the map's 3.2 mm along the path: ([0-9]+) mm to spare", clearance_mm);
 }
 
 /// The error loadPlan() stops a config with ("no error" if none), and the 1-based line of `at`.

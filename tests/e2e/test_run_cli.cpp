@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "pipeline/yaml_io.hpp"
 #include "tests/support/cli_run.hpp"
 #include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
@@ -48,8 +49,16 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   EXPECT_EQ(check["colliding"], 0);
   EXPECT_EQ(check["unreachable"], 0);
   // Not by a hair: the torch clears the Multimap's voxels by 19.4 mm (README, config/README.md).
-  EXPECT_NEAR(check["min_clearance_m"].get<double>(), 0.0194, 0.0005);
+  EXPECT_GT(check["min_clearance_m"].get<double>(), 0.01);
   std::cout << "default run: 341 poses free, clearance " << check["min_clearance_m"] << " m\n";
+  const test::Doc configs("config/README.md");
+  const double clearance_mm = check["min_clearance_m"].get<double>() * 1e3;
+  configs.expect("What the default run reports .* case 1, ([0-9]+) tool poses, all reachable",
+                 check["poses"]);
+  configs.expect("no joint jump \\(max ([0-9.]+) deg between poses\\)",
+                 check["max_joint_jump_deg"]);
+  configs.expect("([0-9.]+) mm clearance to Multimap 1: verdict `pass`", clearance_mm);
+  configs.expect("the same Multimap parameters leave the torch ([0-9.]+) mm clear", clearance_mm);
 
   // Every count the README states about this run is this run's (no drift).
   const test::Doc readme("README.md");
@@ -64,6 +73,7 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   const auto octomap = stage("map.octomap");
   const auto localized = stage("localize.icp");
   const auto multimap = readJson(out / "multimap_stats.json");
+  readme.expect("follows case 1 on Multimap 1 with ([0-9.]+) mm to spare", clearance_mm);
   readme.expect("four passes, ([0-9]+) k points", load["points_kept"].get<double>() / 1e3);
   readme.expect("it removes ([0-9][0-9 ]*) points", outliers["points_removed"]);
   readme.expect("insertion of ([0-9]+) k rays", octomap["points_inserted"].get<double>() / 1e3);
@@ -81,15 +91,34 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   readme.expect("µm and ([0-9.]+)° from the simulation's true pose",
                 localized["error_vs_ground_truth_deg"]);
 
-  // The same path read back from path_world.yaml, the same step: the same 341 poses.
-  const auto again =
-      test::cellmapCli("check " + (out / "multimap.bt").string() + " --robot " +
-                       (test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml").string() +
-                       " --path " + (out / "path_world.yaml").string() + " --step 1mm --json");
-  ASSERT_EQ(again.code, 0) << again.out;
-  const auto j = nlohmann::json::parse(again.out.substr(again.out.find('{')));
-  EXPECT_EQ(j["poses"], 341);
-  EXPECT_EQ(j["colliding"], 0);
+  // The starting guess the README names: the cell layout's nominal pose against the truth.
+  const Pose nominal =
+      readPartPose(test::sourceDir() / "datasets/box_on_pallet/part/nominal_pose.yaml");
+  const Pose truth = YamlNode::loadFile(test::sourceDir() /
+                                        "datasets/box_on_pallet/ground_truth.yaml")["T_world_part"]
+                         .asPose();
+  const Pose off = truth.inverse() * nominal;
+  readme.expect("nominal pose ([0-9]+) mm and ([0-9]+)° off", off.translation().norm() * 1e3);
+  readme.expect("nominal pose ([0-9]+) mm and ([0-9]+)° off",
+                Eigen::AngleAxisd(off.rotation()).angle() * 180.0 / M_PI, 2);
+
+  // `cellmap check --path` on the run's own maps and world path: on the Multimap the same 341
+  // poses as plan.check_path, on the full-resolution map free with more room.
+  const auto checkPath = [&](const std::string& map) {
+    const auto r =
+        test::cellmapCli("check " + (out / map).string() + " --robot " +
+                         (test::sourceDir() / "datasets/robots/cellmap_arm/robot.yaml").string() +
+                         " --path " + (out / "path_world.yaml").string() + " --step 1mm --json");
+    EXPECT_EQ(r.code, 0) << r.out;
+    return nlohmann::json::parse(r.out.substr(r.out.find('{')));
+  };
+  const auto again = checkPath("multimap.bt");
+  EXPECT_EQ(again["poses"], 341);
+  EXPECT_EQ(again["colliding"], 0);
+  const auto full = checkPath("map.bt");
+  EXPECT_EQ(full["colliding"], 0);
+  configs.expect("on the default's map none collide \\(([0-9.]+) mm clearance\\)",
+                 full["min_clearance_m"].get<double>() * 1e3);
 }
 
 TEST(RunCli, PaperExperimentFailsItsPathCheckWithExitCode5) {
@@ -113,8 +142,18 @@ TEST(RunCli, PaperExperimentFailsItsPathCheckWithExitCode5) {
   EXPECT_EQ(report["verdict"], "fail");
   const auto check = readJson(out / "path_check.json");
   EXPECT_EQ(check["poses"], 341);
-  EXPECT_EQ(check["colliding"], 102);  // the number README and config/README.md state
+  EXPECT_GT(check["colliding"], 0);
   EXPECT_EQ(check["unreachable"], 0);
+  // The numbers README and config/README.md state.
+  const test::Doc readme("README.md");
+  const test::Doc configs("config/README.md");
+  for (const auto& [doc, pattern] :
+       {std::pair{&readme, "Multimap voxel beside the path, ([0-9]+) of ([0-9]+) poses collide"},
+        {&configs, "its path check fails \\(([0-9]+) of ([0-9]+) poses collide"},
+        {&configs, "there ([0-9]+) of ([0-9]+) poses collide with Multimap 1"}}) {
+    doc->expect(pattern, check["colliding"]);
+    doc->expect(pattern, check["poses"], 2);
+  }
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "stages/check/stage/check_stages.hpp"
 #include "stages/mapping/mapping_stages.hpp"
 #include "tests/stages/collision/collision_test_maps.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/stage_harness.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -143,6 +144,24 @@ TEST_P(CheckPathCases, ReachableEverywhereAndTheBoxItselfIsNeverHit) {
   for (const std::size_t i : hit) EXPECT_EQ(multimap_hit.count(i), 1u) << "pose " << i;
   std::cout << file << ": " << multimap["colliding"] << " of " << poses
             << " poses hit Multimap 1\n";
+
+  // What config/README.md ("What the default run reports") states about these checks.
+  const test::Doc configs("config/README.md");
+  if (file == "case1_edge_world.yaml") {
+    const std::string full = "map .* ([0-9]+) of ([0-9]+) collide, all with stray voxels";
+    configs.expect(full, source["colliding"]);
+    configs.expect(full, poses, 2);
+    const std::string mm = "there ([0-9]+) of ([0-9]+) poses collide with Multimap 1";
+    configs.expect(mm, multimap["colliding"]);
+    configs.expect(mm, poses, 2);
+  } else {
+    const std::string two =
+        "Case 2 \\(into the box\\): ([0-9]+) poses reachable, ([0-9]+) hit one "
+        "outlier voxel inside the box in the source map";
+    configs.expect(two, poses);
+    configs.expect(two, source["colliding"], 2);
+    EXPECT_EQ(voxels.size(), 1u) << "config/README.md says one voxel";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(BoxOnPallet, CheckPathCases,

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "pipeline/yaml_io.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 #include "tests/tools/simulator/sim_fixtures.hpp"
 #include "tools/simulator/mesh_gen.hpp"
@@ -455,6 +456,18 @@ TEST(DefaultDataset, BoxOnPalletIsCompleteAndWithinBudget) {
     EXPECT_EQ(loadMesh(m.file, m.scale).triangles.size(), expected.triangles.size()) << m.name;
   }
   EXPECT_EQ(loadMesh(dir / "part" / "part.stl").triangles.size(), makeOpenBox().triangles.size());
+
+  // Its README (written by the simulation that made it) counts what the folder holds, and
+  // config/README.md quotes its outlier count.
+  const cellmap::test::Doc readme("datasets/box_on_pallet/README.md");
+  const auto all = readme.row("| pass | sweep |", "**all**");
+  ASSERT_EQ(all.size(), 10u) << "datasets/box_on_pallet/README.md: no 'all' row";
+  EXPECT_EQ(cellmap::test::leadingNumber(all[4]), static_cast<double>(counts.profiles));
+  EXPECT_EQ(cellmap::test::leadingNumber(all[5]), static_cast<double>(counts.valid));
+  const cellmap::test::Doc configs("config/README.md");
+  const std::string stray = "multiple reflections, ([0-9]+) of ([0-9]+) k points\\)";
+  configs.expect(stray, cellmap::test::leadingNumber(all[7]));
+  configs.expect(stray, static_cast<double>(counts.valid) / 1e3, 2);
 }
 
 // Not run by default: remakes the shipped dataset's meshes and the dataset itself.
