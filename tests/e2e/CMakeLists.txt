@@ -49,3 +49,6 @@ add_dependencies(test_init_batch_cli cellmap)
 cellmap_test(test_five_commands SOURCES test_five_commands.cpp)
 target_compile_definitions(test_five_commands PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_five_commands cellmap)
+
+# Benchmark results the README quotes, against their RESULTS.md; the reader of documents' numbers.
+cellmap_test(test_doc_numbers SOURCES test_doc_numbers.cpp)

@@ -57,8 +57,9 @@ std::string numberText(const std::string& s) {
 
 }  // namespace
 
-Doc::Doc(std::string relative) : name_(std::move(relative)) {
-  text_ = readFile(sourceDir() / name_);
+Doc::Doc(std::string relative) : Doc(relative, readFile(sourceDir() / relative)) {}
+
+Doc::Doc(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {
   static const std::regex spaces("\\s+");
   flat_ = std::regex_replace(text_, spaces, " ");
 }
@@ -75,31 +76,36 @@ std::vector<std::string> Doc::numbers(const std::string& pattern) const {
   return out;
 }
 
-std::vector<std::string> Doc::row(const std::string& heading, const std::string& first) const {
+std::vector<std::vector<std::string>> Doc::table(const std::string& heading) const {
   std::istringstream in(text_);
   std::string line;
   bool after_heading = false;
-  bool in_table = false;
+  std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) {
     if (!after_heading) {
       after_heading = line.find(heading) != std::string::npos;
       continue;
     }
     const std::string t = trim(line);
-    const bool table_line = !t.empty() && t.front() == '|';
-    if (!table_line) {
-      if (in_table) return {};  // the first table after the heading ended without the row
+    if (t.empty() || t.front() != '|') {
+      if (!rows.empty()) break;  // the table ended
       continue;
     }
-    in_table = true;
     std::vector<std::string> cells;
     std::size_t start = 1;
     for (std::size_t bar = t.find('|', start); bar != std::string::npos; bar = t.find('|', start)) {
       cells.push_back(trim(t.substr(start, bar - start)));
       start = bar + 1;
     }
-    if (!cells.empty() && cells.front() == first) return cells;
+    const bool separator = !cells.empty() && cells.front().find("---") != std::string::npos;
+    if (!separator) rows.push_back(std::move(cells));
   }
+  return rows;
+}
+
+std::vector<std::string> Doc::row(const std::string& heading, const std::string& first) const {
+  for (auto& cells : table(heading))
+    if (!cells.empty() && cells.front() == first) return cells;
   return {};
 }
 

@@ -12,6 +12,8 @@ class Doc {
  public:
   /// `relative`: the file's path inside the source folder.
   explicit Doc(std::string relative);
+  /// A document given as text (`name` for messages).
+  Doc(std::string name, std::string text);
 
   [[nodiscard]] const std::string& name() const { return name_; }
 
@@ -20,8 +22,11 @@ class Doc {
   /// separators: "2 287" is "2287"). Empty when the document no longer states it.
   [[nodiscard]] std::vector<std::string> numbers(const std::string& pattern) const;
 
-  /// The cells of a Markdown table row whose first cell is `first`, in the first table after the
-  /// first line that contains `heading`; empty if there is none. Cells are trimmed.
+  /// The rows of the first Markdown table after the first line that contains `heading`, the
+  /// header first, the |---| line left out; each row's cells trimmed. Empty if there is none.
+  [[nodiscard]] std::vector<std::vector<std::string>> table(const std::string& heading) const;
+
+  /// The cells of the row of that table whose first cell is `first`; empty if there is none.
   [[nodiscard]] std::vector<std::string> row(const std::string& heading,
                                              const std::string& first) const;
 
