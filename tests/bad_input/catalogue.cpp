@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tests/support/cli_run.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap::test {
@@ -108,6 +109,12 @@ TEST(BadInputCatalogue, HasUniqueCasesInEveryArea) {
   for (const auto& [area, cases] : registry()) EXPECT_FALSE(cases().empty()) << area;
   // Issue 13: one case per class, reader and command, at least 150 in all.
   EXPECT_GE(all.size(), 150u);
+  // The README counts them as they are.
+  const Doc readme("README.md");
+  readme.expect("`tests/bad_input/` \\(([0-9]+) cases in ([0-9]+) areas",
+                static_cast<double>(all.size()));
+  readme.expect("`tests/bad_input/` \\(([0-9]+) cases in ([0-9]+) areas",
+                static_cast<double>(registry().size()), 2);
 }
 
 }  // namespace

@@ -7,10 +7,12 @@
 
 #include <algorithm>
 #include <regex>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "tests/support/doc_numbers.hpp"
+#include "tests/support/test_support.hpp"
 
 namespace cellmap {
 namespace {
@@ -125,6 +127,36 @@ TEST(DocNumbers, TheReadmesPlanningSpeedUpsAreThePaperExperimentsTable2) {
   readme.expect(claim, connect_hi, 2);
   readme.expect(claim, star_lo, 3);
   readme.expect(claim, star_hi, 4);
+}
+
+// README's fuzzing table: each target's longest campaign is one tools/fuzz/RESULTS.md records,
+// with that many seconds, and no target is left out of either.
+TEST(DocNumbers, TheReadmesFuzzCampaignsAreRecordedInTheFuzzResults) {
+  const Doc readme("README.md");
+  const auto table = readme.table("holds every campaign. The longest campaign of");
+  ASSERT_GE(table.size(), 20u) << "README.md: no table of fuzz campaigns";
+  const std::string results = test::readFile(test::sourceDir() / "tools/fuzz/RESULTS.md");
+  std::set<std::string> targets;
+  for (std::size_t r = 1; r < table.size(); ++r) {
+    ASSERT_GE(table[r].size(), 4u);
+    const std::string& target = table[r][0];
+    targets.insert(target);
+    const double seconds = test::leadingNumber(table[r][2]);
+    // A row of a campaign table: "| target | seconds |" or "| target (first) | seconds |".
+    const std::regex row("\\| " + target + "( \\([a-z ]+\\))? \\| ([0-9]+) \\|");
+    double longest = 0;
+    for (std::sregex_iterator it(results.begin(), results.end(), row), end; it != end; ++it)
+      longest = std::max(longest, std::stod((*it)[2]));
+    EXPECT_EQ(longest, seconds) << "README.md says the longest campaign of " << target << " ran "
+                                << seconds << " s; tools/fuzz/RESULTS.md records " << longest;
+  }
+  // Every target tools/fuzz builds is in the table.
+  const std::string cmake = test::readFile(test::sourceDir() / "tools/fuzz/CMakeLists.txt");
+  const std::regex target("cellmap_fuzz_target\\(([a-z_]+)");
+  for (std::sregex_iterator it(cmake.begin(), cmake.end(), target), end; it != end; ++it)
+    if ((*it)[1] != "name") {  // the function's own definition
+      EXPECT_EQ(targets.count((*it)[1]), 1u) << "README.md's fuzz table lacks " << (*it)[1];
+    }
 }
 
 }  // namespace
