@@ -1,5 +1,6 @@
 cellmap_test(test_e2e
   SOURCES test_pipeline_e2e.cpp test_localization_e2e.cpp test_localize_sick.cpp
+    test_localize_bunny.cpp
   DEPS cellmap::stages cellmap::multimap cellmap::simulator GTest::gmock)
 
 # The command line itself: exit codes and messages a user sees.
