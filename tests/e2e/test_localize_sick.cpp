@@ -17,6 +17,7 @@
 
 #include "pipeline/config.hpp"
 #include "pipeline/yaml_io.hpp"
+#include "stages/localization/model.hpp"
 #include "stages/localization/scene_prep.hpp"
 #include "stages/localization/stage/localization_stages.hpp"
 #include "stages/profiles/point_file.hpp"
@@ -235,6 +236,23 @@ TEST(LocalizeSick, WithoutFillingTheOpeningTheHousingIsNotFound) {
   configReadme().expect("Without `fill_openings` the gate fails \\(fitness ([0-9.]+), a lens-up",
                         pose.result.fitness);
   EXPECT_GT(lens.z(), 0.5) << "config/README.md: 'a lens-up pose'";
+}
+
+// The keys' numbers config/README.md states: the model's sample limit, the convergence defaults
+// (for the dense line-laser scans) and what this sparse scene's config sets.
+TEST(LocalizeSick, KeysAreTheDefaultsLimitsAndConfigTheDocStates) {
+  const test::Doc& doc = configReadme();
+  doc.expect("more than ([0-9]+) million samples", static_cast<double>(kMaxModelSamples) / 1e6);
+  const LocalizeIcpConfig defaults;
+  const std::string stated_defaults = "\\(defaults ([0-9.]+) mm and ([0-9.e-]+) rad,";
+  doc.expect(stated_defaults, defaults.icp.convergence_translation_m * 1e3, 1);
+  const std::vector<std::string> rad = doc.numbers(stated_defaults);
+  ASSERT_EQ(rad.size(), 2u);
+  EXPECT_DOUBLE_EQ(std::stod(rad[1]), defaults.icp.convergence_rotation_rad);
+  const LocalizeIcpConfig sick = shippedConfig();
+  const std::string sparse = "needs about ([0-9.]+) mm and ([0-9.]+) deg\\)";
+  doc.expect(sparse, sick.icp.convergence_translation_m * 1e3, 1);
+  doc.expect(sparse, sick.icp.convergence_rotation_rad / kDeg, 2);
 }
 
 }  // namespace
