@@ -130,7 +130,12 @@ TEST(RegistrationStages, ShippedConfigOnBoxOnPalletShowsTheStraightDownPassSlide
       << "config/registration.yaml: the circle (pass_3) first";
   ASSERT_EQ(keys["reference"], "sequential");
   const Dataset dataset = readDataset(test::sourceDir() / "datasets" / "box_on_pallet");
-  // Each aligned pass's weakest_constraint and weakest_direction, by name.
+  const test::Doc doc("config/README.md");
+  const std::vector<std::string> warn_below =
+      doc.numbers("Below ([0-9.]+) an accepted pass draws a warning");
+  ASSERT_EQ(warn_below.size(), 1u) << "config/README.md no longer states the warning's threshold";
+  // Each aligned pass's weakest_constraint and weakest_direction, by name; each warned about
+  // exactly when it lies below the threshold the document states.
   const auto weakest = [&](const std::vector<std::string>& order, const std::string& reference) {
     std::string yaml;
     for (const auto& [key, value] : keys)
@@ -147,7 +152,13 @@ TEST(RegistrationStages, ShippedConfigOnBoxOnPalletShowsTheStraightDownPassSlide
                 << " weakest_constraint " << pass["weakest_constraint"] << " along "
                 << pass["weakest_direction"] << "\n";
       EXPECT_TRUE(pass["accepted"].get<bool>()) << pass["pass"];
-      if (!pass["reference"].get<bool>()) out[pass["pass"]] = pass;
+      if (pass["reference"].get<bool>()) continue;
+      out[pass["pass"]] = pass;
+      const std::string warning = "pass '" + pass["pass"].get<std::string>() + "': its surfaces";
+      EXPECT_EQ(std::any_of(run.warnings.begin(), run.warnings.end(),
+                            [&](const std::string& w) { return w.find(warning) == 0; }),
+                pass["weakest_constraint"].get<double>() < test::leadingNumber(warn_below[0]))
+          << pass["pass"];
     }
     EXPECT_EQ(out.size(), 3u);
     return out;
@@ -157,7 +168,6 @@ TEST(RegistrationStages, ShippedConfigOnBoxOnPalletShowsTheStraightDownPassSlide
     const double pass_2 = run.at("pass_2")["weakest_constraint"];
     return std::make_pair(std::min(pass_1, pass_2), std::max(pass_1, pass_2));
   };
-  const test::Doc doc("config/README.md");
 
   const auto to_circle = weakest(passes, "first");
   const auto& down = to_circle.at("pass_0");
