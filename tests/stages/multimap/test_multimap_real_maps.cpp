@@ -1,7 +1,7 @@
 // The guarantees on the real maps beside the checkout (../shared/data/octomaps), with paths
 // through their occupied space and the paper's Multimap 1 scaled to each map's resolution (the
 // paper's 3.2 mm map: radii and voxel sizes × res / 3.2 mm give the same depth plan 13/12/11,
-// d_out 10).
+// d_out 10). The counts config/paper_experiment.md states for them are read from it and compared.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -12,6 +12,7 @@
 #include "stages/multimap/path_through_map.hpp"
 #include "stages/multimap/reference.hpp"
 #include "tests/stages/multimap/multimap_test_trees.hpp"
+#include "tests/support/doc_numbers.hpp"
 #include "tests/support/test_support.hpp"
 
 namespace cellmap::multimap {
@@ -65,6 +66,14 @@ TEST_P(RealMap, GuaranteesHoldAndTheBuilderMatchesTheReference) {
       center.stats.unknown_occupied_leaves);
   RecordProperty("center_tube_coarser", static_cast<int>(gc.tube_coarser));
   EXPECT_GT(gc.tube_coarser, 0u);  // DESIGN.md: the point test does not guarantee the tube
+  // config/paper_experiment.md: "155 of 888 tube leaves on `geb079.bt` and 62 of 584 on ...;
+  // 0 with `intersects`".
+  const cellmap::test::Doc doc("config/paper_experiment.md");
+  const std::string counted =
+      "([0-9]+) of ([0-9]+) (?:tube leaves )?on `" + std::string(GetParam()) + "`";
+  doc.expect(counted, static_cast<double>(gc.tube_coarser), 1);
+  doc.expect(counted, static_cast<double>(gc.tube_leaves), 2);
+  doc.expect("depth plan; ([0-9]+) with `intersects`", static_cast<double>(g.tube_coarser));
 
   // The Multimap is an ordinary OcTree: the .ot reads back identical.
   std::stringstream ot;
