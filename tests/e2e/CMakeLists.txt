@@ -49,3 +49,8 @@ add_dependencies(test_init_batch_cli cellmap)
 cellmap_test(test_five_commands SOURCES test_five_commands.cpp)
 target_compile_definitions(test_five_commands PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_five_commands cellmap)
+
+# config/paper_experiment.md: Table 1, Table 2's maps and the sentences on them are what
+# multimap_case1/2.yaml make (with and without bench_planning's radius outlier filter).
+cellmap_test(test_paper_experiment SOURCES test_paper_experiment.cpp
+  DEPS cellmap::stages nlohmann_json::nlohmann_json)
