@@ -173,7 +173,7 @@ octomap::point3d pointOf(const std::vector<std::string>& stated) {
 
 /// The sentences of Table 2's preamble that name a stray voxel.
 const char* const kStrayVoxels[] = {"case 1's torch meets an occupied 3.2 mm voxel at",
-                                    "case 2's one at"};
+                                    "case 2's one at", "case 1's first was one at"};
 
 TEST(PaperExperiment, Table1IsWhatTheTwoCaseConfigsMake) {
   const test::TempDir dir;
@@ -279,10 +279,11 @@ TEST(PaperExperiment, Table1IsWhatTheTwoCaseConfigsMake) {
   // The stray voxels the plans on this map hit (Table 2's preamble): occupied here.
   const auto map = readOctree(case1.map);
   // Case 1's path is level: "above the path" is above its first waypoint.
-  const double path_z =
-      readProcessPath(test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml")
-          .waypoints.at(0)
-          .position.z();
+  const ProcessPath edge =
+      readProcessPath(test::sourceDir() / "datasets/box_on_pallet/paths/case1_edge_world.yaml");
+  const double path_z = edge.waypoints.at(0).position.z();
+  doc.expect("−y wall, ([0-9]+) mm long",
+             (edge.waypoints.at(1).position - edge.waypoints.at(0).position).norm() * 1e3);
   for (const char* before : kStrayVoxels) {
     const auto stated = coordinatesAfter(doc, before);
     ASSERT_EQ(stated.size(), 3u) << kDoc << " no longer states the voxel after '" << before << "'";
