@@ -53,3 +53,8 @@ add_dependencies(test_five_commands cellmap)
 
 # Benchmark results the README quotes, against their RESULTS.md; the reader of documents' numbers.
 cellmap_test(test_doc_numbers SOURCES test_doc_numbers.cpp)
+
+# config/paper_experiment.md: Table 1, Table 2's maps and the sentences on them are what
+# multimap_case1/2.yaml make (with and without bench_planning's radius outlier filter).
+cellmap_test(test_paper_experiment SOURCES test_paper_experiment.cpp
+  DEPS cellmap::stages nlohmann_json::nlohmann_json)
