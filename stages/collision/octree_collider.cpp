@@ -15,6 +15,10 @@ namespace cellmap::collision {
 
 namespace {
 
+// How far the cubes are grown: the contact tolerance and 1e-12 m more, so that a shape exactly at
+// the tolerance collides whatever the rounding of coordinates up to some hundred metres.
+constexpr double kGrowM = kContactToleranceM + 1e-12;
+
 double pointCubeDistanceSquared(const Eigen::Vector3d& p, const Eigen::Vector3d& min,
                                 const Eigen::Vector3d& max) {
   const Eigen::Vector3d e = (min - p).cwiseMax(p - max).cwiseMax(0.0);
@@ -458,11 +462,14 @@ CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes)
   // The shared part: down from the root while one child's cube holds every shape's bounding box
   // strictly inside (closed cubes: a box touching a face touches the neighbour too), where every
   // shape's cube test would pass; the occupancy rules still apply on the way.
+  // The bounding boxes grown by the contact tolerance, as the cubes they are tested against.
   Eigen::Vector3d lo = shapes.front().aabb_min, hi = shapes.front().aabb_max;
   for (const auto& s : shapes) {
     lo = lo.cwiseMin(s.aabb_min);
     hi = hi.cwiseMax(s.aabb_max);
   }
+  lo.array() -= kGrowM;
+  hi.array() += kGrowM;
   Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
   Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
   int depth = 0;
@@ -489,8 +496,8 @@ CollisionResult OctreeCollider::collides(const std::vector<PlacedShape>& shapes)
   }
   // Then each shape on its own, in the order given, from that node.
   for (std::size_t k = 0; k < shapes.size(); ++k) {
-    if ((shapes[k].aabb_min.array() > obstacles_max_.array()).any() ||
-        (obstacles_min_.array() > shapes[k].aabb_max.array()).any())
+    if ((shapes[k].aabb_min.array() - kGrowM > obstacles_max_.array()).any() ||
+        (obstacles_min_.array() > shapes[k].aabb_max.array() + kGrowM).any())
       continue;  // nowhere near an obstacle
     Descent d;
     d.shapes = &shapes[k];
@@ -510,11 +517,15 @@ bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
                              std::uint64_t active) const {
   const bool leaf = !tree_.nodeHasChildren(node);
   if (!opened(node, leaf)) return false;
+  // The cube grown by the contact tolerance: a shape within it of the voxel collides.
+  const Eigen::Vector3d grown_min = min.array() - kGrowM;
+  const Eigen::Vector3d grown_max = max.array() + kGrowM;
   std::uint64_t touching = 0;
   for (std::uint64_t bits = active; bits != 0; bits &= bits - 1) {
     const int i = __builtin_ctzll(bits);
     ++d.result.boxes_tested;
-    if (leaf ? intersectsCube(d.shapes[i], min, max) : mayMeetInnerCube(d.shapes[i], min, max))
+    if (leaf ? intersectsCube(d.shapes[i], grown_min, grown_max)
+             : mayMeetInnerCube(d.shapes[i], grown_min, grown_max))
       touching |= std::uint64_t{1} << i;
   }
   if (touching == 0) return false;
@@ -559,6 +570,12 @@ void OctreeCollider::nearest(ClearanceResult& r, const PlacedShape& s,
     r.found = true;
     r.distance_m = lower_bound_m;
     r.voxel = voxelOf(min, max, depth);
+    // A distance at or below the contact tolerance means a collision. GJK's distance is a lower
+    // bound within 1e-9 m: where the shape misses the grown cube, it lies farther than the
+    // tolerance, and that is the better lower bound.
+    if (lower_bound_m <= kContactToleranceM &&
+        !intersectsCube(s, min.array() - kGrowM, max.array() + kGrowM))
+      r.distance_m = kGrowM;
     return;
   }
   struct Child {

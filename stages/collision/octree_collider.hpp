@@ -30,6 +30,14 @@
 
 namespace cellmap::collision {
 
+/// The contact tolerance: a shape whose distance to an obstacle voxel is at most this collides
+/// (the collider tests each voxel's cube grown by it on every side, so a shape up to sqrt(3)
+/// times as far, beside a corner, collides too). A touching shape is never reported free because
+/// of rounding: the exact tests run well inside the tolerance (rounding of world coordinates of a
+/// few metres is about 1e-15 m), so cellmap is never less conservative than FCL at contact, where
+/// FCL's own verdict flips with rounding (and for capsules, with penetrations up to about 1e-9 m).
+inline constexpr double kContactToleranceM = 1e-9;
+
 /// A node's cube: centre, edge length, octree depth.
 struct Voxel {
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
@@ -138,7 +146,8 @@ class OctreeCollider {
  public:
   explicit OctreeCollider(const octomap::OcTree& tree);
 
-  /// Whether the shape (placed in the map's frame) touches an obstacle; stops at the first.
+  /// Whether the shape (placed in the map's frame) touches an obstacle, or comes within
+  /// kContactToleranceM of one; stops at the first.
   [[nodiscard]] CollisionResult collides(const Shape& shape) const;
   /// Whether any of the shapes (one robot state) touches an obstacle. The descent is shared from
   /// the root down to the deepest node whose cube holds every shape's bounding box; from there
@@ -153,7 +162,8 @@ class OctreeCollider {
   /// Distance from the shape to the nearest obstacle, by branch and bound (children in order of
   /// a lower bound of their distance, subtrees farther than the best so far skipped): exact for
   /// spheres and capsules, for boxes and hulls GJK's lower bound within 1e-9 m of the exact
-  /// distance. Only obstacles within max_distance_m count; a smaller max stops earlier.
+  /// distance. Only obstacles within max_distance_m count; a smaller max stops earlier. A
+  /// distance at or below kContactToleranceM is reported only for a shape that collides().
   [[nodiscard]] ClearanceResult clearance(
       const Shape& shape, double max_distance_m = std::numeric_limits<double>::infinity()) const;
 

@@ -28,3 +28,8 @@ cellmap_test(test_collision_robots
     ../robot/robot_fixtures.cpp
   DEPS cellmap::collision cellmap::multimap cellmap::mapping cellmap::profiles cellmap::filtering
     cellmap::robot yaml-cpp)
+
+# Conservative at contact: every robot shape touching a voxel, every pair of them touching.
+cellmap_test(test_collision_contact
+  SOURCES test_contact.cpp robot_workloads.cpp ../robot/robot_fixtures.cpp
+  DEPS cellmap::collision cellmap::robot yaml-cpp)

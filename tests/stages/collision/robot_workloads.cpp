@@ -155,4 +155,41 @@ bool inInnermostArea(const multimap::Multimap& map, const Eigen::Vector3d& min,
   });
 }
 
+namespace {
+
+std::vector<Eigen::Vector3d> motionPoints(const robot::RobotModel& robot,
+                                          const robot::JointVector& q) {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& ws : robot.worldShapes(q)) {
+    const Pose& T = ws.shape.pose;
+    if (const auto* h = std::get_if<ConvexHull>(&ws.shape.geometry)) {
+      for (const auto& v : h->vertices) points.push_back(T * v);
+    } else if (const auto* b = std::get_if<Box>(&ws.shape.geometry)) {
+      for (int i = 0; i < 8; ++i)
+        points.push_back(T *
+                         Eigen::Vector3d(i & 1 ? 0.5 : -0.5, i & 2 ? 0.5 : -0.5, i & 4 ? 0.5 : -0.5)
+                             .cwiseProduct(b->size));
+    } else if (const auto* c = std::get_if<Capsule>(&ws.shape.geometry)) {
+      points.push_back(T * Eigen::Vector3d(0, 0, -c->length / 2));
+      points.push_back(T * Eigen::Vector3d(0, 0, c->length / 2));
+    } else {
+      points.push_back(T.translation());
+    }
+  }
+  return points;
+}
+
+}  // namespace
+
+double motionPerUnit(const robot::RobotModel& robot, const robot::JointVector& q0,
+                     const robot::JointVector& q1, double t) {
+  const double dt = 1e-6;
+  const auto a = motionPoints(robot, q0 + t * (q1 - q0));
+  const auto b = motionPoints(robot, q0 + (t + dt) * (q1 - q0));
+  double most = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i)
+    most = std::max(most, (b[i] - a[i]).norm());
+  return most / dt;
+}
+
 }  // namespace cellmap::collision::test

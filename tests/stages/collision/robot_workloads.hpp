@@ -86,4 +86,76 @@ void boxAroundPaths(const std::vector<ProcessPath>& paths, double margin_m, Eige
 [[nodiscard]] bool inInnermostArea(const multimap::Multimap& map, const Eigen::Vector3d& min,
                                    const Eigen::Vector3d& max);
 
+/// The states at and around a contact boundary between two joint vectors: `verdict` (true:
+/// colliding) bisected along q0 + t (q1 - q0) from a free q0 to a colliding q1 until the bracket
+/// is below 1e-15 in t, then the states whose shapes lie `offsets_m` farther in and out (each
+/// offset the largest motion of any shape point, estimated at the boundary), and both ends of
+/// the final bracket.
+template <typename Verdict>
+std::vector<robot::JointVector> statesAtContact(const robot::RobotModel& robot,
+                                                const robot::JointVector& q0,
+                                                const robot::JointVector& q1, Verdict verdict,
+                                                const std::vector<double>& offsets_m);
+
+/// The largest distance a point of the robot's shapes (hull vertices, box corners, capsule and
+/// sphere centres) moves per unit of t along q0 + t (q1 - q0) at t.
+[[nodiscard]] double motionPerUnit(const robot::RobotModel& robot, const robot::JointVector& q0,
+                                   const robot::JointVector& q1, double t);
+
+template <typename Verdict>
+std::vector<robot::JointVector> statesAtContact(const robot::RobotModel& robot,
+                                                const robot::JointVector& q0,
+                                                const robot::JointVector& q1, Verdict verdict,
+                                                const std::vector<double>& offsets_m) {
+  double lo = 0.0, hi = 1.0;
+  const auto at = [&](double t) -> robot::JointVector { return q0 + t * (q1 - q0); };
+  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    if (mid <= lo || mid >= hi) break;
+    (verdict(at(mid)) ? hi : lo) = mid;
+  }
+  std::vector<robot::JointVector> out{at(lo), at(hi)};
+  const double speed = motionPerUnit(robot, q0, q1, hi);
+  if (!(speed > 0.0)) return out;
+  for (const double d : offsets_m) {
+    out.push_back(at(hi + d / speed));
+    out.push_back(at(lo - d / speed));
+  }
+  return out;
+}
+
+/// What two engines said at contact boundaries.
+struct ContactComparison {
+  std::size_t states = 0;
+  std::size_t reference_only = 0;  ///< the reference says colliding, ours free
+  std::size_t ours_only = 0;       ///< ours says colliding, the reference free
+};
+
+/// The contact boundaries between free[p] and colliding[p] (for the first `pairs`), as each
+/// engine finds them (statesAtContact, 0, 1e-12, 1e-9 and 1e-6 m in and out), every state there
+/// asked of both; `visit(q, ours_verdict)` sees each state.
+template <typename Reference, typename Ours, typename Visit>
+ContactComparison compareAtContact(const robot::RobotModel& robot,
+                                   const std::vector<robot::JointVector>& free,
+                                   const std::vector<robot::JointVector>& colliding,
+                                   std::size_t pairs, Reference reference, Ours ours, Visit visit) {
+  const std::vector<double> offsets{0.0, 1e-12, 1e-9, 1e-6};
+  ContactComparison c;
+  for (std::size_t p = 0; p < pairs && p < free.size() && p < colliding.size(); ++p) {
+    for (const bool by_reference : {true, false}) {
+      const auto at = by_reference
+                          ? statesAtContact(robot, free[p], colliding[p], reference, offsets)
+                          : statesAtContact(robot, free[p], colliding[p], ours, offsets);
+      for (const auto& q : at) {
+        ++c.states;
+        const bool o = ours(q), r = reference(q);
+        c.reference_only += r && !o;
+        c.ours_only += o && !r;
+        visit(q, o);
+      }
+    }
+  }
+  return c;
+}
+
 }  // namespace cellmap::collision::test

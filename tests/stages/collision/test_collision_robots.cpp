@@ -181,18 +181,25 @@ octomap::OcTree* RobotStates::source_ = nullptr;
 
 const std::filesystem::path kPaths = cellmap::test::sourceDir() / "datasets/box_on_pallet/paths";
 
+/// `n` arm states with the TCP around both test cases' paths (grown by 0.25 m).
+test::Sampled statesAroundBothCases(const robot::RobotModel& robot, unsigned seed, std::size_t n) {
+  const ProcessPath cases[] = {readProcessPath(kPaths / "case1_edge_world.yaml"),
+                               readProcessPath(kPaths / "case2_into_box_world.yaml")};
+  Eigen::Vector3d min, max;
+  test::boxAroundPaths({cases[0], cases[1]}, 0.25, min, max);
+  std::mt19937 rng(seed);
+  return test::armStatesAround(robot, rng, min, max, n);
+}
+
 TEST_P(RobotStates, NoMissesAndFclVerdictsOnBoxOnPalletAndItsMultimaps) {
   const cellmap::test::TempDir dir;
   const auto robot = test::cellRobot(GetParam(), dir.path());
   if (!robot) GTEST_SKIP() << "../shared/data/robots/" << GetParam() << " is absent";
   const ProcessPath cases[] = {readProcessPath(kPaths / "case1_edge_world.yaml"),
                                readProcessPath(kPaths / "case2_into_box_world.yaml")};
-  Eigen::Vector3d min, max;
-  test::boxAroundPaths({cases[0], cases[1]}, 0.25, min, max);
-  std::mt19937 rng(cellmap::test::kSeed);
   // The mesh robots' exact hull tests are slow in our engine (see the benchmark): fewer states.
   const std::size_t n = std::string(GetParam()) == "cellmap_arm" ? 2000 : 1000;
-  const test::Sampled arm = test::armStatesAround(*robot, rng, min, max, n);
+  const test::Sampled arm = statesAroundBothCases(*robot, cellmap::test::kSeed, n);
   ASSERT_EQ(arm.q.size(), n);
   const Workload arm_states = test::workload("arm states", *robot, arm.q);
   for (std::size_t c = 0; c < 2; ++c) {
@@ -204,6 +211,59 @@ TEST_P(RobotStates, NoMissesAndFclVerdictsOnBoxOnPalletAndItsMultimaps) {
     checkStates((name + " path sweep").c_str(), *source_, cases[c],
                 test::workload("path sweep", *robot, sweep.q), 1.0);
   }
+}
+
+// Conservative at contact (issue 15): arm states bisected to the contact boundary on the real
+// map, both FCL's boundary and ours, then moved 1e-12, 1e-9 and 1e-6 m in and out: wherever FCL
+// says colliding, ours says colliding; a clearance at or below the contact tolerance comes with a
+// collision.
+TEST_P(RobotStates, AtTheContactBoundaryNeverFreerThanFcl) {
+  const cellmap::test::TempDir dir;
+  const auto robot = test::cellRobot(GetParam(), dir.path());
+  if (!robot) GTEST_SKIP() << "../shared/data/robots/" << GetParam() << " is absent";
+  const test::Sampled arm = statesAroundBothCases(*robot, cellmap::test::kSeed + 15, 200);
+  const OctreeCollider ours(*source_);
+  const FclOctree fcl(*source_);
+  const Workload shapes = test::workload("shapes", *robot, {arm.q.front()});
+  std::vector<PreparedGeometry> prepared;
+  for (const Shape& s : shapes.shapes) prepared.push_back(prepare(s.geometry));
+  std::vector<FclShape> fcl_shapes(shapes.shapes.begin(), shapes.shapes.end());
+  const auto oursCollides = [&](const robot::JointVector& q) {
+    std::vector<PlacedShape> placed;
+    const auto poses = test::statePoses(*robot, q);
+    for (std::size_t k = 0; k < prepared.size(); ++k)
+      placed.push_back(place(prepared[k], poses[k]));
+    return ours.collides(placed).collides;
+  };
+  const auto fclCollides = [&](const robot::JointVector& q) {
+    const auto poses = test::statePoses(*robot, q);
+    for (std::size_t k = 0; k < fcl_shapes.size(); ++k) {
+      fcl_shapes[k].setPose(poses[k]);
+      if (fcl.collides(fcl_shapes[k])) return true;
+    }
+    return false;
+  };
+  std::vector<robot::JointVector> free, hit;
+  for (const auto& q : arm.q) (fclCollides(q) ? hit : free).push_back(q);
+  ASSERT_FALSE(free.empty());
+  ASSERT_FALSE(hit.empty());
+  std::size_t clearance_without_hit = 0;
+  const std::size_t pairs = std::min<std::size_t>(20, std::min(free.size(), hit.size()));
+  const test::ContactComparison c = test::compareAtContact(
+      *robot, free, hit, pairs, fclCollides, oursCollides,
+      [&](const robot::JointVector& q, bool collides) {
+        if (collides) return;
+        for (const Shape& s : test::stateShapes(*robot, q)) {
+          const ClearanceResult r = ours.clearance(s, 1e-6);
+          clearance_without_hit += r.found && r.distance_m <= kContactToleranceM;
+        }
+      });
+  EXPECT_EQ(c.reference_only, 0u) << "states FCL calls colliding and ours free";
+  EXPECT_EQ(clearance_without_hit, 0u) << "shapes within the tolerance of the map, yet free";
+  std::printf(
+      "%s: %zu states at %zu contact boundaries (2 x %zu pairs); FCL only %zu, ours only "
+      "%zu\n",
+      GetParam(), c.states, 2 * pairs, pairs, c.reference_only, c.ours_only);
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, RobotStates,
