@@ -201,7 +201,10 @@ PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
     p.state = checker.check(p.q);
     if (p.state.clearance_m && (!r.min_clearance_m || *p.state.clearance_m < *r.min_clearance_m))
       r.min_clearance_m = p.state.clearance_m;
-    if (p.state.fcl_collides && *p.state.fcl_collides != p.state.collides) ++r.fcl_disagreements;
+    // At contact ours is the more conservative by design (kContactToleranceM); only FCL finding
+    // a collision ours misses is a disagreement.
+    if (p.state.fcl_collides && *p.state.fcl_collides && !p.state.collides) ++r.fcl_disagreements;
+    if (p.state.fcl_collides && !*p.state.fcl_collides && p.state.collides) ++r.fcl_free_ours_not;
     if (p.state.collides) {
       ++r.colliding;
       keep(r.colliding_examples, p, options.max_examples);

@@ -59,8 +59,11 @@ struct PathCheck {
   std::size_t poses = 0, unreachable = 0, colliding = 0, self_colliding = 0, jumps = 0;
   std::optional<double> min_clearance_m;  ///< over the reachable poses (see StateCheck)
   double max_joint_jump_rad = 0.0;
-  /// Poses where FCL (fcl_cross_check) disagreed with our collider; 0 without it.
+  /// Poses where FCL (fcl_cross_check) found a collision our collider did not; 0 without it.
   std::size_t fcl_disagreements = 0;
+  /// Poses our collider calls colliding and FCL free: at contact (within kContactToleranceM, or
+  /// where FCL's narrow phase misses a shallow penetration), by design.
+  std::size_t fcl_free_ours_not = 0;
   /// The first max_examples poses of each class.
   std::vector<PosePoint> unreachable_examples, colliding_examples, self_colliding_examples,
       jump_examples;

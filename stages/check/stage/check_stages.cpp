@@ -65,6 +65,7 @@ nlohmann::json toJson(const check::PathCheck& c) {
   j["max_joint_jump_deg"] = c.max_joint_jump_rad * kDeg;
   j["min_clearance_m"] = c.min_clearance_m ? nlohmann::json(*c.min_clearance_m) : nullptr;
   if (c.fcl_disagreements > 0) j["fcl_disagreements"] = c.fcl_disagreements;
+  if (c.fcl_free_ours_not > 0) j["fcl_free_at_contact"] = c.fcl_free_ours_not;
   j["seconds"] = c.seconds;
   const auto list = [](const std::vector<check::PosePoint>& points) {
     nlohmann::json a = nlohmann::json::array();
@@ -127,7 +128,9 @@ class CheckPathStage final : public Stage {
       v.length("max_clearance", state.max_clearance_m,
                "obstacles farther than this do not count for the clearance", Range::positive());
       v.flag("fcl", state.fcl_cross_check,
-             "also ask FCL for every pose (slow); a disagreement is an error");
+             "also ask FCL for every pose (slow); a collision FCL finds and the octree collider "
+             "does not is an error (the other way round, at contact, is by design: "
+             "fcl_free_at_contact counts them)");
       v.integer("examples", examples, "offending poses listed per class", Range::atLeast(0));
       v.integer("max_poses", max_poses,
                 "the most tool poses the path may make at `step`; a longer path or a smaller "
@@ -204,7 +207,7 @@ class CheckPathStage final : public Stage {
     j["map"] = config_.map;
     j["step_m"] = options.step_m;
     if (result.fcl_disagreements > 0)
-      throw Error("FCL and the octree collider disagree at " +
+      throw Error("FCL finds a collision the octree collider does not at " +
                   std::to_string(result.fcl_disagreements) + " tool poses");
     writeTextAtomically(ctx.output(config_.file), j.dump(2) + "\n");
     nlohmann::json stats = j;
