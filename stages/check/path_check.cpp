@@ -174,6 +174,7 @@ PathCheck checkPath(const StateChecker& checker, const ProcessPath& path,
                           std::to_string(previous.size()),
                       Location{{}, std::nullopt, "home"});
   PathCheck r;
+  r.query = checker.options().query;
   const auto poses = samplePath(path, options);
   const auto solved = solveAlong(robot, poses, previous);
   bool have_previous = false;

@@ -56,6 +56,7 @@ struct PosePoint {
 };
 
 struct PathCheck {
+  Query query;  ///< what each pose's state check computed (the other counts stay 0)
   std::size_t poses = 0, unreachable = 0, colliding = 0, self_colliding = 0, jumps = 0;
   std::optional<double> min_clearance_m;  ///< over the reachable poses (see StateCheck)
   double max_joint_jump_rad = 0.0;

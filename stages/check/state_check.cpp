@@ -10,14 +10,61 @@
 
 namespace cellmap::check {
 
+Query Query::parse(const std::string& text, const Location& where) {
+  if (text.find_first_not_of(" \t") == std::string::npos)
+    throw ConfigError("expected " + std::string(kWords) + ", got an empty value", where);
+  Query q{false, false, false};
+  for (std::size_t begin = 0; begin <= text.size();) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string item = text.substr(begin, end - begin);
+    const auto first = item.find_first_not_of(" \t");
+    const std::string word = first == std::string::npos
+                                 ? ""
+                                 : item.substr(first, item.find_last_not_of(" \t") - first + 1);
+    if (word == "all") {
+      q = Query{};
+    } else if (word == "collision") {
+      q.collision = true;
+    } else if (word == "self") {
+      q.self = true;
+    } else if (word == "clearance") {
+      q.clearance = true;
+    } else {
+      throw ConfigError("expected " + std::string(kWords) +
+                            " (or a comma-separated list of them), got '" + text + "'",
+                        where);
+    }
+    begin = end + 1;
+  }
+  return q;
+}
+
+std::vector<std::string> Query::names() const {
+  std::vector<std::string> out;
+  if (collision) out.emplace_back("collision");
+  if (self) out.emplace_back("self");
+  if (clearance) out.emplace_back("clearance");
+  return out;
+}
+
+std::vector<std::string> Query::skipped() const {
+  return Query{!collision, !self, !clearance}.names();
+}
+
 struct StateChecker::Fcl {
   explicit Fcl(const octomap::OcTree& map) : tree(map) {}
   collision::FclOctree tree;
 };
 
+std::string Query::skippedText() const {
+  std::string out;
+  for (const auto& name : skipped()) out += (out.empty() ? "" : ", ") + name;
+  return out;
+}
+
 StateChecker::StateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
                            StateCheckOptions options)
-    : robot_(robot), options_(options), collider_(map), self_(robot) {
+    : robot_(robot), options_(options), prepared_(robot), collider_(map), self_(robot) {
   if (options_.fcl_cross_check) fcl_ = std::make_unique<Fcl>(map);
 }
 
@@ -28,37 +75,39 @@ StateCheck StateChecker::check(const robot::JointVector& q) const {
     throw Error("expected " + std::to_string(robot_.dof()) + " joint values for " + robot_.name() +
                 ", got " + std::to_string(q.size()));
   StateCheck r;
+  r.query = options_.query;
   r.within_limits = robot_.withinLimits(q, 1e-9);
-  // The tool first: it works closest to the part, so it is the likeliest to hit (early exit).
-  std::vector<robot::WorldShape> placed = robot_.worldShapes(q);
-  std::stable_partition(placed.begin(), placed.end(),
-                        [](const robot::WorldShape& s) { return s.link == robot::kToolLink; });
-  std::vector<collision::Shape> shapes;
-  shapes.reserve(placed.size());
-  for (const auto& s : placed) shapes.push_back(s.shape);
-  const collision::CollisionResult hit = collider_.collides(shapes);
-  r.collides = hit.collides;
-  if (hit.collides) {
-    r.link = placed[static_cast<std::size_t>(hit.shape_index)].link;
-    r.voxel = hit.voxel;
+  std::vector<collision::PlacedShape> placed;
+  if (options_.query.collision || options_.query.clearance) prepared_.place(q, placed);
+  const auto& parts = prepared_.parts();
+  if (options_.query.collision) {
+    const collision::CollisionResult hit = collider_.collides(placed);
+    r.collides = hit.collides;
+    if (hit.collides) {
+      r.link = prepared_.linkName(static_cast<std::size_t>(hit.shape_index));
+      r.voxel = hit.voxel;
+    }
+    if (fcl_) {
+      // The reference, asked as FCL's users do: the geometry made per query (slow, opt-in).
+      const std::vector<Pose> T_world_shape = prepared_.poses(q);
+      bool any = false;
+      for (std::size_t k = 0; k < parts.size() && !any; ++k)
+        any = fcl_->tree.collides(collision::Shape{parts[k].shape.geometry, T_world_shape[k]});
+      r.fcl_collides = any;
+    }
   }
-  if (fcl_) {
-    bool any = false;
-    for (const auto& s : shapes) any = any || fcl_->tree.collides(s);
-    r.fcl_collides = any;
-  }
-  if (options_.self_collision) {
+  if (options_.query.self) {
     const robot::SelfCollision self = self_.check(q, true);
     if (self.collides()) r.self_collision = self.colliding.front();
   }
-  if (options_.clearance) {
-    for (const auto& s : placed) {
+  if (options_.query.clearance) {
+    for (std::size_t k = 0; k < placed.size(); ++k) {
       ++r.clearance_shapes;
       const double limit = r.clearance_m ? *r.clearance_m : options_.max_clearance_m;
-      const collision::ClearanceResult c = collider_.clearance(s.shape, limit);
+      const collision::ClearanceResult c = collider_.clearance(placed[k], limit);
       if (c.found && (!r.clearance_m || c.distance_m < *r.clearance_m)) {
         r.clearance_m = c.distance_m;
-        r.clearance_link = s.link;
+        r.clearance_link = prepared_.linkName(k);
       }
     }
   }
@@ -109,11 +158,10 @@ robot::JointVector parseJointText(const std::string& text, std::size_t dof,
   return q;
 }
 
-std::vector<std::pair<std::string, robot::JointVector>> readStatesFile(
-    const std::string& file, std::size_t dof, const std::string& robot_name,
-    std::size_t max_states) {
+std::vector<WrittenState> readStatesFile(const std::string& file, std::size_t dof,
+                                         const std::string& robot_name, std::size_t max_states) {
   const std::string text = io::readFileBytes(file, "states file", std::uintmax_t{64} << 20);
-  std::vector<std::pair<std::string, robot::JointVector>> states;
+  std::vector<WrittenState> states;
   std::istringstream in(text);
   std::string line;
   for (int n = 1; std::getline(in, line); ++n) {
@@ -127,8 +175,8 @@ std::vector<std::pair<std::string, robot::JointVector>> readStatesFile(
       throw InputError("holds more than " + std::to_string(max_states) +
                            " states (--max-poses); split the file or raise --max-poses",
                        Location{file, n, {}});
-    states.emplace_back("line " + std::to_string(n),
-                        parseJointText(line, dof, robot_name, Location{file, n, {}}));
+    states.push_back({"line " + std::to_string(n), splitJointValues(line),
+                      parseJointText(line, dof, robot_name, Location{file, n, {}})});
   }
   if (states.empty())
     throw InputError("no joint vector in the file", Location{file, std::nullopt, {}});

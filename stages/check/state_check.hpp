@@ -16,15 +16,36 @@
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "stages/check/prepared_robot.hpp"
 #include "stages/collision/octree_collider.hpp"
 #include "stages/robot/robot_model.hpp"
 #include "stages/robot/self_collision.hpp"
 
 namespace cellmap::check {
 
+/// What a state check computes (`cellmap check --query`, plan.check_path's `query`). Each costs
+/// on its own: the map collision stops at the first obstacle; the self-collision tests the
+/// robot's link pairs (FCL); the clearance is a nearest-obstacle search per shape, the dearest.
+struct Query {
+  bool collision = true;  ///< the robot's and the tool's shapes against the map
+  bool self = true;       ///< the robot against itself
+  bool clearance = true;  ///< the distance from the robot's shapes to the map
+
+  /// "all", or a comma-separated list of collision, self, clearance ("collision,self"). Throws
+  /// ConfigError at `where` for anything else.
+  [[nodiscard]] static Query parse(const std::string& text, const Location& where);
+  /// The names asked for, in that order ("collision", "self", "clearance").
+  [[nodiscard]] std::vector<std::string> names() const;
+  /// The names not asked for.
+  [[nodiscard]] std::vector<std::string> skipped() const;
+  /// The same for a message: "self, clearance" (empty when all is asked).
+  [[nodiscard]] std::string skippedText() const;
+  /// The words parse() takes, for messages and help: "all, collision, self, clearance".
+  static constexpr const char* kWords = "all, collision, self, clearance";
+};
+
 struct StateCheckOptions {
-  bool self_collision = true;  ///< check the robot's link pairs
-  bool clearance = true;       ///< compute the clearance of the robot's shapes
+  Query query;  ///< what check() computes
   /// Obstacles farther than this do not count for the clearance (it is then "> max").
   double max_clearance_m = 0.25;
   bool fcl_cross_check = false;  ///< also ask FCL; its verdict is reported beside ours
@@ -32,6 +53,7 @@ struct StateCheckOptions {
 
 /// The verdict for one joint vector.
 struct StateCheck {
+  Query query;  ///< what was computed: a field of a part not asked for stays empty
   bool within_limits = true;
   bool collides = false;   ///< a robot or tool shape touches an occupied voxel of the map
   std::string link;        ///< when collides: the link (or "tool") whose shape hit first
@@ -44,11 +66,13 @@ struct StateCheck {
   std::string clearance_link;        ///< the link of the shape nearest the map
   std::size_t clearance_shapes = 0;  ///< how many shapes the clearance covered
   std::optional<bool> fcl_collides;  ///< FCL's verdict, with fcl_cross_check
+  /// Within the limits, and free of what was asked (query): a part not asked for is no proof.
   [[nodiscard]] bool free() const { return within_limits && !collides && !self_collision; }
 };
 
-/// Built once per robot and map (the FCL tree and the robot's self-collision geometry are made
-/// here); check() is const. The robot and the tree must outlive the checker.
+/// Built once per robot and map (the robot's shapes prepared for our collider, its
+/// self-collision geometry, the FCL tree); check() is const and only places them at the joint
+/// vector. The robot and the tree must outlive the checker.
 class StateChecker {
  public:
   StateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
@@ -61,11 +85,13 @@ class StateChecker {
   [[nodiscard]] StateCheck check(const robot::JointVector& q) const;
 
   [[nodiscard]] const robot::RobotModel& robot() const { return robot_; }
+  [[nodiscard]] const StateCheckOptions& options() const { return options_; }
 
  private:
   struct Fcl;
   const robot::RobotModel& robot_;
   StateCheckOptions options_;
+  PreparedRobot prepared_;
   collision::OctreeCollider collider_;
   robot::SelfCollisionChecker self_;
   std::unique_ptr<Fcl> fcl_;
@@ -93,11 +119,18 @@ namespace cellmap::check {
                                                 const std::string& robot_name,
                                                 const Location& where);
 
+/// One state as the user gave it.
+struct WrittenState {
+  std::string label;                 ///< "line N" (a states file), "state" (--joints)
+  std::vector<std::string> written;  ///< the values as written (splitJointValues)
+  robot::JointVector q;
+};
+
 /// A states file: one joint vector per line (parseJointText), `#` comments, blank lines skipped;
 /// each state labelled "line N". Read whole (at most 64 MB) and refused, naming file:line, for a
 /// control character, a bad vector, more than `max_states` states or none.
-[[nodiscard]] std::vector<std::pair<std::string, robot::JointVector>> readStatesFile(
-    const std::string& file, std::size_t dof, const std::string& robot_name,
-    std::size_t max_states);
+[[nodiscard]] std::vector<WrittenState> readStatesFile(const std::string& file, std::size_t dof,
+                                                       const std::string& robot_name,
+                                                       std::size_t max_states);
 
 }  // namespace cellmap::check

@@ -590,4 +590,19 @@ void OctreeCollider::nearest(ClearanceResult& r, const PlacedShape& s,
   }
 }
 
+ClearanceResult OctreeCollider::clearance(const PlacedShape& shape, double max_distance_m) const {
+  ClearanceResult r;
+  r.distance_m = max_distance_m;
+  const octomap::OcTreeNode* root = tree_.getRoot();
+  if (root == nullptr) return r;
+  const Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
+  const Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
+  ++r.boxes_tested;
+  const double lb = cubeDistance(shape, min, max, !tree_.nodeHasChildren(root));
+  if (lb <= max_distance_m && root->getLogOdds() >= occupied_log_odds_)
+    nearest(r, shape, root, min, max, 0, lb);
+  if (!r.found) r.distance_m = std::numeric_limits<double>::infinity();
+  return r;
+}
+
 }  // namespace cellmap::collision

@@ -157,6 +157,11 @@ class OctreeCollider {
   [[nodiscard]] ClearanceResult clearance(
       const Shape& shape, double max_distance_m = std::numeric_limits<double>::infinity()) const;
 
+  /// The same for a shape placed already (prepare() once per robot, place() per state).
+  [[nodiscard]] ClearanceResult clearance(
+      const PlacedShape& shape,
+      double max_distance_m = std::numeric_limits<double>::infinity()) const;
+
   [[nodiscard]] const octomap::OcTree& tree() const { return tree_; }
 
  private:

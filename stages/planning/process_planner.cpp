@@ -13,12 +13,6 @@
 
 namespace cellmap::planning {
 
-struct RobotStateChecker::Part {
-  int link = 0;
-  collision::PreparedGeometry geometry;
-  Pose T_link_shape = Pose::Identity();
-};
-
 struct RobotStateChecker::Fcl {
   explicit Fcl(const octomap::OcTree& map) : octree(map) {}
   collision::FclOctree octree;
@@ -27,52 +21,40 @@ struct RobotStateChecker::Fcl {
 
 RobotStateChecker::RobotStateChecker(const robot::RobotModel& robot, const octomap::OcTree& map,
                                      MapEngine engine)
-    : robot_(robot), collider_(map), self_(robot) {
-  if (engine == MapEngine::Fcl) fcl_ = std::make_unique<Fcl>(map);
-  const auto& links = robot.links();
-  for (int l = static_cast<int>(links.size()) - 1; l >= 0; --l)
-    for (const auto& s : links[static_cast<std::size_t>(l)].shapes) {
-      parts_.push_back({l, collision::prepare(s.geometry), s.pose});
-      if (fcl_) fcl_->shapes.emplace_back(s);
-    }
-  placed_.reserve(parts_.size());
+    : robot_(robot), prepared_(robot), collider_(map), self_(robot) {
+  if (engine == MapEngine::Fcl) {
+    fcl_ = std::make_unique<Fcl>(map);
+    for (const auto& part : prepared_.parts()) fcl_->shapes.emplace_back(part.shape);
+  }
+  placed_.reserve(prepared_.parts().size());
 }
 
 RobotStateChecker::~RobotStateChecker() = default;
 
 bool RobotStateChecker::freeOfMap(const Joints& q) const {
   ++checks_;
-  const std::vector<Pose> T_world_link = robot_.linkPoses(q);
   if (fcl_) {
-    for (std::size_t k = 0; k < parts_.size(); ++k) {
-      fcl_->shapes[k].setPose(T_world_link[static_cast<std::size_t>(parts_[k].link)] *
-                              parts_[k].T_link_shape);
+    const std::vector<Pose> T_world_shape = prepared_.poses(q);
+    for (std::size_t k = 0; k < T_world_shape.size(); ++k) {
+      fcl_->shapes[k].setPose(T_world_shape[k]);
       if (fcl_->octree.collides(fcl_->shapes[k])) return false;
     }
     return true;
   }
-  placed_.clear();
-  for (const Part& p : parts_)
-    placed_.push_back(collision::place(
-        p.geometry, T_world_link[static_cast<std::size_t>(p.link)] * p.T_link_shape));
+  prepared_.place(q, placed_);
   return !collider_.collides(placed_).collides;
 }
 
 std::string RobotStateChecker::explain(const Joints& q) const {
-  const std::vector<Pose> T_world_link = robot_.linkPoses(q);
   std::vector<collision::PlacedShape> placed;
-  for (const Part& p : parts_)
-    placed.push_back(collision::place(
-        p.geometry, T_world_link[static_cast<std::size_t>(p.link)] * p.T_link_shape));
+  prepared_.place(q, placed);
   const collision::CollisionResult r = collider_.collides(placed);
   if (!r.collides) return "free";
   const Eigen::Vector3d& c = r.voxel.center;
   char text[160];
-  std::snprintf(
-      text, sizeof text, "%s touches the %.1f mm voxel at (%.4f, %.4f, %.4f)",
-      robot_.links()[static_cast<std::size_t>(parts_[static_cast<std::size_t>(r.shape_index)].link)]
-          .name.c_str(),
-      r.voxel.size_m * 1e3, c.x(), c.y(), c.z());
+  std::snprintf(text, sizeof text, "%s touches the %.1f mm voxel at (%.4f, %.4f, %.4f)",
+                prepared_.linkName(static_cast<std::size_t>(r.shape_index)).c_str(),
+                r.voxel.size_m * 1e3, c.x(), c.y(), c.z());
   return text;
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "pipeline/core/process_path.hpp"
+#include "stages/check/prepared_robot.hpp"
 #include "stages/collision/octree_collider.hpp"
 #include "stages/planning/joint_planner.hpp"
 #include "stages/robot/robot_model.hpp"
@@ -50,11 +51,10 @@ class RobotStateChecker {
   }
 
  private:
-  struct Part;
   const robot::RobotModel& robot_;
+  check::PreparedRobot prepared_;  ///< every shape, tool first
   collision::OctreeCollider collider_;
   robot::SelfCollisionChecker self_;
-  std::vector<Part> parts_;  ///< every shape, tool first
   mutable std::vector<collision::PlacedShape> placed_;
   struct Fcl;  ///< with MapEngine::Fcl: the map and every shape as FCL objects
   std::unique_ptr<Fcl> fcl_;

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -25,7 +26,7 @@ namespace fs = std::filesystem;
 
 struct CheckCommand::Args {
   std::string map, robot, joints, states, path, step = "1 mm", home, heading = "0", tilt = "0",
-                                                max_jump = "30", tool_orientation;
+                                                max_jump = "30", tool_orientation, query = "all";
   std::size_t max_poses = check::PathCheckOptions::kDefaultMaxPoses;
   bool json = false, fcl = false;
 };
@@ -49,11 +50,13 @@ void printState(const std::string& label, const check::StateCheck& s) {
   if (s.self_collision)
     std::printf(", self-collision %s - %s", s.self_collision->first.c_str(),
                 s.self_collision->second.c_str());
-  if (s.clearance_m)
+  if (s.query.clearance && s.clearance_m)
     std::printf("; clearance %.1f mm (%s)", *s.clearance_m * 1e3, s.clearance_link.c_str());
-  else
+  else if (s.query.clearance)
     std::printf("; clearance beyond the limit (%zu shapes)", s.clearance_shapes);
   if (s.fcl_collides) std::printf("; FCL: %s", *s.fcl_collides ? "collides" : "free");
+  if (!s.query.skippedText().empty())
+    std::printf("; not computed: %s", s.query.skippedText().c_str());
   std::printf("\n");
 }
 
@@ -75,6 +78,17 @@ void printPoses(const char* what, const std::vector<check::PosePoint>& poses) {
   }
 }
 
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+/// On stderr (stdout holds the result): the map's read and the check's own time, per state after
+/// loading, so a user (and tools/bench/check) sees what the check costs apart from the loading.
+void logTiming(double read_s, std::size_t n, const char* what, double check_s) {
+  spdlog::info("check: map read in {:.2f} s; {} {} checked in {:.3f} s ({:.4f} ms each)", read_s, n,
+               what, check_s, n > 0 ? check_s * 1e3 / static_cast<double>(n) : 0.0);
+}
+
 }  // namespace
 
 robot::JointVector joints(const std::string& text, const robot::RobotModel& robot,
@@ -90,10 +104,14 @@ CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
       "voxel), self-collision, clearance, reachability. Exit 0: all free (and reachable); 1: "
       "something collides, is unreachable or flips configuration; 2: bad input");
   sub_->add_option("MAP", a.map, "the map (.bt or .ot: an OctoMap or a Multimap)")->required();
-  sub_->add_option("--robot", a.robot, "the ROBOT.yaml (datasets/robots/README.md)")->required();
+  sub_->add_option("--robot", a.robot,
+                   "the ROBOT.yaml (datasets/robots/README.md); without a tool in it the TCP is "
+                   "the tip link (the flange)")
+      ->required();
   auto* j = sub_->add_option("--joints", a.joints,
                              "one state: the joint values, comma-separated, in DEGREES (or each "
-                             "with a unit: 1.2 rad)");
+                             "with a unit: 1.2 rad); a negative first value needs the '=': "
+                             "--joints=-41,30,-20,0,45,0");
   auto* s = sub_->add_option(
       "--states", a.states,
       "a file of states: one joint vector per line (degrees, comma- or space-separated; # "
@@ -124,7 +142,17 @@ CheckCommand::CheckCommand(CLI::App& app) : args_(std::make_unique<Args>()) {
                    "with --path: the most tool poses the path may make at --step; with --states: "
                    "the most states the file may hold (refused before the map is read)")
       ->capture_default_str();
-  sub_->add_flag("--fcl", a.fcl, "also ask FCL (the reference engine) and show its verdict");
+  sub_->add_option("--query", a.query,
+                   "what each state's check computes: all, or a comma-separated list of "
+                   "collision (the robot against the map, stopping at the first obstacle: the "
+                   "cheapest), self (the robot's link pairs against each other, FCL) and "
+                   "clearance (the distance from every shape to the map: a nearest-obstacle "
+                   "search per shape, the dearest); what is not asked for is reported as not "
+                   "computed")
+      ->capture_default_str();
+  sub_->add_flag("--fcl", a.fcl,
+                 "with the collision query: also ask FCL (the reference engine, slow: its "
+                 "geometry is made per state) and show its verdict beside ours");
   sub_->add_flag("--json", a.json, "the result as JSON");
 }
 
@@ -148,12 +176,19 @@ int CheckCommand::run() const {
                             Location{option, std::nullopt, {}});
     if (a.max_poses < 1)
       throw ConfigError("must be at least 1", Location{"--max-poses", std::nullopt, {}});
+    check::StateCheckOptions options;
+    options.query = check::Query::parse(a.query, Location{"--query", std::nullopt, {}});
+    options.fcl_cross_check = a.fcl;
+    if (a.fcl && !options.query.collision)
+      throw ConfigError("asks FCL for the map collision, which --query " + a.query +
+                            " leaves out: add collision to --query",
+                        Location{"--fcl", std::nullopt, {}});
     // Every input but the map is read and checked first: loading a map takes seconds, and bad
     // input must fail at once.
     const robot::RobotModel robot = robot::loadRobot(a.robot);
     check::PathCheckOptions po;
     std::optional<ProcessPath> path;
-    std::vector<std::pair<std::string, robot::JointVector>> states;
+    std::vector<check::WrittenState> states;
     if (!a.path.empty()) {
       const double step = length({a.step}, "--step", "--step 1 mm");
       if (!(step > 0.0))
@@ -191,40 +226,46 @@ int CheckCommand::run() const {
         throw ConfigError(e.message(), Location{a.path, std::nullopt, e.where().key});
       }
     } else if (!a.joints.empty()) {
-      states.emplace_back("state", joints(a.joints, robot, Location{"--joints", std::nullopt, {}}));
+      states.push_back({"state", check::splitJointValues(a.joints),
+                        joints(a.joints, robot, Location{"--joints", std::nullopt, {}})});
     } else {
       states = check::readStatesFile(a.states, robot.dof(), robot.name(), a.max_poses);
     }
 
+    // The map is read once per command, whatever the number of states or poses.
+    const auto read_start = std::chrono::steady_clock::now();
     const auto tree = readMapShowingProgress(a.map, "check: reading the map");
-    check::StateCheckOptions options;
-    options.fcl_cross_check = a.fcl;
     const check::StateChecker checker(robot, *tree, options);
+    const double read_s = secondsSince(read_start);
 
     if (path) {
       ProgressLine line("check --path", spdlog::should_log(spdlog::level::info));
       line.start();
       const check::PathCheck result = check::checkPath(checker, *path, po, line.callback());
       line.finish();
+      logTiming(read_s, result.poses, "poses", result.seconds);
       if (a.json) {
         nlohmann::json out = toJson(result);
+        out["map_read_s"] = read_s;
         out["map"] = a.map;
         out["robot"] = a.robot;
         out["path"] = a.path;
         out["step_m"] = po.step_m;
         std::cout << out.dump(2) << "\n";
       } else {
-        std::printf(
-            "%s: %zu tool poses every %.2f mm: %zu unreachable, %zu colliding, %zu "
-            "self-colliding, %zu joint jumps (max %.1f deg); ",
-            a.path.c_str(), result.poses, po.step_m * 1e3, result.unreachable, result.colliding,
-            result.self_colliding, result.jumps, result.max_joint_jump_rad * 180.0 / M_PI);
-        if (result.min_clearance_m)
-          std::printf("min clearance %.1f mm; %.2f s\n", *result.min_clearance_m * 1e3,
-                      result.seconds);
-        else
-          std::printf("min clearance beyond %.0f mm; %.2f s\n", options.max_clearance_m * 1e3,
-                      result.seconds);
+        const check::Query& q = result.query;
+        std::printf("%s: %zu tool poses every %.2f mm: %zu unreachable, ", a.path.c_str(),
+                    result.poses, po.step_m * 1e3, result.unreachable);
+        if (q.collision) std::printf("%zu colliding, ", result.colliding);
+        if (q.self) std::printf("%zu self-colliding, ", result.self_colliding);
+        std::printf("%zu joint jumps (max %.1f deg); ", result.jumps,
+                    result.max_joint_jump_rad * 180.0 / M_PI);
+        if (q.clearance && result.min_clearance_m)
+          std::printf("min clearance %.1f mm; ", *result.min_clearance_m * 1e3);
+        else if (q.clearance)
+          std::printf("min clearance beyond %.0f mm; ", options.max_clearance_m * 1e3);
+        if (!q.skippedText().empty()) std::printf("not computed: %s; ", q.skippedText().c_str());
+        std::printf("%.2f s\n", result.seconds);
         printPoses("unreachable", result.unreachable_examples);
         printPoses("colliding", result.colliding_examples);
         printPoses("self-colliding", result.self_colliding_examples);
@@ -241,22 +282,28 @@ int CheckCommand::run() const {
       line.start();
       const ProgressCallback progress = line.callback();
       ProgressTicker ticker(progress, states.size(), "states", 8);
+      const auto check_start = std::chrono::steady_clock::now();
       for (const auto& state : states) {
-        results.push_back(checker.check(state.second));
+        results.push_back(checker.check(state.q));
         ticker.tick();
       }
+      const double check_s = secondsSince(check_start);
+      line.finish();
+      logTiming(read_s, states.size(), "states", check_s);
     }
     for (std::size_t i = 0; i < states.size(); ++i) {
-      const auto& [label, q] = states[i];
+      const check::WrittenState& state = states[i];
       const check::StateCheck& r = results[i];
       all_free = all_free && r.free();
       if (a.json) {
         nlohmann::json j = toJson(r);
-        j["state"] = label;
-        for (Eigen::Index i = 0; i < q.size(); ++i) j["joints_deg"].push_back(q[i] * 180.0 / M_PI);
+        j["state"] = state.label;
+        j["joints"] = state.written;
+        for (Eigen::Index k = 0; k < state.q.size(); ++k)
+          j["joints_deg"].push_back(state.q[k] * 180.0 / M_PI);
         out.push_back(j);
       } else {
-        printState(label, r);
+        printState(state.label, r);
       }
     }
     if (a.json) std::cout << out.dump(2) << "\n";

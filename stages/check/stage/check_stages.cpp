@@ -19,22 +19,38 @@ nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 }  // namespace
 
+namespace {
+
+/// What was asked, and what was not (the keys of a part not asked for are left out).
+void putQuery(nlohmann::json& j, const check::Query& query) {
+  j["query"] = query.names();
+  if (!query.skipped().empty()) j["not_computed"] = query.skipped();
+}
+
+}  // namespace
+
 nlohmann::json toJson(const check::StateCheck& s) {
   nlohmann::json j;
   j["free"] = s.free();
   j["within_limits"] = s.within_limits;
-  j["collides"] = s.collides;
-  if (s.collides) {
-    j["link"] = s.link;
-    j["voxel"] = {
-        {"center_m", vec(s.voxel.center)}, {"size_m", s.voxel.size_m}, {"depth", s.voxel.depth}};
+  putQuery(j, s.query);
+  if (s.query.collision) {
+    j["collides"] = s.collides;
+    if (s.collides) {
+      j["link"] = s.link;
+      j["voxel"] = {
+          {"center_m", vec(s.voxel.center)}, {"size_m", s.voxel.size_m}, {"depth", s.voxel.depth}};
+    }
   }
-  j["self_collision"] = s.self_collision
-                            ? nlohmann::json{s.self_collision->first, s.self_collision->second}
-                            : nlohmann::json(nullptr);
-  j["clearance_m"] = s.clearance_m ? nlohmann::json(*s.clearance_m) : nlohmann::json(nullptr);
-  if (s.clearance_m) j["clearance_link"] = s.clearance_link;
-  j["clearance_shapes"] = s.clearance_shapes;
+  if (s.query.self)
+    j["self_collision"] = s.self_collision
+                              ? nlohmann::json{s.self_collision->first, s.self_collision->second}
+                              : nlohmann::json(nullptr);
+  if (s.query.clearance) {
+    j["clearance_m"] = s.clearance_m ? nlohmann::json(*s.clearance_m) : nlohmann::json(nullptr);
+    if (s.clearance_m) j["clearance_link"] = s.clearance_link;
+    j["clearance_shapes"] = s.clearance_shapes;
+  }
   if (s.fcl_collides) j["fcl_collides"] = *s.fcl_collides;
   return j;
 }
@@ -59,11 +75,13 @@ nlohmann::json toJson(const check::PathCheck& c) {
   j["ok"] = c.ok();
   j["poses"] = c.poses;
   j["unreachable"] = c.unreachable;
-  j["colliding"] = c.colliding;
-  j["self_colliding"] = c.self_colliding;
+  putQuery(j, c.query);
+  if (c.query.collision) j["colliding"] = c.colliding;
+  if (c.query.self) j["self_colliding"] = c.self_colliding;
   j["joint_jumps"] = c.jumps;
   j["max_joint_jump_deg"] = c.max_joint_jump_rad * kDeg;
-  j["min_clearance_m"] = c.min_clearance_m ? nlohmann::json(*c.min_clearance_m) : nullptr;
+  if (c.query.clearance)
+    j["min_clearance_m"] = c.min_clearance_m ? nlohmann::json(*c.min_clearance_m) : nullptr;
   if (c.fcl_disagreements > 0) j["fcl_disagreements"] = c.fcl_disagreements;
   j["seconds"] = c.seconds;
   const auto list = [](const std::vector<check::PosePoint>& points) {
@@ -72,8 +90,8 @@ nlohmann::json toJson(const check::PathCheck& c) {
     return a;
   };
   j["first_unreachable"] = list(c.unreachable_examples);
-  j["first_colliding"] = list(c.colliding_examples);
-  j["first_self_colliding"] = list(c.self_colliding_examples);
+  if (c.query.collision) j["first_colliding"] = list(c.colliding_examples);
+  if (c.query.self) j["first_self_colliding"] = list(c.self_colliding_examples);
   j["first_joint_jumps"] = list(c.jump_examples);
   return j;
 }
@@ -89,6 +107,7 @@ class CheckPathStage final : public Stage {
     std::string multimap = "multimap";
     check::PathCheckOptions options;
     check::StateCheckOptions state;
+    std::string query = "all";
     std::vector<std::string> home;
     std::vector<std::string> tool_orientation;
     int examples = 5;
@@ -120,10 +139,12 @@ class CheckPathStage final : public Stage {
               "a larger change of a joint between neighbouring poses is a jump (a configuration "
               "flip)",
               Range::positive());
-      v.flag("self_collision", state.self_collision, "check the robot against itself");
-      v.flag("clearance", state.clearance,
-             "the distance of the sphere and capsule shapes (on cellmap_arm: the torch, the wrist) "
-             "to the map");
+      v.text("query", query,
+             "what each pose's state check computes: all, or a comma-separated list of collision "
+             "(the robot against the map, stops at the first obstacle: the cheapest), self (the "
+             "robot against itself) and clearance (the distance from every shape to the map: a "
+             "nearest-obstacle search per shape, the dearest); what is not asked for is left out "
+             "of path_check.json, not reported as free");
       v.length("max_clearance", state.max_clearance_m,
                "obstacles farther than this do not count for the clearance", Range::positive());
       v.flag("fcl", state.fcl_cross_check,
@@ -142,6 +163,11 @@ class CheckPathStage final : public Stage {
     }
     void check(ConfigCheck& c) const {
       c.require(!robot.empty(), "robot", "must name a ROBOT.yaml");
+      try {
+        (void)check::Query::parse(query, {});
+      } catch (const ConfigError& e) {
+        c.require(false, "query", e.message());
+      }
       c.require(!file.empty() && file.find('/') == std::string::npos, "file",
                 "must be a plain file name");
       for (const auto& h : home)
@@ -196,7 +222,9 @@ class CheckPathStage final : public Stage {
     if (!config_.tool_orientation.empty())
       options.tool_orientation = check::parseToolOrientation(
           config_.tool_orientation, Location{{}, std::nullopt, "tool_orientation"}, "");
-    const check::StateChecker checker(robot, map, config_.state);
+    check::StateCheckOptions state = config_.state;
+    state.query = check::Query::parse(config_.query, Location{{}, std::nullopt, "query"});
+    const check::StateChecker checker(robot, map, state);
     const check::PathCheck result =
         check::checkPath(checker, path, options, ctx.progressCallback());
     nlohmann::json j = toJson(result);
@@ -219,9 +247,13 @@ class CheckPathStage final : public Stage {
       const std::string message =
           "the path is not feasible for " + robot.name() + " on " + map_name + ": of " +
           std::to_string(result.poses) + " tool poses, " + std::to_string(result.unreachable) +
-          " unreachable, " + std::to_string(result.colliding) + " colliding with the map, " +
-          std::to_string(result.self_colliding) + " self-colliding, " +
-          std::to_string(result.jumps) + " joint jumps (" + config_.file + ")";
+          " unreachable, " +
+          (result.query.collision ? std::to_string(result.colliding) + " colliding with the map"
+                                  : std::string("the map collision not checked")) +
+          ", " +
+          (result.query.self ? std::to_string(result.self_colliding) + " self-colliding"
+                             : std::string("self-collision not checked")) +
+          ", " + std::to_string(result.jumps) + " joint jumps (" + config_.file + ")";
       if (config_.on_failure == "stop") throw Error(message);
       ctx.judge(false, message);
     } else {
@@ -231,7 +263,11 @@ class CheckPathStage final : public Stage {
                       *result.min_clearance_m * 1e3);
       ctx.judge(true, "the path is feasible for " + robot.name() + " on " + map_name + ": " +
                           std::to_string(result.poses) + " tool poses reachable and free" +
-                          clearance + " (" + config_.file + ")");
+                          clearance +
+                          (result.query.skippedText().empty()
+                               ? std::string()
+                               : ", not checked: " + result.query.skippedText()) +
+                          " (" + config_.file + ")");
     }
   }
 

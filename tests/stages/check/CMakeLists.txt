@@ -1,7 +1,8 @@
 # Robot states and process paths checked against tiny synthetic maps (a known obstacle) with the
 # shipped cellmap_arm: OctoMap, FCL, the robot model; no PCL, no pipeline.
 cellmap_test(test_check
-  SOURCES test_state_check.cpp test_path_check.cpp ../robot/robot_fixtures.cpp
+  SOURCES test_state_check.cpp test_path_check.cpp test_prepared_robot.cpp
+    ../robot/robot_fixtures.cpp
   DEPS cellmap::check yaml-cpp)
 
 # plan.check_path in a pipeline (the box_on_pallet map) and the `cellmap check` command line.

@@ -60,6 +60,26 @@ TEST_F(CheckCli, OneStateFreeOrColliding) {
   EXPECT_NE(json.out.find("\"link\": \"tool\""), std::string::npos) << json.out;
 }
 
+TEST_F(CheckCli, AQueryComputesWhatItAsksAndSaysWhatItLeftOut) {
+  const CliRun hit = cellmap(base_ + " --joints=-0,0,0,0,45,0 --query collision --json");
+  EXPECT_EQ(hit.code, 1) << hit.out;
+  EXPECT_NE(hit.out.find("\"link\": \"tool\""), std::string::npos) << hit.out;
+  EXPECT_NE(hit.out.find("\"not_computed\": [\n      \"self\",\n      \"clearance\"\n    ]"),
+            std::string::npos)
+      << hit.out;
+  EXPECT_EQ(hit.out.find("clearance_m"), std::string::npos) << hit.out;
+  EXPECT_EQ(hit.out.find("self_collision"), std::string::npos) << hit.out;
+  // The joints as written, beside their value in degrees; a negative first one after '='.
+  EXPECT_NE(hit.out.find("\"joints\": [\n      \"-0\","), std::string::npos) << hit.out;
+  const CliRun self = cellmap(base_ + " --joints '180,0,0,0,45 deg,0' --query self");
+  EXPECT_EQ(self.code, 0) << self.out;
+  EXPECT_NE(self.out.find("state: free; not computed: collision, clearance"), std::string::npos)
+      << self.out;
+  const CliRun negative = cellmap(base_ + " --joints=-41,0,0,0,45,0 --json");
+  EXPECT_NE(negative.out.find("\"-41\""), std::string::npos) << negative.out;
+  EXPECT_NE(negative.out.find("check: map read in"), std::string::npos) << negative.out;
+}
+
 TEST_F(CheckCli, StatesFileNamesTheLineOfAWrongJointCount) {
   test::writeFile(dir_ / "states.txt", "# free, then colliding\n180 0 0 0 45 0\n\n0,0,0,0,45,0\n");
   const CliRun both = cellmap(base_ + " --states " + (dir_ / "states.txt").string());
