@@ -546,19 +546,7 @@ bool OctreeCollider::descend(Descent& d, const octomap::OcTreeNode* node,
 }
 
 ClearanceResult OctreeCollider::clearance(const Shape& shape, double max_distance_m) const {
-  ClearanceResult r;
-  r.distance_m = max_distance_m;
-  const octomap::OcTreeNode* root = tree_.getRoot();
-  if (root == nullptr) return r;
-  const PlacedShape s = place(shape);
-  const Eigen::Vector3d min = Eigen::Vector3d::Constant(-root_half_m_);
-  const Eigen::Vector3d max = Eigen::Vector3d::Constant(root_half_m_);
-  ++r.boxes_tested;
-  const double lb = cubeDistance(s, min, max, !tree_.nodeHasChildren(root));
-  if (lb <= max_distance_m && root->getLogOdds() >= occupied_log_odds_)
-    nearest(r, s, root, min, max, 0, lb);
-  if (!r.found) r.distance_m = std::numeric_limits<double>::infinity();
-  return r;
+  return clearance(place(shape), max_distance_m);
 }
 
 void OctreeCollider::nearest(ClearanceResult& r, const PlacedShape& s,
