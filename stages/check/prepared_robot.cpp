@@ -31,6 +31,7 @@ void PreparedRobot::place(const robot::JointVector& q,
                           std::vector<collision::PlacedShape>& placed) const {
   const std::vector<Pose> T_world_shape = poses(q);
   placed.clear();
+  placed.reserve(parts_.size());
   for (std::size_t k = 0; k < parts_.size(); ++k)
     placed.push_back(collision::place(parts_[k].geometry, T_world_shape[k]));
 }

@@ -159,5 +159,38 @@ TEST(DocNumbers, TheReadmesFuzzCampaignsAreRecordedInTheFuzzResults) {
     }
 }
 
+// README's `cellmap check` speed-ups are bench_check's recorded ones
+// (tools/bench/check/RESULTS.md): on the full map FCL there / the command, on Multimap 1 FCL on the
+// full map / the command.
+TEST(DocNumbers, TheReadmesCheckSpeedUpsAreTheBenchmarksRecord) {
+  const Doc readme("README.md");
+  const Doc results("tools/bench/check/RESULTS.md");
+  const auto table = results.table("## Environment collision only");
+  ASSERT_GE(table.size(), 7u) << "tools/bench/check/RESULTS.md: no table of --query collision";
+  const auto ratio = [&](const std::string& robot, const std::string& map,
+                         const std::string& column) {
+    const auto& header = table.front();
+    const auto c =
+        static_cast<std::size_t>(std::find(header.begin(), header.end(), column) - header.begin());
+    for (std::size_t r = 1; r < table.size(); ++r)
+      if (table[r].size() > c && table[r][0] == robot && table[r][1] == map)
+        return test::leadingNumber(table[r][c]);
+    ADD_FAILURE() << "tools/bench/check/RESULTS.md: no row " << robot << " " << map << " with "
+                  << column;
+    return 0.0;
+  };
+  const std::string claim =
+      "it is ([0-9.]+)x \\(KUKA KR 16-2\\) and ([0-9.]+)x \\(ABB IRB 2400\\) faster on the "
+      "default map \\(cellmap_arm ([0-9.]+)x\\), and on its Multimap 1 ([0-9.]+)x and ([0-9.]+)x "
+      "faster than FCL on the full map \\(cellmap_arm ([0-9.]+)x\\)";
+  const std::string same = "FCL / check, same map", full = "FCL on full / check";
+  readme.expect(claim, ratio("KUKA KR 16-2", "full", same), 1);
+  readme.expect(claim, ratio("ABB IRB 2400", "full", same), 2);
+  readme.expect(claim, ratio("cellmap_arm", "full", same), 3);
+  readme.expect(claim, ratio("KUKA KR 16-2", "M1", full), 4);
+  readme.expect(claim, ratio("ABB IRB 2400", "M1", full), 5);
+  readme.expect(claim, ratio("cellmap_arm", "M1", full), 6);
+}
+
 }  // namespace
 }  // namespace cellmap

@@ -277,6 +277,7 @@ int CheckCommand::run() const {
     bool all_free = true;
     nlohmann::json out = nlohmann::json::array();
     std::vector<check::StateCheck> results;
+    results.reserve(states.size());
     {
       ProgressLine line("check --states", spdlog::should_log(spdlog::level::info));
       line.start();

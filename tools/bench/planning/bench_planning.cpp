@@ -1,4 +1,5 @@
-// bench_planning [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] [--rrt-connect-time T]
+// bench_planning [--robot cellmap_arm|kuka_kr16_2|abb_irb2400|ROBOT.yaml]
+//                [--map MAP.bt | --write-map MAP.bt] [--runs N] [--seed S] [--rrt-connect-time T]
 // [--rrt-star-time T]
 //                [--step M] [--case 1|2] [--remove-outliers] [--checker ours|fcl]
 //                [--home Q1,...,Q6 | --home-at X,Y,Z] [--from-tree]
@@ -42,6 +43,7 @@
 #include <filesystem>
 #include <memory>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,6 +56,7 @@
 #include "stages/planning/process_planner.hpp"
 #include "stages/robot/robot_yaml.hpp"
 #include "tests/stages/collision/collision_test_maps.hpp"
+#include "tests/stages/collision/robot_workloads.hpp"
 
 namespace fs = std::filesystem;
 namespace mm = cellmap::multimap;
@@ -72,9 +75,10 @@ struct Args {
   int only_case = 0;
   bool remove_outliers = false;
   pl::MapEngine engine = pl::MapEngine::Ours;
-  std::vector<double> home_deg;  // empty: the default home
-  std::vector<double> home_at;   // a TCP position (m) for home, torch down at 270 deg
-  bool from_tree = false;        // Multimaps from the read map, not straight from the file
+  std::vector<double> home_deg;       // empty: the default home
+  std::vector<double> home_at;        // a TCP position (m) for home, torch down at 270 deg
+  bool from_tree = false;             // Multimaps from the read map, not straight from the file
+  std::string robot = "cellmap_arm";  // a name of robot_workloads.hpp or a ROBOT.yaml
 };
 
 Args parseArgs(int argc, char** argv) {
@@ -82,7 +86,9 @@ Args parseArgs(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     const bool value = i + 1 < argc;
-    if (value && arg == "--map") {
+    if (value && arg == "--robot") {
+      a.robot = argv[++i];
+    } else if (value && arg == "--map") {
       a.map = argv[++i];
     } else if (value && arg == "--write-map") {
       a.write_map = argv[++i];
@@ -176,13 +182,27 @@ int main(int argc, char** argv) {
 #endif
   ompl::RNG::setSeed(args.seed);
   const fs::path source_dir = CELLMAP_SOURCE_DIR;
-  const cellmap::robot::RobotModel arm =
-      cellmap::robot::loadRobot(source_dir / "datasets/robots/cellmap_arm/robot.yaml");
-  if (!arm.home()) {
-    std::fprintf(stderr, "cellmap_arm's robot.yaml gives no home\n");
+  // The robot: cellmap_arm, the KUKA KR 16-2 or ABB IRB 2400 of ../shared/data standing where
+  // cellmap_arm stands with its torch (tests/stages/collision/robot_workloads.hpp), or a
+  // ROBOT.yaml.
+  const fs::path robot_dir =
+      fs::temp_directory_path() / ("bench_planning_" + std::to_string(getpid()));
+  fs::create_directories(robot_dir);
+  std::optional<cellmap::robot::RobotModel> loaded =
+      fs::exists(args.robot) ? std::optional(cellmap::robot::loadRobot(args.robot))
+                             : cellmap::collision::test::cellRobot(args.robot, robot_dir);
+  fs::remove_all(robot_dir);
+  if (!loaded) {
+    std::fprintf(stderr, "--robot %s: neither a ROBOT.yaml nor a robot of ../shared/data here\n",
+                 args.robot.c_str());
     return 2;
   }
-  pl::Joints home = *arm.home();
+  const cellmap::robot::RobotModel& arm = *loaded;
+  if (!arm.home() && args.home_deg.empty() && args.home_at.empty()) {
+    std::fprintf(stderr, "%s gives no home: give --home or --home-at\n", arm.name().c_str());
+    return 2;
+  }
+  pl::Joints home = arm.home() ? *arm.home() : pl::Joints::Zero(6);
   if (!args.home_deg.empty())
     for (int j = 0; j < 6; ++j) home[j] = args.home_deg[static_cast<std::size_t>(j)] * M_PI / 180;
   if (!args.home_at.empty()) {
