@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pipeline/core/progress_callback.hpp"
@@ -45,6 +46,13 @@ struct MultimapStats {
 /// counts the nodes of both.
 void addSourceStats(MultimapStats& stats, const octomap::OcTree& source,
                     const octomap::OcTree& multimap, const ProgressCallback& progress = {});
+
+/// The same from an OctoMap binary file's node records (BinaryOctree::data(), validated), without
+/// the source tree: the nodes and leaves per depth the tree read from them has, and the memory
+/// its memoryUsage() reports. `source_nodes` (the header's count) only scales the progress.
+void addSourceStatsFromBinary(MultimapStats& stats, std::string_view data, double resolution_m,
+                              std::size_t source_nodes, const octomap::OcTree& multimap,
+                              const ProgressCallback& progress = {});
 
 /// A text table like the paper's Table 1: depth, voxel size, source nodes, Multimap nodes,
 /// reduction in %, Multimap leaves; then totals, memory and build time.

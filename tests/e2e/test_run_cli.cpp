@@ -102,6 +102,27 @@ TEST(RunCli, DefaultConfigPassesItsPathCheck) {
   readme.expect("nominal pose ([0-9]+) mm and ([0-9]+)° off",
                 Eigen::AngleAxisd(off.rotation()).angle() * 180.0 / M_PI, 2);
 
+  // `cellmap multimap` on the run's map: from the .bt straight from its node records, from the
+  // .ot through the read tree; both the run's own Multimap, byte for byte, with the same table.
+  nlohmann::json tables[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string map = k == 0 ? "map.bt" : "map.ot";
+    const fs::path built = dir.path() / ("from_" + map + ".bt");
+    const auto r = test::cellmapCli("multimap " + (out / map).string() + " --path " +
+                                    (out / "path_world.yaml").string() +
+                                    " --radii 70mm,140mm,250mm --min-voxel 40mm --max-voxel 300mm"
+                                    " --json -o " +
+                                    built.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(test::readFile(built), test::readFile(out / "multimap.bt")) << map;
+    tables[k] = nlohmann::json::parse(r.out.substr(r.out.find('{')));
+    for (const char* key : {"build_seconds", "source", "output"}) tables[k].erase(key);
+  }
+  EXPECT_EQ(tables[0], tables[1]);
+  EXPECT_EQ(tables[0]["source_nodes"], multimap["source_nodes"]);
+  EXPECT_EQ(tables[0]["source_memory_bytes"], multimap["source_memory_bytes"]);
+  EXPECT_EQ(tables[0]["per_depth"], multimap["per_depth"]);
+
   // `cellmap check --path` on the run's own maps and world path: on the Multimap the same 341
   // poses as plan.check_path, on the full-resolution map free with more room.
   const auto checkPath = [&](const std::string& map) {

@@ -193,19 +193,36 @@ int multimapCommand(const MultimapArgs& a) {
     throw cellmap::ConfigError("the output must end in .bt or .ot",
                                cellmap::Location{a.out, std::nullopt, "-o"});
   cellmap::checkWritable(out, "-o");
-  const auto tree = cellmap::cli::readMapShowingProgress(a.map, "multimap: reading the map");
   const cellmap::ProcessPath path = cellmap::readProcessPath(a.path);
   if (path.frame != cellmap::ProcessPath::Frame::World)
     throw cellmap::InputError(
         "the path is in the part frame; the map is in the world: give a "
         "frame: world path (or localize the part first)",
         cellmap::Location{a.path, std::nullopt, "frame"});
-  cellmap::ProgressLine building("multimap: building", cellmap::cli::showProgress());
-  building.start();
-  cellmap::multimap::Multimap m =
-      cellmap::multimap::build(*tree, path, config, building.callback());
-  cellmap::multimap::addSourceStats(m.stats, *tree, *m.tree, building.callback());
-  building.finish();
+  cellmap::multimap::Multimap m;
+  if (cellmap::lowerExtension(fs::path(a.map)) == ".bt") {
+    // Straight from the file's node records, never holding the source tree (the same Multimap
+    // and statistics as from the read tree: tested).
+    cellmap::BinaryOctree binary;
+    {
+      cellmap::ProgressLine reading("multimap: reading the map", cellmap::cli::showProgress());
+      reading.start();
+      binary = cellmap::readBinaryOctree(a.map);
+    }
+    cellmap::ProgressLine building("multimap: building", cellmap::cli::showProgress());
+    building.start();
+    m = cellmap::multimap::buildFromBinary(binary.data(), binary.resolution_m, path, config);
+    cellmap::multimap::addSourceStatsFromBinary(m.stats, binary.data(), binary.resolution_m,
+                                                binary.nodes, *m.tree, building.callback());
+    building.finish();
+  } else {
+    const auto tree = cellmap::cli::readMapShowingProgress(a.map, "multimap: reading the map");
+    cellmap::ProgressLine building("multimap: building", cellmap::cli::showProgress());
+    building.start();
+    m = cellmap::multimap::build(*tree, path, config, building.callback());
+    cellmap::multimap::addSourceStats(m.stats, *tree, *m.tree, building.callback());
+    building.finish();
+  }
   for (const auto& w : m.warnings) spdlog::warn("{}", w);
   {
     cellmap::ProgressLine writing("multimap: writing", cellmap::cli::showProgress());
