@@ -414,6 +414,20 @@ TEST(Multimap, FromTheBinaryFileIsTheBuildOfTheTreeItHolds) {
       }
       EXPECT_EQ(got.plan.area_depths, expected.plan.area_depths);
       EXPECT_EQ(got.warnings, expected.warnings);
+      // The source's columns counted from the records are the read tree's.
+      MultimapStats from_tree = expected.stats, from_records = got.stats;
+      addSourceStats(from_tree, *read, *expected.tree);
+      addSourceStatsFromBinary(from_records, binary.data(), binary.resolution_m, binary.nodes,
+                               *got.tree);
+      EXPECT_EQ(from_records.source_nodes, read->size());
+      EXPECT_EQ(from_records.source_leaves, from_tree.source_leaves);
+      EXPECT_EQ(from_records.source_memory_bytes, read->memoryUsage());
+      for (std::size_t d = 0; d < from_tree.per_depth.size(); ++d) {
+        EXPECT_EQ(from_records.per_depth[d].source_nodes, from_tree.per_depth[d].source_nodes);
+        EXPECT_EQ(from_records.per_depth[d].source_leaves, from_tree.per_depth[d].source_leaves);
+        EXPECT_EQ(from_records.per_depth[d].reduction_percent,
+                  from_tree.per_depth[d].reduction_percent);
+      }
       cut += got.stats.cut_leaves;
       unknown_occupied += got.stats.unknown_occupied_leaves;
     }
