@@ -31,9 +31,9 @@ target_include_directories(cellmap_fuzz_support INTERFACE ${PROJECT_SOURCE_DIR})
 target_link_libraries(cellmap_fuzz_support INTERFACE cellmap::core)
 
 # OctoMap files, through the one reader every command uses.
-cellmap_fuzz_target(bt SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap_fuzz_support)
+cellmap_fuzz_target(bt SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap::multimap cellmap_fuzz_support)
 target_compile_definitions(fuzz_bt PRIVATE CELLMAP_FUZZ_EXTENSION=".bt")
-cellmap_fuzz_target(ot SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap_fuzz_support)
+cellmap_fuzz_target(ot SOURCES octree_fuzz.cpp DEPS cellmap::mapping cellmap::multimap cellmap_fuzz_support)
 target_compile_definitions(fuzz_ot PRIVATE CELLMAP_FUZZ_EXTENSION=".ot")
 
 # PCD files through readPointFile() (render, localize) and the loader (profiles.load); a dataset's
