@@ -3,6 +3,7 @@ cellmap_library(mapping
   SOURCES
     octomap_insert.cpp
     scan_update.cpp
+    tiled_insert.cpp
     endpoint_insert.cpp
     octree_compare.cpp
     octree_stats.cpp

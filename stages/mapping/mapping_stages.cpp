@@ -36,6 +36,11 @@ void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
   stats["points_inserted"] = s.points_inserted;
   stats["points_beyond_range"] = s.points_beyond_range;
   stats["points_per_second"] = s.points_per_second;
+  if (s.tiles > 0) {
+    stats["tile_depth"] = s.tile_depth;
+    stats["tiles"] = s.tiles;
+    stats["voxel_updates"] = s.voxel_updates;
+  }
   const OctreeStats tree_stats = octreeStats(*result.tree);
   stats["octree"] = toJson(tree_stats);
   if (s.points_beyond_range * 10 > s.points_inserted)
@@ -83,17 +88,25 @@ class OctomapStage final : public Stage {
                "probability above which a voxel is occupied", Range::open(0.0, 1.0));
       v.flag("lazy_eval", options.lazy_eval,
              "stock method: update inner nodes once at the end instead of per profile (same "
-             "tree, faster); the parallel method always does");
+             "tree, faster); the parallel and tiled methods always do");
       v.flag("discretize", options.discretize,
              "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
-      v.choice("method", method, {"parallel", "stock"},
-               "parallel: ray keys on `threads` threads, applied in profile order on one; stock: "
-               "one OctoMap insertPointCloud per profile (the baseline); the same tree");
+      v.choice("method", method, {"parallel", "stock", "tiled"},
+               "parallel: ray keys on `threads` threads, applied in profile order on one; tiled: "
+               "the updates split by tile (octree nodes at tile_depth), every tile applying its "
+               "share in profile order, the tiles on `threads` threads, then merged; stock: one "
+               "OctoMap insertPointCloud per profile (the baseline); the same tree");
       v.integer("threads", options.threads,
-                "threads of the parallel method; 0: one per core (at most 1024)",
+                "threads of the parallel and tiled methods; 0: one per core (at most 1024)",
                 Range::closed(0, kMaxThreads));
-      options.method = method == "stock" ? InsertMethod::Stock : InsertMethod::Parallel;
+      v.integer("tile_depth", options.tile_depth,
+                "tiled method: depth of the tiles, 0 (one tile) to 16 (one voxel each); -1: "
+                "chosen so that about 16 tiles span the cloud (4 per thread beyond 4 threads)",
+                Range::closed(-1, kMaxTileDepth));
+      options.method = method == "stock"   ? InsertMethod::Stock
+                       : method == "tiled" ? InsertMethod::Tiled
+                                           : InsertMethod::Parallel;
     }
     void check(ConfigCheck& c) const { checkOptions(c, options); }
   };

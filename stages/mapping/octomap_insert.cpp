@@ -13,6 +13,7 @@
 #include "pipeline/core/error.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/scan_update.hpp"
+#include "stages/mapping/tiled_insert.hpp"
 
 namespace cellmap {
 
@@ -40,6 +41,8 @@ void OctomapOptions::validate() const {
   // Outside (clamping_min, clamping_max) nothing could ever become occupied, or everything would.
   if (threads < 0 || threads > kMaxThreads)
     badOption("threads", threads, "in [0, 1024] (0: one per core)");
+  if (tile_depth < -1 || tile_depth > kMaxTileDepth)
+    badOption("tile_depth", tile_depth, "in [0, 16], or -1: chosen from the cloud and the threads");
   if (!inOpen(occupancy_threshold, clamping_min, clamping_max))
     badOption("occupancy_threshold", occupancy_threshold,
               "between clamping_min and clamping_max, or no voxel could change its state");
@@ -104,10 +107,15 @@ void finishBuild(octomap::OcTree& tree, bool prune, double seconds_so_far,
   const auto start = std::chrono::steady_clock::now();
   tree.updateInnerOccupancy();
   if (prune) tree.prune();
-  stats.seconds = seconds_so_far +
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  setRate(stats,
+          seconds_so_far +
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+}
+
+void setRate(OctomapInsertStats& stats, double seconds) {
+  stats.seconds = seconds;
   stats.points_per_second =
-      stats.seconds > 0.0 ? static_cast<double>(stats.points_inserted) / stats.seconds : 0.0;
+      seconds > 0.0 ? static_cast<double>(stats.points_inserted) / seconds : 0.0;
 }
 
 octomap::point3d sensorOrigin(const ProfileInfo& profile) {
@@ -116,10 +124,6 @@ octomap::point3d sensorOrigin(const ProfileInfo& profile) {
                           static_cast<float>(origin.z()));
 }
 
-namespace {
-
-/// The points of one profile as OctoMap's floats; counts those beyond max_range (> 0) from its
-/// origin.
 std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups, std::size_t p,
                           double max_range, std::vector<octomap::point3d>& out) {
   const Eigen::Vector3d origin = cloud.profiles[p].origin();
@@ -132,6 +136,13 @@ std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups,
   }
   return beyond;
 }
+
+std::size_t threadCount(const OctomapOptions& options) {
+  return options.threads > 0 ? static_cast<std::size_t>(options.threads)
+                             : std::max<std::size_t>(1, std::thread::hardware_concurrency());
+}
+
+namespace {
 
 /// One OcTree::insertPointCloud per profile.
 void insertStock(const SensorCloud& cloud, const ProfileGroups& groups,
@@ -167,9 +178,7 @@ class ParallelInsert {
         max_range_(max_range),
         tree_(tree),
         geometry_(options.resolution_m),
-        threads_(options.threads > 0
-                     ? static_cast<std::size_t>(options.threads)
-                     : std::max<std::size_t>(1, std::thread::hardware_concurrency())),
+        threads_(threadCount(options)),
         window_(8 * threads_),
         slots_(window_) {}
 
@@ -304,6 +313,9 @@ OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& option
   bool prune = options.prune;
   if (options.method == InsertMethod::Stock) {
     insertStock(cloud, groups, options, max_range, tree, stats, progress);
+  } else if (options.method == InsertMethod::Tiled) {
+    // Finishes the tree itself, tile by tile.
+    insertTiled(cloud, groups, options, max_range, tree, stats, progress);
   } else {
     ParallelInsert(cloud, groups, options, max_range, tree).run(stats, progress);
     // The parallel method always evaluates lazily; OctoMap's eager updates prune as they go, so
@@ -318,9 +330,12 @@ OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& option
       stats.points_inserted += groups.count(p);
     }
   }
-  finishBuild(tree, prune,
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-              stats);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (options.method == InsertMethod::Tiled)
+    setRate(stats, seconds);
+  else
+    finishBuild(tree, prune, seconds, stats);
   return result;
 }
 

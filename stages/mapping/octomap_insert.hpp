@@ -22,10 +22,17 @@ enum class InsertMethod {
   /// over free) computed on `threads` threads, while one thread applies them strictly in profile
   /// order, descending from where the path to the previous voxel branches off.
   Parallel,
+  /// The same updates split by tile (the octree nodes at depth tile_depth); every tile applies its
+  /// share of each profile in profile order into its own subtree, the tiles spread over `threads`
+  /// threads, then the subtrees are merged under the nodes above them (tiled_insert.hpp).
+  Tiled,
 };
 
 /// The most threads `map.octomap threads` takes.
 inline constexpr int kMaxThreads = 1024;
+
+/// The deepest tile depth of the tiled method: tiles of one leaf voxel (OctoMap's tree depth).
+inline constexpr int kMaxTileDepth = 16;
 
 /// Options of buildOctree(). Probabilities are OctoMap's sensor model.
 struct OctomapOptions {
@@ -54,11 +61,14 @@ struct OctomapOptions {
   /// Collapse nodes whose eight children are equal leaves at the end. Without lazy_eval OctoMap
   /// already prunes while inserting, so this only matters together with lazy_eval.
   bool prune = true;
-  /// Stock or parallel insertion (the same tree).
+  /// Stock, parallel or tiled insertion (the same tree).
   InsertMethod method = InsertMethod::Parallel;
-  /// Threads of the parallel method, the applying one included; 0: one per core; at most
-  /// kMaxThreads (each holds a window of profiles in memory).
+  /// Threads of the parallel and tiled methods, the applying one included; 0: one per core; at
+  /// most kMaxThreads (each holds a window of profiles in memory).
   int threads = 0;
+  /// Depth of the tiled method's tiles in [0, 16] (0: one tile, the whole tree; 16: one voxel a
+  /// tile); -1: chosen from the cloud's extent and the threads (autoTileDepth()).
+  int tile_depth = -1;
 
   /// Throws ConfigError naming the member if a value is out of range.
   void validate() const;
@@ -72,6 +82,13 @@ struct OctomapInsertStats {
   std::size_t points_beyond_range = 0;  ///< points farther than max_range_m from their origin
   double seconds = 0.0;                 ///< wall time of insertion and the final update
   double points_per_second = 0.0;       ///< points_inserted / seconds
+  // The tiled method's own counts (0 for the others).
+  int tile_depth = 0;             ///< the tiles' depth
+  std::size_t tiles = 0;          ///< tiles holding a voxel
+  std::size_t voxel_updates = 0;  ///< voxel updates applied (each profile's, deduplicated)
+  double seconds_rays = 0.0;      ///< wall time of ray casting and deduplication
+  double seconds_apply = 0.0;     ///< wall time of splitting by tile and applying
+  double seconds_finish = 0.0;    ///< wall time of inner nodes, pruning and the merge
 };
 
 /// The map and how it was made.
@@ -108,6 +125,17 @@ void checkOrigins(const SensorCloud& cloud, const ProfileGroups& groups);
 /// The end of every build: updateInnerOccupancy(), prune() if asked, the stats' time and rate.
 void finishBuild(octomap::OcTree& tree, bool prune, double seconds_so_far,
                  OctomapInsertStats& stats);
+
+/// The points of profile p as OctoMap's floats, into `out`; returns how many lie beyond
+/// max_range (> 0) from its origin.
+std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups, std::size_t p,
+                          double max_range, std::vector<octomap::point3d>& out);
+
+/// The threads options.threads asks for (0: one per core).
+[[nodiscard]] std::size_t threadCount(const OctomapOptions& options);
+
+/// The stats' seconds and points_per_second.
+void setRate(OctomapInsertStats& stats, double seconds);
 
 /// A profile's sensor origin as OctoMap's float point.
 [[nodiscard]] octomap::point3d sensorOrigin(const ProfileInfo& profile);

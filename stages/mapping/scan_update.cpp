@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "stages/mapping/octree_splice.hpp"
+
 namespace cellmap {
 
 namespace {
@@ -139,36 +141,61 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
 }
 
 TreeUpdater::TreeUpdater(octomap::OcTree& tree)
-    : tree_(tree),
+    : tree_(&tree),
+      model_(tree),
       hit_(static_cast<float>(tree.getProbHitLog())),
       miss_(static_cast<float>(tree.getProbMissLog())),
       clamp_min_(static_cast<float>(tree.getClampingThresMinLog())),
       clamp_max_(static_cast<float>(tree.getClampingThresMaxLog())) {}
 
+TreeUpdater::TreeUpdater(const octomap::OcTree& model, octomap::OcTreeNode*& root,
+                         unsigned root_depth, std::size_t& nodes)
+    : model_(model),
+      subtree_root_(&root),
+      subtree_nodes_(&nodes),
+      root_depth_(root_depth),
+      hit_(static_cast<float>(model.getProbHitLog())),
+      miss_(static_cast<float>(model.getProbMissLog())),
+      clamp_min_(static_cast<float>(model.getClampingThresMinLog())),
+      clamp_max_(static_cast<float>(model.getClampingThresMaxLog())) {}
+
+octomap::OcTreeNode* TreeUpdater::createChild(octomap::OcTreeNode* node, unsigned child) {
+  if (tree_ != nullptr) return tree_->createNodeChild(node, child);
+  ++*subtree_nodes_;
+  return splice::createChild(*node, child);
+}
+
 octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
   existed = true;
-  unsigned depth = 0;
+  unsigned depth = root_depth_;
   const std::uint64_t code = cell >> 1;
   if (have_path_) {
     // The nodes down to depth d are shared with the previous voxel iff the top d three-bit groups
-    // of their Morton codes agree.
+    // of their Morton codes agree (all of a subtree's cells share the groups above its root).
     const std::uint64_t diff = code ^ (last_ >> 1);
     if (diff == 0) return path_[kDepth];
     const unsigned highest = 63u - static_cast<unsigned>(__builtin_clzll(diff));
     depth = kDepth - 1 - highest / 3;
+  } else if (tree_ != nullptr) {
+    path_[0] = tree_->getRoot();
   } else {
-    path_[0] = tree_.getRoot();
+    if (*subtree_root_ == nullptr) {
+      *subtree_root_ = new octomap::OcTreeNode();
+      ++*subtree_nodes_;
+      existed = false;
+    }
+    path_[root_depth_] = *subtree_root_;
   }
   for (; depth < kDepth; ++depth) {
     octomap::OcTreeNode* node = path_[depth];
     // OctoMap's computeChildIdx: x, y, z bits of this level as bits 0, 1, 2.
     const unsigned child = static_cast<unsigned>(code >> (3 * (kDepth - 1 - depth))) & 7u;
-    if (tree_.nodeChildExists(node, child)) {
-      path_[depth + 1] = tree_.getNodeChild(node, child);
+    if (model_.nodeChildExists(node, child)) {
+      path_[depth + 1] = model_.getNodeChild(node, child);
     } else {
       // Never a pruned leaf to expand: this tree is not pruned while it grows, so every inner node
       // has a child.
-      path_[depth + 1] = tree_.createNodeChild(node, child);
+      path_[depth + 1] = createChild(node, child);
       existed = false;
     }
   }
@@ -179,9 +206,9 @@ octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
 
 void TreeUpdater::update(PackedCell cell, std::uint32_t times) {
   const bool occupied = (cell & kOccupiedBit) != 0;
-  if (tree_.getRoot() == nullptr) {
-    // Only OctoMap can plant the root: let it make the first update.
-    tree_.updateNode(unpackKey(cell), occupied, true);
+  if (tree_ != nullptr && tree_->getRoot() == nullptr) {
+    // Only OctoMap can plant a tree's root: let it make the first update.
+    tree_->updateNode(unpackKey(cell), occupied, true);
     if (--times == 0) return;
   }
   bool existed = false;
@@ -192,12 +219,12 @@ void TreeUpdater::update(PackedCell cell, std::uint32_t times) {
     if (existed && ((change >= 0 && node->getLogOdds() >= clamp_max_) ||
                     (change <= 0 && node->getLogOdds() <= clamp_min_)))
       return;
-    tree_.updateNodeLogOdds(node, change);
+    model_.updateNodeLogOdds(node, change);
   }
 }
 
-void TreeUpdater::apply(const std::vector<PackedCell>& cells) {
-  for (const PackedCell cell : cells) update(cell, 1);
+void TreeUpdater::apply(const PackedCell* begin, const PackedCell* end) {
+  for (const PackedCell* cell = begin; cell != end; ++cell) update(*cell, 1);
 }
 
 void TreeUpdater::applyHits(PackedCell cell, std::uint32_t hits) {

@@ -110,8 +110,17 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
 class TreeUpdater {
  public:
   explicit TreeUpdater(octomap::OcTree& tree);
+  /// Updates into a subtree that belongs to no tree: `root` is the node at `root_depth` whose cube
+  /// holds every cell applied (nullptr: created by the first update), its nodes allocated as
+  /// OctoMap does (octree_splice.hpp) and counted in `nodes`. `model` is only read (its sensor
+  /// model), so threads growing disjoint subtrees may share it.
+  TreeUpdater(const octomap::OcTree& model, octomap::OcTreeNode*& root, unsigned root_depth,
+              std::size_t& nodes);
   /// One update per cell, hit or miss by its kOccupiedBit; fastest in sorted order.
-  void apply(const std::vector<PackedCell>& cells);
+  void apply(const PackedCell* begin, const PackedCell* end);
+  void apply(const std::vector<PackedCell>& cells) {
+    apply(cells.data(), cells.data() + cells.size());
+  }
   /// `hits` occupied updates of one voxel, as `hits` updateNode(key, true) calls in a row.
   void applyHits(PackedCell cell, std::uint32_t hits);
 
@@ -120,8 +129,13 @@ class TreeUpdater {
   octomap::OcTreeNode* leaf(PackedCell cell, bool& existed);
   /// `times` updateNode(key, occupied, true) calls in a row (times >= 1).
   void update(PackedCell cell, std::uint32_t times);
+  octomap::OcTreeNode* createChild(octomap::OcTreeNode* node, unsigned child);
 
-  octomap::OcTree& tree_;
+  octomap::OcTree* tree_ = nullptr;  ///< the tree grown; nullptr: a subtree of no tree
+  const octomap::OcTree& model_;
+  octomap::OcTreeNode** subtree_root_ = nullptr;
+  std::size_t* subtree_nodes_ = nullptr;
+  unsigned root_depth_ = 0;
   static constexpr unsigned kDepth = 16;
   octomap::OcTreeNode* path_[kDepth + 1] = {};  ///< the nodes from the root to the last leaf
   PackedCell last_ = 0;

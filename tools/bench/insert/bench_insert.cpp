@@ -1,15 +1,18 @@
-// bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N]
+// bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N] [--tile-depth K]
 //              [--no-default] [--no-big] [--no-eager] [--only-parallel]
 //
 // OctoMap insertion side by side in one run, on the same clouds at the paper's 3.2 mm:
 //   stock eager  one OcTree::insertPointCloud per profile, lazy_eval = false (OctoMap's default)
 //   stock lazy   the same with lazy_eval = true (cellmap's stock method)
-//   parallel     cellmap's map.octomap method: ray keys on worker threads, applied in order
+//   parallel     cellmap's parallel method: ray keys on worker threads, applied in order on one
+//   tiled        cellmap's tiled method: the same keys split by tile, the tiles applied on every
+//                thread, then merged (with where its time goes: rays, apply, finish)
 //   endpoints    map.endpoints: only the points' own voxels, no rays, no free space
 // Per method: the median wall time of N builds (the final updateInnerOccupancy and prune
-// included), points per second, and the ratios stock / parallel and ray casting / endpoints.
-// Every parallel tree is checked to be identical to the stock trees (node by node, .bt and .ot
-// bytes); the endpoint tree is checked to hold every point's voxel occupied and nothing free.
+// included), points per second, and the ratios stock / parallel, stock / tiled, parallel / tiled
+// and ray casting / endpoints. Every parallel and tiled tree is checked to be identical to the
+// stock trees (node by node, .bt and .ot bytes); the endpoint tree is checked to hold every point's
+// voxel occupied and nothing free.
 //
 // The clouds: the default pipeline's (config/default.yaml up to map.octomap: datasets/
 // box_on_pallet, cropped, 1 mm voxel grid, ~593 k points), and a ~5 M-point recording simulated
@@ -49,10 +52,11 @@ struct Args {
   int big_runs = 1;
   std::size_t big_points = 5'000'000;
   int threads = 0;
+  int tile_depth = -1;
   bool big = true;
   bool default_cloud = true;
   bool eager = true;
-  bool only_parallel = false;  ///< for profiling: the parallel method alone, nothing compared
+  bool only_parallel = false;  ///< for profiling: the parallel and tiled methods, nothing compared
 };
 
 Args parseArgs(int argc, char** argv) {
@@ -74,6 +78,8 @@ Args parseArgs(int argc, char** argv) {
       a.big_points = static_cast<std::size_t>(std::atof(value().c_str()));
     } else if (arg == "--threads") {
       a.threads = std::max(0, std::atoi(value().c_str()));
+    } else if (arg == "--tile-depth") {
+      a.tile_depth = std::atoi(value().c_str());
     } else if (arg == "--no-big") {
       a.big = false;
     } else if (arg == "--no-default") {
@@ -85,7 +91,7 @@ Args parseArgs(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_insert [--runs N] [--big-runs N] [--big-points N] [--threads N] "
-                   "[--no-default] [--no-big] [--no-eager] [--only-parallel]\n");
+                   "[--tile-depth K] [--no-default] [--no-big] [--no-eager] [--only-parallel]\n");
       std::exit(2);
     }
   }
@@ -169,7 +175,8 @@ std::string endpointProblem(const SensorCloud& cloud, const octomap::OcTree& tre
 /// Which methods one table times.
 struct Methods {
   bool eager = true;
-  bool stock_and_endpoints = true;  ///< false: the parallel method alone (for profiling)
+  bool stock_and_endpoints = true;  ///< false: the parallel and tiled methods (for profiling)
+  int tile_depth = -1;
 };
 
 /// Times the methods on one cloud and prints the table. Returns false if a tree differs.
@@ -193,6 +200,9 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
   OctomapOptions parallel;
   parallel.method = cellmap::InsertMethod::Parallel;
   parallel.threads = threads;
+  OctomapOptions tiled = parallel;
+  tiled.method = cellmap::InsertMethod::Tiled;
+  tiled.tile_depth = methods.tile_depth;
   const auto check = [&](const char* what, const OctomapResult& reference,
                          const OctomapResult& result) {
     const std::string diff = cellmap::octreeDifference(*reference.tree, *result.tree);
@@ -203,7 +213,7 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
   };
 
   // The reference: the first stock lazy build, kept for the comparisons.
-  std::vector<double> t_lazy, t_eager, t_parallel, t_endpoints;
+  std::vector<double> t_lazy, t_eager, t_parallel, t_tiled, t_endpoints;
   OctomapResult reference;
   if (methods.stock_and_endpoints) {
     t_lazy.push_back(secondsOf([&] { reference = cellmap::buildOctree(cloud, lazy); }));
@@ -216,6 +226,13 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
     OctomapResult result;
     t_parallel.push_back(secondsOf([&] { result = cellmap::buildOctree(cloud, parallel); }));
     if (reference.tree) check("parallel vs stock lazy", reference, result);
+  }
+  cellmap::OctomapInsertStats tiled_stats;
+  for (int r = 0; r < runs; ++r) {
+    OctomapResult result;
+    t_tiled.push_back(secondsOf([&] { result = cellmap::buildOctree(cloud, tiled); }));
+    if (reference.tree) check("tiled vs stock lazy", reference, result);
+    if (r == 0 || t_tiled.back() < median(t_tiled)) tiled_stats = result.stats;
   }
   if (methods.stock_and_endpoints && methods.eager) {
     for (int r = 0; r < runs; ++r) {
@@ -260,6 +277,7 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
   row("stock eager (lazy_eval=false)", t_eager);
   row("stock lazy (lazy_eval=true)", t_lazy);
   row("parallel (ours)", t_parallel);
+  row("tiled (ours)", t_tiled);
   row("endpoints (no rays, no free)", t_endpoints);
   if (!t_lazy.empty())
     std::printf("   parallel: %.2fx faster than stock lazy%s (target >= 2)\n",
@@ -267,6 +285,26 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
                 t_eager.empty()
                     ? ""
                     : (", " + times(median(t_eager) / par_s) + " faster than stock eager").c_str());
+  const double tiled_s = median(t_tiled);
+  if (!t_lazy.empty())
+    std::printf(
+        "   tiled: %.2fx faster than stock lazy%s, %.2fx faster than parallel (target >= 8x "
+        "stock lazy)\n",
+        median(t_lazy) / tiled_s,
+        t_eager.empty() ? ""
+                        : (", " + times(median(t_eager) / tiled_s) + " than stock eager").c_str(),
+        par_s / tiled_s);
+  else
+    std::printf("   tiled: %.2fx faster than parallel\n", par_s / tiled_s);
+  const auto& ts = tiled_stats;
+  const double n_threads = static_cast<double>(cellmap::threadCount(tiled));
+  std::printf(
+      "   tiled, one run: depth %d, %zu tiles, %zu voxel updates; rays and dedup %.3f s, split "
+      "and apply %.3f s, inner nodes, prune and merge %.3f s; %.1f M voxel updates/s, %.1f M per "
+      "thread (%g threads)\n",
+      ts.tile_depth, ts.tiles, ts.voxel_updates, ts.seconds_rays, ts.seconds_apply,
+      ts.seconds_finish, static_cast<double>(ts.voxel_updates) / ts.seconds / 1e6,
+      static_cast<double>(ts.voxel_updates) / ts.seconds / 1e6 / n_threads, n_threads);
   if (!t_endpoints.empty())
     std::printf(
         "   endpoints: %.1fx faster than stock lazy, %.1fx faster than parallel ray casting "
@@ -281,7 +319,7 @@ bool benchCloud(const char* title, const SensorCloud& cloud, int runs, int threa
 int main(int argc, char** argv) {
   const Args args = parseArgs(argc, argv);
   try {
-    const Methods methods{args.eager, !args.only_parallel};
+    const Methods methods{args.eager, !args.only_parallel, args.tile_depth};
     bool ok = !args.default_cloud ||
               benchCloud("default pipeline (config/default.yaml)", pipelineCloud({}, true),
                          args.runs, args.threads, methods);
@@ -291,7 +329,7 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       const SensorCloud big = simulatedCloud(args.big_points, folder.path());
       ok = benchCloud("simulated recording (box_on_pallet scene, 1280 points per profile)", big,
-                      args.big_runs, args.threads, Methods{args.eager, !args.only_parallel}) &&
+                      args.big_runs, args.threads, methods) &&
            ok;
     }
     if (!ok) {

@@ -1,0 +1,294 @@
+#include "stages/mapping/tiled_insert.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+#include <vector>
+
+#include "stages/mapping/octree_splice.hpp"
+#include "stages/mapping/scan_update.hpp"
+
+namespace cellmap {
+
+int autoTileDepth(const SensorCloud& cloud, const ProfileGroups& groups, double resolution_m,
+                  std::size_t threads) {
+  if (cloud.points.empty()) return 0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const Eigen::Vector3f& p : cloud.points) {
+    lo = lo.cwiseMin(p.cast<double>());
+    hi = hi.cwiseMax(p.cast<double>());
+  }
+  for (std::size_t p = 0; p < cloud.profiles.size(); ++p) {
+    if (groups.count(p) == 0) continue;
+    lo = lo.cwiseMin(cloud.profiles[p].origin());
+    hi = hi.cwiseMax(cloud.profiles[p].origin());
+  }
+  const double across = 4.0 * static_cast<double>(std::max<std::size_t>(threads, 4));
+  const double tile_voxels = (hi - lo).maxCoeff() / resolution_m / across;
+  if (!(tile_voxels >= 2.0)) return kMaxTileDepth;
+  const int log_edge = static_cast<int>(std::floor(std::log2(tile_voxels)));
+  return std::clamp(kMaxTileDepth - log_edge, 0, kMaxTileDepth);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Runs fn(item, thread) for every item in [0, n) on up to `threads` threads (the caller one of
+/// them), each taking the next item not taken; rethrows the first error once all have stopped.
+template <class Fn>
+void parallelFor(std::size_t threads, std::size_t n, const Fn& fn) {
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto body = [&](std::size_t thread) {
+    try {
+      for (std::size_t i = next++; i < n && !failed; i = next++) fn(i, thread);
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < std::min(threads, n); ++t) pool.emplace_back(body, t);
+  body(0);
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+/// One profile's updates (sorted, so each tile's share is one run of them) and their runs.
+struct ProfileUpdate {
+  struct Run {
+    std::uint64_t tile;
+    std::uint32_t begin, end;
+  };
+  std::vector<PackedCell> cells;
+  std::vector<Run> runs;
+  std::size_t beyond_range = 0;
+};
+
+/// A tile: its subtree (owned until spliced) and the work of the current batch.
+struct Tile {
+  struct Share {
+    std::uint32_t profile;  ///< index into the batch
+    std::uint32_t begin, end;
+  };
+  std::uint64_t code = 0;  ///< the top 3k bits of its voxels' Morton codes
+  octomap::OcTreeNode* root = nullptr;
+  std::size_t nodes = 0;  ///< in its subtree, root included
+  std::vector<Share> shares;
+  std::size_t work = 0;  ///< cells in shares
+};
+
+/// Every tile's subtree, freed unless spliced into the tree.
+struct Tiles {
+  std::vector<Tile> tiles;
+  std::unordered_map<std::uint64_t, std::uint32_t> index;
+  Tiles() = default;
+  Tiles(const Tiles&) = delete;
+  Tiles& operator=(const Tiles&) = delete;
+  ~Tiles() {
+    for (Tile& t : tiles) splice::deleteSubtree(t.root);
+  }
+  std::uint32_t of(std::uint64_t code) {
+    const auto [it, inserted] = index.try_emplace(code, static_cast<std::uint32_t>(tiles.size()));
+    if (inserted) tiles.push_back(Tile{code, nullptr, 0, {}, 0});
+    return it->second;
+  }
+};
+
+/// OctoMap's updateInnerOccupancy() and, when `prune`, prune() on the subtree of `node` at
+/// `depth`, not descending below `stop` (nodes there are finished already): bottom-up, a node
+/// whose eight children are leaves of one value takes that value and loses them (pruneNode, never
+/// the root); any other inner node takes its children's maximum (updateOccupancyChildren).
+/// Subtracts the nodes deleted from `nodes`.
+void finishSubtree(const octomap::OcTree& model, octomap::OcTreeNode* node, unsigned depth,
+                   unsigned stop, bool prune, std::size_t& nodes) {
+  if (depth == stop || !model.nodeHasChildren(node)) return;
+  for (unsigned i = 0; i < 8; ++i)
+    if (model.nodeChildExists(node, i))
+      finishSubtree(model, model.getNodeChild(node, i), depth + 1, stop, prune, nodes);
+  if (prune && depth > 0 && model.isNodeCollapsible(node)) {
+    node->copyData(*model.getNodeChild(node, 0));
+    octomap::AbstractOcTreeNode**& children = splice::childrenOf(*node);
+    for (unsigned i = 0; i < 8; ++i) delete static_cast<octomap::OcTreeNode*>(children[i]);
+    delete[] children;
+    children = nullptr;
+    nodes -= 8;
+  } else {
+    node->updateOccupancyChildren();
+  }
+}
+
+class TiledInsert {
+ public:
+  TiledInsert(const SensorCloud& cloud, const ProfileGroups& groups, const OctomapOptions& options,
+              double max_range, octomap::OcTree& tree)
+      : cloud_(cloud),
+        groups_(groups),
+        options_(options),
+        max_range_(max_range),
+        tree_(tree),
+        threads_(threadCount(options)),
+        depth_(static_cast<unsigned>(
+            options.tile_depth >= 0
+                ? options.tile_depth
+                : autoTileDepth(cloud, groups, options.resolution_m, threads_))),
+        scratch_(threads_) {}
+
+  void run(OctomapInsertStats& stats, const OctomapProgress& progress) {
+    const std::size_t n_profiles = cloud_.profiles.size();
+    // A batch: profiles until about kBatchPoints points per thread, computed, then applied.
+    const std::size_t batch_points = kBatchPoints * threads_;
+    for (std::size_t first = 0; first < n_profiles;) {
+      std::size_t end = first, points = 0;
+      while (end < n_profiles && (end == first || points + groups_.count(end) <= batch_points))
+        points += groups_.count(end++);
+      computeBatch(first, end, stats);
+      applyBatch(end - first, stats);
+      if (progress)
+        for (std::size_t p = first; p < end; ++p) progress(p + 1, n_profiles);
+      first = end;
+    }
+    finish(stats);
+  }
+
+ private:
+  static constexpr std::size_t kBatchPoints = 32768;
+
+  /// The updates of profiles [first, end) into batch_[0, end - first), on the threads.
+  void computeBatch(std::size_t first, std::size_t end, OctomapInsertStats& stats) {
+    const auto t0 = Clock::now();
+    if (batch_.size() < end - first) batch_.resize(end - first);
+    const unsigned shift = 1 + 3 * (kMaxTileDepth - depth_);
+    parallelFor(threads_, end - first, [&](std::size_t i, std::size_t thread) {
+      ProfileUpdate& u = batch_[i];
+      const std::size_t p = first + i;
+      u.cells.clear();
+      u.runs.clear();
+      u.beyond_range = 0;
+      if (groups_.count(p) == 0) return;
+      ScanScratch& scratch = scratch_[thread];
+      u.beyond_range = gatherProfile(cloud_, groups_, p, max_range_, scratch.points);
+      computeScanUpdate(tree_, scratch.points, sensorOrigin(cloud_.profiles[p]), max_range_,
+                        options_.discretize, scratch, u.cells);
+      // Sorted depth first, so a tile's cells are one run.
+      for (std::size_t c = 0; c < u.cells.size();) {
+        const std::uint64_t tile = u.cells[c] >> shift;
+        std::size_t e = c + 1;
+        while (e < u.cells.size() && (u.cells[e] >> shift) == tile) ++e;
+        u.runs.push_back({tile, static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(e)});
+        c = e;
+      }
+    });
+    for (std::size_t i = 0; i < end - first; ++i) {
+      stats.points_beyond_range += batch_[i].beyond_range;
+      stats.voxel_updates += batch_[i].cells.size();
+    }
+    stats.seconds_rays += since(t0);
+  }
+
+  /// Every tile applies its shares of the batch's profiles, in profile order, on the threads.
+  void applyBatch(std::size_t profiles, OctomapInsertStats& stats) {
+    const auto t0 = Clock::now();
+    touched_.clear();
+    for (std::uint32_t i = 0; i < profiles; ++i)
+      for (const ProfileUpdate::Run& run : batch_[i].runs) {
+        const std::uint32_t t = tiles_.of(run.tile);
+        Tile& tile = tiles_.tiles[t];
+        if (tile.shares.empty()) touched_.push_back(t);
+        tile.shares.push_back({i, run.begin, run.end});
+        tile.work += run.end - run.begin;
+      }
+    // The biggest first, so that no thread is left with a big one at the end.
+    std::sort(touched_.begin(), touched_.end(), [this](std::uint32_t a, std::uint32_t b) {
+      return tiles_.tiles[a].work > tiles_.tiles[b].work;
+    });
+    parallelFor(threads_, touched_.size(), [&](std::size_t i, std::size_t) {
+      Tile& tile = tiles_.tiles[touched_[i]];
+      TreeUpdater updater(tree_, tile.root, depth_, tile.nodes);
+      for (const Tile::Share& s : tile.shares) {
+        const PackedCell* cells = batch_[s.profile].cells.data();
+        updater.apply(cells + s.begin, cells + s.end);
+      }
+      tile.shares.clear();
+      tile.work = 0;
+    });
+    stats.seconds_apply += since(t0);
+  }
+
+  /// Finishes every tile on the threads, then splices them under the nodes above depth k into
+  /// the tree and finishes those.
+  void finish(OctomapInsertStats& stats) {
+    const auto t0 = Clock::now();
+    std::vector<Tile>& tiles = tiles_.tiles;
+    const bool prune = options_.prune || !options_.lazy_eval;
+    parallelFor(threads_, tiles.size(), [&](std::size_t i, std::size_t) {
+      finishSubtree(tree_, tiles[i].root, depth_, kMaxTileDepth + 1, prune, tiles[i].nodes);
+    });
+    stats.tile_depth = static_cast<int>(depth_);
+    stats.tiles = tiles.size();
+    if (!tiles.empty()) {
+      octomap::OcTreeNode* root = nullptr;
+      std::size_t nodes = 0;
+      if (depth_ == 0) {
+        root = tiles.front().root;
+        nodes = tiles.front().nodes;
+      } else {
+        root = new octomap::OcTreeNode();
+        nodes = 1;
+        for (Tile& tile : tiles) {
+          octomap::OcTreeNode* node = root;
+          for (unsigned d = 0; d + 1 < depth_; ++d) {
+            const unsigned child = static_cast<unsigned>(tile.code >> (3 * (depth_ - 1 - d))) & 7u;
+            if (tree_.nodeChildExists(node, child)) {
+              node = tree_.getNodeChild(node, child);
+            } else {
+              node = splice::createChild(*node, child);
+              ++nodes;
+            }
+          }
+          splice::attachChild(*node, static_cast<unsigned>(tile.code & 7u), tile.root);
+          nodes += tile.nodes;
+        }
+        finishSubtree(tree_, root, 0, depth_, prune, nodes);
+      }
+      // The tree owns every subtree from here on.
+      for (Tile& tile : tiles) tile.root = nullptr;
+      splice::setContent(tree_, root, nodes);
+    }
+    stats.seconds_finish += since(t0);
+  }
+
+  const SensorCloud& cloud_;
+  const ProfileGroups& groups_;
+  const OctomapOptions& options_;
+  const double max_range_;
+  octomap::OcTree& tree_;  ///< read only (keys, sensor model) until the merge
+  const std::size_t threads_;
+  const unsigned depth_;
+  std::vector<ScanScratch> scratch_;  ///< one per thread
+  std::vector<ProfileUpdate> batch_;
+  Tiles tiles_;
+  std::vector<std::uint32_t> touched_;  ///< tiles with shares in the batch
+};
+
+}  // namespace
+
+void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
+                 const OctomapOptions& options, double max_range, octomap::OcTree& tree,
+                 OctomapInsertStats& stats, const OctomapProgress& progress) {
+  TiledInsert(cloud, groups, options, max_range, tree).run(stats, progress);
+}
+
+}  // namespace cellmap

@@ -1,0 +1,230 @@
+// buildOctree's tiled method against the stock per-profile insertPointCloud: the same tree, node by
+// node and byte by byte (.bt and .ot), on random profiles made to stress the tiles (rays crossing
+// many of them, far origins, points exactly on tile faces and corners, max_range cuts), for every
+// option, tile depth and thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <tuple>
+
+#include "pipeline/core/error.hpp"
+#include "stages/mapping/octomap_insert.hpp"
+#include "stages/mapping/octree_compare.hpp"
+#include "stages/mapping/tiled_insert.hpp"
+#include "tests/support/test_support.hpp"
+
+namespace cellmap {
+namespace {
+
+/// A coordinate on a tile face of depth `k` near `near` (exactly, at a power-of-two resolution).
+float onFace(std::mt19937& rng, double resolution, float near) {
+  const int k = std::uniform_int_distribution<int>(4, 16)(rng);
+  const double edge = resolution * std::ldexp(1.0, kMaxTileDepth - k);
+  return static_cast<float>(std::round(near / edge) * edge);
+}
+
+/// Random profiles: origins up to `reach` away from a 0.6 m cube of points, some far beyond it;
+/// a third of the coordinates exactly on tile faces (so some points on edges and corners), a few
+/// profiles empty, a few points far out (cut by max_range).
+SensorCloud randomCloud(unsigned seed, double resolution, double reach) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  const int profiles = 40;
+  for (int k = 0; k < profiles; ++k) {
+    ProfileInfo info;
+    info.index = static_cast<std::uint32_t>(k);
+    info.T_world_sensor.translation() =
+        Eigen::Vector3d(reach * unit(rng), reach * unit(rng), reach * (0.5 + 0.5 * unit(rng)));
+    cloud.profiles.push_back(info);
+  }
+  for (int k = 0; k < profiles; ++k) {
+    if (k % 13 == 7) continue;
+    const int n = std::uniform_int_distribution<int>(1, 60)(rng);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3f p(0.3f * unit(rng), 0.3f * unit(rng), 0.3f * unit(rng));
+      for (int a = 0; a < 3; ++a)
+        if (rng() % 3 == 0) p[a] = onFace(rng, resolution, p[a]);
+      if (i % 17 == 5) p *= 3.0f;  // beyond max_range
+      cloud.push(p, static_cast<std::uint32_t>(k));
+    }
+    // A point repeated and one in another's voxel: hits that meet misses in one profile.
+    cloud.push(cloud.points.back(), static_cast<std::uint32_t>(k));
+  }
+  return cloud;
+}
+
+struct Case {
+  double max_range = -1.0;
+  bool lazy = true, discretize = false, prune = true;
+  int tile_depth = -1, threads = 2;
+};
+
+std::string describe(const Case& c) {
+  std::ostringstream s;
+  s << "max_range " << c.max_range << ", lazy_eval " << c.lazy << ", discretize " << c.discretize
+    << ", prune " << c.prune << ", tile_depth " << c.tile_depth << ", threads " << c.threads;
+  return s.str();
+}
+
+/// Stock's trees by option, built once.
+class StockTrees {
+ public:
+  StockTrees(const SensorCloud& cloud, OctomapOptions base) : cloud_(cloud), base_(base) {}
+  const octomap::OcTree& operator()(const Case& c) {
+    auto& tree = trees_[std::make_tuple(c.max_range, c.lazy, c.discretize, c.prune)];
+    if (!tree) tree = buildOctree(cloud_, options(c, InsertMethod::Stock)).tree;
+    return *tree;
+  }
+  OctomapOptions options(const Case& c, InsertMethod method) const {
+    OctomapOptions o = base_;
+    o.method = method;
+    o.max_range_m = c.max_range;
+    o.lazy_eval = c.lazy;
+    o.discretize = c.discretize;
+    o.prune = c.prune;
+    o.tile_depth = c.tile_depth;
+    o.threads = c.threads;
+    return o;
+  }
+
+ private:
+  const SensorCloud& cloud_;
+  OctomapOptions base_;
+  std::map<std::tuple<double, bool, bool, bool>, std::unique_ptr<octomap::OcTree>> trees_;
+};
+
+std::string tiledDifference(StockTrees& stock, const SensorCloud& cloud, const Case& c) {
+  const OctomapResult tiled = buildOctree(cloud, stock.options(c, InsertMethod::Tiled));
+  return octreeDifference(stock(c), *tiled.tree);
+}
+
+OctomapOptions atResolution(double resolution) {
+  OctomapOptions o;
+  o.resolution_m = resolution;
+  return o;
+}
+
+TEST(TiledInsert, SameTreeAsStockForEveryOptionAndTileDepth) {
+  // 1/64 m: tile faces are exact floats, so points lie on them, not beside them.
+  const double resolution = 1.0 / 64.0;
+  const SensorCloud cloud = randomCloud(test::kSeed, resolution, 1.5);
+  StockTrees stock(cloud, atResolution(resolution));
+  for (const double max_range : {-1.0, 1.2})
+    for (const bool lazy : {true, false})
+      for (const bool discretize : {false, true})
+        for (const bool prune : {true, false}) {
+          const Case c{max_range, lazy, discretize, prune, 11, 3};
+          EXPECT_EQ(tiledDifference(stock, cloud, c), "") << describe(c);
+        }
+  for (int depth = -1; depth <= kMaxTileDepth; ++depth)
+    for (const bool lazy : {true, false}) {
+      const Case c{1.2, lazy, false, true, depth, 2};
+      EXPECT_EQ(tiledDifference(stock, cloud, c), "") << describe(c);
+    }
+}
+
+TEST(TiledInsert, SameTreeAsStockOnRandomCloudsDepthsAndThreads) {
+  // Random clouds (also at a resolution whose faces are not exact floats), random options.
+  std::mt19937 rng(test::kSeed + 1);
+  for (int trial = 0; trial < 4; ++trial) {
+    const double resolution = trial % 2 == 0 ? 1.0 / 64.0 : 0.02;
+    const SensorCloud cloud = randomCloud(test::kSeed + 10 + trial, resolution, 2.5);
+    StockTrees stock(cloud, atResolution(resolution));
+    for (int threads = 1; threads <= 8; ++threads) {
+      Case c;
+      c.max_range = rng() % 2 ? -1.0 : 2.5;
+      c.lazy = rng() % 2;
+      c.discretize = rng() % 4 == 0;
+      c.prune = rng() % 2;
+      c.tile_depth = std::uniform_int_distribution<int>(-1, kMaxTileDepth)(rng);
+      c.threads = threads;
+      EXPECT_EQ(tiledDifference(stock, cloud, c), "") << "trial " << trial << ": " << describe(c);
+    }
+  }
+}
+
+TEST(TiledInsert, SameTreeAsStockWithClampingAboveEvenOdds) {
+  // A fresh voxel's first miss is clamped up to clamping_min: a tile's root's first update too.
+  OctomapOptions o = atResolution(1.0 / 64.0);
+  o.clamping_min = 0.55;
+  o.clamping_max = 0.9;
+  o.occupancy_threshold = 0.7;
+  o.prob_hit = 0.9;
+  o.prob_miss = 0.45;
+  const SensorCloud cloud = randomCloud(test::kSeed + 2, o.resolution_m, 1.0);
+  StockTrees stock(cloud, o);
+  for (const int depth : {0, 8, 16}) {
+    const Case c{-1.0, true, false, true, depth, 2};
+    EXPECT_EQ(tiledDifference(stock, cloud, c), "") << describe(c);
+  }
+}
+
+TEST(TiledInsert, ReportsProgressInProfileOrderAndItsTiles) {
+  const SensorCloud cloud = randomCloud(test::kSeed + 3, 0.01, 1.0);
+  OctomapOptions o = atResolution(0.01);
+  o.method = InsertMethod::Tiled;
+  o.tile_depth = 12;
+  o.threads = 3;
+  std::size_t last = 0;
+  const OctomapResult r = buildOctree(cloud, o, [&](std::size_t done, std::size_t total) {
+    EXPECT_EQ(done, last + 1);
+    EXPECT_EQ(total, cloud.profiles.size());
+    last = done;
+  });
+  EXPECT_EQ(last, cloud.profiles.size());
+  EXPECT_EQ(r.stats.tile_depth, 12);
+  EXPECT_GT(r.stats.tiles, 8u);
+  EXPECT_GT(r.stats.voxel_updates, r.stats.points_inserted);
+}
+
+TEST(TiledInsert, AProgressCallbackThatThrowsStopsTheBuild) {
+  const SensorCloud cloud = randomCloud(test::kSeed + 4, 0.01, 1.0);
+  OctomapOptions o = atResolution(0.01);
+  o.method = InsertMethod::Tiled;
+  o.threads = 4;
+  EXPECT_THROW((void)buildOctree(cloud, o, [](std::size_t, std::size_t) { throw Error("stop"); }),
+               Error);
+}
+
+TEST(TiledInsert, AnEmptyCloudGivesAnEmptyTree) {
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  cloud.profiles.resize(3);
+  OctomapOptions o = atResolution(0.01);
+  o.method = InsertMethod::Tiled;
+  const OctomapResult r = buildOctree(cloud, o);
+  EXPECT_EQ(r.tree->size(), 0u);
+  EXPECT_EQ(r.stats.profiles_empty, 3u);
+}
+
+TEST(TiledInsert, AutoTileDepthGrowsWithTheThreadsAndShrinksWithTheExtent) {
+  const SensorCloud cloud = randomCloud(test::kSeed, 0.0032, 0.3);
+  const ProfileGroups groups = groupByProfile(cloud);
+  const int two = autoTileDepth(cloud, groups, 0.0032, 2);
+  EXPECT_GE(two, 8);
+  EXPECT_LE(two, kMaxTileDepth);
+  EXPECT_GT(autoTileDepth(cloud, groups, 0.0032, 64), two);
+  EXPECT_LT(autoTileDepth(cloud, groups, 0.0008, 2), two);
+}
+
+TEST(TiledInsert, RejectsATileDepthOutOfRange) {
+  for (const int depth : {-2, 17}) {
+    OctomapOptions o;
+    o.tile_depth = depth;
+    try {
+      o.validate();
+      ADD_FAILURE() << depth;
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.where().key, "tile_depth");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cellmap
