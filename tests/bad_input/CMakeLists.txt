@@ -12,6 +12,7 @@ cellmap_test(test_bad_input
     cases_import_cloud.cpp
     cases_preflight.cpp
     cases_init_batch.cpp
-    cases_render_units.cpp)
+    cases_render_units.cpp
+    cases_tiled.cpp)
 target_compile_definitions(test_bad_input PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_bad_input cellmap)

@@ -1,7 +1,7 @@
 cellmap_test(test_e2e
   SOURCES test_pipeline_e2e.cpp test_localization_e2e.cpp test_localize_sick.cpp
-    test_localize_bunny.cpp
-  DEPS cellmap::stages cellmap::multimap cellmap::simulator GTest::gmock)
+    test_localize_bunny.cpp test_tiled_e2e.cpp
+  DEPS cellmap::stages cellmap::multimap cellmap::simulator cellmap::import GTest::gmock)
 
 # The command line itself: exit codes and messages a user sees.
 set(cellmap_exe $<TARGET_FILE:cellmap>)
