@@ -1,6 +1,8 @@
 #include "stages/mapping/scan_update.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "stages/mapping/octree_splice.hpp"
 
@@ -33,6 +35,58 @@ void radixSort(std::vector<PackedCell>& cells, std::vector<PackedCell>& tmp) {
     cells.swap(tmp);
   }
 }
+/// OcTree::computeRayKeys(origin, end, ray) with `free(key)` called for each key it would put
+/// into the ray, in order: the same Amanatides-Woo walk, with the same float/double arithmetic,
+/// comparisons and stopping rules, so the keys are OctoMap's; only the choice of the axis to step
+/// is written without branches (the walk's cost is mostly that branch guessed wrong), and no ray
+/// is stored. Returns false where computeRayKeys does (an end beyond the keys' range).
+template <class Free>
+bool castRay(const octomap::OcTree& g, const octomap::point3d& origin, const octomap::point3d& end,
+             const Free& free) {
+  octomap::OcTreeKey key_origin, key_end;
+  if (!g.coordToKeyChecked(origin, key_origin) || !g.coordToKeyChecked(end, key_end)) return false;
+  if (key_origin == key_end) return true;
+  free(key_origin);
+  octomap::point3d direction = (end - origin);
+  const float length = static_cast<float>(direction.norm());
+  direction /= length;
+  const double resolution = g.getResolution();
+  int step[3];
+  double t_max[3], t_delta[3];
+  const octomap::OcTreeKey& current = key_origin;
+  for (unsigned i = 0; i < 3; ++i) {
+    step[i] = direction(i) > 0.0 ? 1 : direction(i) < 0.0 ? -1 : 0;
+    if (step[i] != 0) {
+      double border = g.keyToCoord(current[i]);
+      border += static_cast<float>(step[i] * resolution * 0.5);
+      t_max[i] = (border - origin(i)) / direction(i);
+      t_delta[i] = resolution / std::fabs(direction(i));
+    } else {
+      t_max[i] = std::numeric_limits<double>::max();
+      t_delta[i] = std::numeric_limits<double>::max();
+    }
+  }
+  // The walk in scalars, each step's axis and updates as selects (no branch to guess wrong).
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  octomap::key_type kx = current[0], ky = current[1], kz = current[2];
+  while (true) {
+    // computeRayKeys' "if (t0 < t1) dim = t0 < t2 ? 0 : 2; else dim = t1 < t2 ? 1 : 2".
+    const bool x_first = tx < ty;
+    const bool step_x = x_first && tx < tz;
+    const bool step_y = !x_first && ty < tz;
+    const bool step_z = !step_x && !step_y;
+    kx = static_cast<octomap::key_type>(kx + (step_x ? step[0] : 0));
+    ky = static_cast<octomap::key_type>(ky + (step_y ? step[1] : 0));
+    kz = static_cast<octomap::key_type>(kz + (step_z ? step[2] : 0));
+    tx = step_x ? tx + t_delta[0] : tx;
+    ty = step_y ? ty + t_delta[1] : ty;
+    tz = step_z ? tz + t_delta[2] : tz;
+    if (kx == key_end[0] && ky == key_end[1] && kz == key_end[2]) return true;
+    if (std::min(std::min(tx, ty), tz) > length) return true;
+    free(octomap::OcTreeKey(kx, ky, kz));
+  }
+}
+
 }  // namespace
 
 CellIndex::CellIndex() : slots_(std::size_t{1} << kInitialBits), shift_(64 - kInitialBits) {}
@@ -104,29 +158,26 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
   // share their voxels near the sensor); it only has to be cheap, not complete.
   std::fill(scratch.recent.begin(), scratch.recent.end(), ~std::uint64_t{0});  // no key
   cells.clear();
-  const auto addFree = [&](const octomap::KeyRay& ray) {
-    for (const octomap::OcTreeKey& key : ray) {
-      // The filter holds plain keys, so a repeat costs no Morton code.
-      const std::uint64_t plain =
-          std::uint64_t{key[0]} | std::uint64_t{key[1]} << 16 | std::uint64_t{key[2]} << 32;
-      std::uint64_t& seen =
-          scratch.recent[(plain * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
-      if (seen == plain) continue;
-      seen = plain;
-      cells.push_back(packKey(key));
-    }
+  const auto addFree = [&](const octomap::OcTreeKey& key) {
+    // The filter holds plain keys, so a repeat costs no Morton code.
+    const std::uint64_t plain =
+        std::uint64_t{key[0]} | std::uint64_t{key[1]} << 16 | std::uint64_t{key[2]} << 32;
+    std::uint64_t& seen =
+        scratch.recent[(plain * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
+    if (seen == plain) return;
+    seen = plain;
+    cells.push_back(packKey(key));
   };
-  octomap::KeyRay& ray = scratch.ray;
   for (const octomap::point3d& p : *scan) {
     // computeUpdate's tests and arithmetic, in its float/double mix, so every key is the same.
     if (max_range < 0.0 || (p - origin).norm() <= max_range) {
-      if (geometry.computeRayKeys(origin, p, ray)) addFree(ray);
+      castRay(geometry, origin, p, addFree);
       octomap::OcTreeKey key;
       if (geometry.coordToKeyChecked(p, key)) cells.push_back(packKey(key) | kOccupiedBit);
     } else {
       const octomap::point3d direction = (p - origin).normalized();
       const octomap::point3d new_end = origin + direction * static_cast<float>(max_range);
-      if (geometry.computeRayKeys(origin, new_end, ray)) addFree(ray);
+      castRay(geometry, origin, new_end, addFree);
     }
   }
   if (cells.empty()) return;

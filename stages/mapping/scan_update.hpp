@@ -83,7 +83,6 @@ class CellIndex {
 /// What one worker thread reuses from scan to scan.
 struct ScanScratch {
   static constexpr unsigned kRecentBits = 12;
-  octomap::KeyRay ray;
   std::vector<octomap::point3d> points;  ///< the scan's points (filled by the caller)
   CellIndex index;                       ///< discretize: the distinct end voxels
   std::vector<octomap::point3d> discrete;
@@ -96,8 +95,9 @@ struct ScanScratch {
 /// The updates of one scan as insertPointCloud(points, origin, max_range, lazy, discretize)
 /// computes them (its computeUpdate / computeDiscreteUpdate, without a bounding box): every voxel
 /// once, occupied ones flagged with kOccupiedBit, sorted (depth-first order). `geometry` is only
-/// asked for keys (any tree of the target's resolution; const, so threads may share it), with
-/// OctoMap's own computeRayKeys and coordToKeyChecked, so the keys are OctoMap's. Replaces `cells`.
+/// asked for keys (any tree of the target's resolution; const, so threads may share it): OctoMap's
+/// coordToKeyChecked and a walk that repeats its computeRayKeys step for step (without storing the
+/// ray), so the keys are OctoMap's (tested against computeUpdate). Replaces `cells`.
 void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octomap::point3d>& points,
                        const octomap::point3d& origin, double max_range, bool discretize,
                        ScanScratch& scratch, std::vector<PackedCell>& cells);

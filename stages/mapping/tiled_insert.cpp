@@ -144,12 +144,13 @@ class TiledInsert {
             options.tile_depth >= 0
                 ? options.tile_depth
                 : autoTileDepth(cloud, groups, options.resolution_m, threads_))),
-        scratch_(threads_) {}
+        scratch_(std::min(threads_, std::max<std::size_t>(1, cloud.profiles.size()))) {}
 
   void run(OctomapInsertStats& stats, const OctomapProgress& progress) {
     const std::size_t n_profiles = cloud_.profiles.size();
-    // A batch: profiles until about kBatchPoints points per thread, computed, then applied.
-    const std::size_t batch_points = kBatchPoints * threads_;
+    // A batch: profiles until about kBatchPoints points per thread (for at most 16 threads: a
+    // batch's updates are held in memory, ~0.5 kB a point), computed, then applied.
+    const std::size_t batch_points = kBatchPoints * std::min<std::size_t>(threads_, 16);
     for (std::size_t first = 0; first < n_profiles;) {
       std::size_t end = first, points = 0;
       while (end < n_profiles && (end == first || points + groups_.count(end) <= batch_points))
@@ -171,7 +172,7 @@ class TiledInsert {
     const auto t0 = Clock::now();
     if (batch_.size() < end - first) batch_.resize(end - first);
     const unsigned shift = 1 + 3 * (kMaxTileDepth - depth_);
-    parallelFor(threads_, end - first, [&](std::size_t i, std::size_t thread) {
+    parallelFor(scratch_.size(), end - first, [&](std::size_t i, std::size_t thread) {
       ProfileUpdate& u = batch_[i];
       const std::size_t p = first + i;
       u.cells.clear();
@@ -180,8 +181,12 @@ class TiledInsert {
       if (groups_.count(p) == 0) return;
       ScanScratch& scratch = scratch_[thread];
       u.beyond_range = gatherProfile(cloud_, groups_, p, max_range_, scratch.points);
+      // Cast into the thread's own buffer (hot in its cache, and as long as all the rays' keys
+      // before deduplication), keep only the deduplicated updates.
+      std::vector<PackedCell>& cast = cast_[thread];
       computeScanUpdate(tree_, scratch.points, sensorOrigin(cloud_.profiles[p]), max_range_,
-                        options_.discretize, scratch, u.cells);
+                        options_.discretize, scratch, cast);
+      u.cells.assign(cast.begin(), cast.end());
       // Sorted depth first, so a tile's cells are one run.
       for (std::size_t c = 0; c < u.cells.size();) {
         const std::uint64_t tile = u.cells[c] >> shift;
@@ -278,6 +283,8 @@ class TiledInsert {
   const std::size_t threads_;
   const unsigned depth_;
   std::vector<ScanScratch> scratch_;  ///< one per thread
+  std::vector<std::vector<PackedCell>> cast_ =
+      std::vector<std::vector<PackedCell>>(scratch_.size());
   std::vector<ProfileUpdate> batch_;
   Tiles tiles_;
   std::vector<std::uint32_t> touched_;  ///< tiles with shares in the batch
