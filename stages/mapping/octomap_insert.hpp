@@ -52,8 +52,8 @@ struct OctomapOptions {
   double occupancy_threshold = 0.5;
   /// Update inner nodes only once at the end (OctoMap's lazy_eval) instead of after every
   /// profile: the same tree, log-odds and file bytes (tested), in about a fifth of the time.
-  /// Only the stock method reads it: the parallel method always evaluates lazily (and prunes at
-  /// the end when this is false, as OctoMap's eager updates prune as they go).
+  /// Only the stock method reads it: the parallel and tiled methods always evaluate lazily (and
+  /// prune at the end when this is false, as OctoMap's eager updates prune as they go).
   bool lazy_eval = true;
   /// Insert one ray per distinct end voxel of a profile (OctoMap's discretize): faster when many
   /// points of a profile share a voxel, at the cost of counting them as one hit.
