@@ -93,6 +93,13 @@ std::pair<double, double> columnRange(const std::vector<std::vector<std::string>
   return {lo, hi};
 }
 
+/// The doc states `actual[i]` as the pattern's group i + 1, each to its stated digits.
+void expectGroups(const Doc& doc, const std::string& pattern,
+                  std::initializer_list<double> actual) {
+  std::size_t group = 1;
+  for (const double v : actual) doc.expect(pattern, v, group++);
+}
+
 TEST(DocNumbers, TheReadmesCollisionSpeedUpsAreTheBenchmarksRecord) {
   const Doc readme("README.md");
   const Doc results("tools/bench/collision/RESULTS.md");
@@ -104,10 +111,7 @@ TEST(DocNumbers, TheReadmesCollisionSpeedUpsAreTheBenchmarksRecord) {
   const std::string claim =
       "ours on Multimap 1 answers ([0-9]+)-([0-9]+)x faster than FCL on the full map \\(([0-9]+)-"
       "([0-9]+)x on the full map itself\\)";
-  readme.expect(claim, m1_lo, 1);
-  readme.expect(claim, m1_hi, 2);
-  readme.expect(claim, full_lo, 3);
-  readme.expect(claim, full_hi, 4);
+  expectGroups(readme, claim, {m1_lo, m1_hi, full_lo, full_hi});
 }
 
 TEST(DocNumbers, TheReadmesPlanningSpeedUpsAreThePaperExperimentsTable2) {
@@ -123,10 +127,7 @@ TEST(DocNumbers, TheReadmesPlanningSpeedUpsAreThePaperExperimentsTable2) {
   const std::string claim =
       "load \\+ build \\+ planning take ([0-9.]+)-([0-9.]+)x less time than loading the full map "
       "and planning on it with RRTConnect \\(([0-9.]+)-([0-9.]+)x with RRT\\*";
-  readme.expect(claim, connect_lo, 1);
-  readme.expect(claim, connect_hi, 2);
-  readme.expect(claim, star_lo, 3);
-  readme.expect(claim, star_hi, 4);
+  expectGroups(readme, claim, {connect_lo, connect_hi, star_lo, star_hi});
 }
 
 // README's fuzzing table: each target's longest campaign is one tools/fuzz/RESULTS.md records,
@@ -184,12 +185,10 @@ TEST(DocNumbers, TheReadmesCheckSpeedUpsAreTheBenchmarksRecord) {
       "default map \\(cellmap_arm ([0-9.]+)x\\), and on its Multimap 1 ([0-9.]+)x and ([0-9.]+)x "
       "faster than FCL on the full map \\(cellmap_arm ([0-9.]+)x\\)";
   const std::string same = "FCL / check, same map", full = "FCL on full / check";
-  readme.expect(claim, ratio("KUKA KR 16-2", "full", same), 1);
-  readme.expect(claim, ratio("ABB IRB 2400", "full", same), 2);
-  readme.expect(claim, ratio("cellmap_arm", "full", same), 3);
-  readme.expect(claim, ratio("KUKA KR 16-2", "M1", full), 4);
-  readme.expect(claim, ratio("ABB IRB 2400", "M1", full), 5);
-  readme.expect(claim, ratio("cellmap_arm", "M1", full), 6);
+  expectGroups(readme, claim,
+               {ratio("KUKA KR 16-2", "full", same), ratio("ABB IRB 2400", "full", same),
+                ratio("cellmap_arm", "full", same), ratio("KUKA KR 16-2", "M1", full),
+                ratio("ABB IRB 2400", "M1", full), ratio("cellmap_arm", "M1", full)});
 }
 
 }  // namespace
