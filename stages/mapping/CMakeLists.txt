@@ -4,6 +4,7 @@ cellmap_library(mapping
     octomap_insert.cpp
     scan_update.cpp
     tiled_insert.cpp
+    tile_tree.cpp
     endpoint_insert.cpp
     octree_compare.cpp
     octree_stats.cpp

@@ -8,10 +8,12 @@
 #include <mutex>
 #include <thread>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "stages/mapping/octree_splice.hpp"
 #include "stages/mapping/scan_update.hpp"
+#include "stages/mapping/tile_tree.hpp"
 
 namespace cellmap {
 
@@ -106,29 +108,6 @@ struct Tiles {
     return it->second;
   }
 };
-
-/// OctoMap's updateInnerOccupancy() and, when `prune`, prune() on the subtree of `node` at
-/// `depth`, not descending below `stop` (nodes there are finished already): bottom-up, a node
-/// whose eight children are leaves of one value takes that value and loses them (pruneNode, never
-/// the root); any other inner node takes its children's maximum (updateOccupancyChildren).
-/// Subtracts the nodes deleted from `nodes`.
-void finishSubtree(const octomap::OcTree& model, octomap::OcTreeNode* node, unsigned depth,
-                   unsigned stop, bool prune, std::size_t& nodes) {
-  if (depth == stop || !model.nodeHasChildren(node)) return;
-  for (unsigned i = 0; i < 8; ++i)
-    if (model.nodeChildExists(node, i))
-      finishSubtree(model, model.getNodeChild(node, i), depth + 1, stop, prune, nodes);
-  if (prune && depth > 0 && model.isNodeCollapsible(node)) {
-    node->copyData(*model.getNodeChild(node, 0));
-    octomap::AbstractOcTreeNode**& children = splice::childrenOf(*node);
-    for (unsigned i = 0; i < 8; ++i) delete static_cast<octomap::OcTreeNode*>(children[i]);
-    delete[] children;
-    children = nullptr;
-    nodes -= 8;
-  } else {
-    node->updateOccupancyChildren();
-  }
-}
 
 class TiledInsert {
  public:
@@ -236,42 +215,20 @@ class TiledInsert {
   /// the tree and finishes those.
   void finish(OctomapInsertStats& stats) {
     const auto t0 = Clock::now();
-    std::vector<Tile>& tiles = tiles_.tiles;
+    std::vector<Tile>& all = tiles_.tiles;
     const bool prune = options_.prune || !options_.lazy_eval;
-    parallelFor(threads_, tiles.size(), [&](std::size_t i, std::size_t) {
-      finishSubtree(tree_, tiles[i].root, depth_, kMaxTileDepth + 1, prune, tiles[i].nodes);
+    parallelFor(threads_, all.size(), [&](std::size_t i, std::size_t) {
+      tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune, all[i].nodes);
     });
     stats.tile_depth = static_cast<int>(depth_);
-    stats.tiles = tiles.size();
-    if (!tiles.empty()) {
-      octomap::OcTreeNode* root = nullptr;
-      std::size_t nodes = 0;
-      if (depth_ == 0) {
-        root = tiles.front().root;
-        nodes = tiles.front().nodes;
-      } else {
-        root = new octomap::OcTreeNode();
-        nodes = 1;
-        for (Tile& tile : tiles) {
-          octomap::OcTreeNode* node = root;
-          for (unsigned d = 0; d + 1 < depth_; ++d) {
-            const unsigned child = static_cast<unsigned>(tile.code >> (3 * (depth_ - 1 - d))) & 7u;
-            if (tree_.nodeChildExists(node, child)) {
-              node = tree_.getNodeChild(node, child);
-            } else {
-              node = splice::createChild(*node, child);
-              ++nodes;
-            }
-          }
-          splice::attachChild(*node, static_cast<unsigned>(tile.code & 7u), tile.root);
-          nodes += tile.nodes;
-        }
-        finishSubtree(tree_, root, 0, depth_, prune, nodes);
-      }
-      // The tree owns every subtree from here on.
-      for (Tile& tile : tiles) tile.root = nullptr;
-      splice::setContent(tree_, root, nodes);
+    stats.tiles = all.size();
+    tiles::TileSet set;
+    set.tiles.reserve(all.size());
+    for (Tile& tile : all) {
+      set.tiles.push_back({tile.code, tile.root, tile.nodes});
+      tile.root = nullptr;  // the set owns it from here on
     }
+    tiles::spliceTiles(std::move(set), depth_, prune, tree_);
     stats.seconds_finish += since(t0);
   }
 
