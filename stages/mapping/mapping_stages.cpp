@@ -40,6 +40,8 @@ void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
     stats["tile_depth"] = s.tile_depth;
     stats["tiles"] = s.tiles;
     stats["voxel_updates"] = s.voxel_updates;
+    stats["growing_prunes"] = s.growing_prunes;
+    stats["growing_pruned_nodes"] = s.growing_pruned_nodes;
   }
   const OctreeStats tree_stats = octreeStats(*result.tree);
   stats["octree"] = toJson(tree_stats);

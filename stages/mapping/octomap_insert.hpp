@@ -69,6 +69,15 @@ struct OctomapOptions {
   /// Depth of the tiled method's tiles in [0, 16] (0: one tile, the whole tree; 16: one voxel a
   /// tile); -1: chosen from the cloud's extent and the threads (autoTileDepth()).
   int tile_depth = -1;
+  /// Tiled method, when the tree ends pruned (prune or !lazy_eval): between batches, a tile of at
+  /// least this many nodes that has doubled since it was last pruned is pruned, as OctoMap's eager
+  /// updates prune as they go. The same tree (a pruned node that is updated again is expanded into
+  /// eight children of its value, as OctoMap's updateNode does), held at about the size of the
+  /// pruned tree instead of every voxel ever touched. 0: any tile that has doubled. Not a config
+  /// key (tests set it, with batch_points, to prune often).
+  std::size_t tile_prune_nodes = std::size_t{1} << 16;
+  /// Tiled method: points a batch holds per thread (0: 32768).
+  std::size_t batch_points = 0;
 
   /// Throws ConfigError naming the member if a value is out of range.
   void validate() const;
@@ -83,12 +92,14 @@ struct OctomapInsertStats {
   double seconds = 0.0;                 ///< wall time of insertion and the final update
   double points_per_second = 0.0;       ///< points_inserted / seconds
   // The tiled method's own counts (0 for the others).
-  int tile_depth = 0;             ///< the tiles' depth
-  std::size_t tiles = 0;          ///< tiles holding a voxel
-  std::size_t voxel_updates = 0;  ///< voxel updates applied (each profile's, deduplicated)
-  double seconds_rays = 0.0;      ///< wall time of ray casting and deduplication
-  double seconds_apply = 0.0;     ///< wall time of splitting by tile and applying
-  double seconds_finish = 0.0;    ///< wall time of inner nodes, pruning and the merge
+  int tile_depth = 0;                    ///< the tiles' depth
+  std::size_t tiles = 0;                 ///< tiles holding a voxel
+  std::size_t voxel_updates = 0;         ///< voxel updates applied (each profile's, deduplicated)
+  std::size_t growing_prunes = 0;        ///< tiles pruned between batches (tile_prune_nodes)
+  std::size_t growing_pruned_nodes = 0;  ///< nodes those prunes freed
+  double seconds_rays = 0.0;             ///< wall time of ray casting and deduplication
+  double seconds_apply = 0.0;            ///< wall time of splitting by tile and applying
+  double seconds_finish = 0.0;           ///< wall time of inner nodes, pruning and the merge
 };
 
 /// The map and how it was made.

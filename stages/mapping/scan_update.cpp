@@ -216,6 +216,10 @@ octomap::OcTreeNode* TreeUpdater::createChild(octomap::OcTreeNode* node, unsigne
   return splice::createChild(*node, child);
 }
 
+void TreeUpdater::expand(octomap::OcTreeNode* node) {
+  for (unsigned i = 0; i < 8; ++i) createChild(node, i)->copyData(*node);
+}
+
 octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
   existed = true;
   unsigned depth = root_depth_;
@@ -243,9 +247,13 @@ octomap::OcTreeNode* TreeUpdater::leaf(PackedCell cell, bool& existed) {
     const unsigned child = static_cast<unsigned>(code >> (3 * (kDepth - 1 - depth))) & 7u;
     if (model_.nodeChildExists(node, child)) {
       path_[depth + 1] = model_.getNodeChild(node, child);
+    } else if (existed && !model_.nodeHasChildren(node)) {
+      // A leaf above the leaf depth that was there before this update: a pruned node (the tiled
+      // method prunes tiles between batches; every other node on a grown path has a child).
+      // OctoMap's updateNode expands it into eight children of its value and descends.
+      expand(node);
+      path_[depth + 1] = model_.getNodeChild(node, child);
     } else {
-      // Never a pruned leaf to expand: this tree is not pruned while it grows, so every inner node
-      // has a child.
       path_[depth + 1] = createChild(node, child);
       existed = false;
     }

@@ -105,8 +105,9 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
 /// Applies updates to a tree the way OcTree::updateNode(key, occupied, lazy_eval = true) does,
 /// with the same arithmetic, clamping and early exit, but starting each descent where the path to
 /// the previous voxel branches off instead of at the root (consecutive voxels of a ray share most
-/// of their path). The tree must change only through this updater while it lives, and must not be
-/// pruned (lazy evaluation: call updateInnerOccupancy() and prune() at the end).
+/// of their path). The tree must change only through this updater while it lives (lazy
+/// evaluation: call updateInnerOccupancy() and prune() at the end). A pruned node met on the way
+/// down (pruned before this updater was made) is expanded as OctoMap's updateNode expands it.
 class TreeUpdater {
  public:
   explicit TreeUpdater(octomap::OcTree& tree);
@@ -130,6 +131,8 @@ class TreeUpdater {
   /// `times` updateNode(key, occupied, true) calls in a row (times >= 1).
   void update(PackedCell cell, std::uint32_t times);
   octomap::OcTreeNode* createChild(octomap::OcTreeNode* node, unsigned child);
+  /// OctoMap's expandNode: eight children, each with the node's value.
+  void expand(octomap::OcTreeNode* node);
 
   octomap::OcTree* tree_ = nullptr;  ///< the tree grown; nullptr: a subtree of no tree
   const octomap::OcTree& model_;

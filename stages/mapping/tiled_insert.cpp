@@ -89,7 +89,8 @@ struct Tile {
   octomap::OcTreeNode* root = nullptr;
   std::size_t nodes = 0;  ///< in its subtree, root included
   std::vector<Share> shares;
-  std::size_t work = 0;  ///< cells in shares
+  std::size_t work = 0;       ///< cells in shares
+  std::size_t pruned_at = 0;  ///< nodes after it was last pruned while growing
 };
 
 /// Every tile's subtree, freed unless spliced into the tree.
@@ -104,7 +105,7 @@ struct Tiles {
   }
   std::uint32_t of(std::uint64_t code) {
     const auto [it, inserted] = index.try_emplace(code, static_cast<std::uint32_t>(tiles.size()));
-    if (inserted) tiles.push_back(Tile{code, nullptr, 0, {}, 0});
+    if (inserted) tiles.push_back(Tile{code, nullptr, 0, {}, 0, 0});
     return it->second;
   }
 };
@@ -129,7 +130,9 @@ class TiledInsert {
     const std::size_t n_profiles = cloud_.profiles.size();
     // A batch: profiles until about kBatchPoints points per thread (for at most 16 threads: a
     // batch's updates are held in memory, ~0.5 kB a point), computed, then applied.
-    const std::size_t batch_points = kBatchPoints * std::min<std::size_t>(threads_, 16);
+    const std::size_t batch_points =
+        (options_.batch_points > 0 ? options_.batch_points : kBatchPoints) *
+        std::min<std::size_t>(threads_, 16);
     for (std::size_t first = 0; first < n_profiles;) {
       std::size_t end = first, points = 0;
       while (end < n_profiles && (end == first || points + groups_.count(end) <= batch_points))
@@ -198,6 +201,7 @@ class TiledInsert {
     std::sort(touched_.begin(), touched_.end(), [this](std::uint32_t a, std::uint32_t b) {
       return tiles_.tiles[a].work > tiles_.tiles[b].work;
     });
+    std::atomic<std::size_t> prunes{0}, pruned_nodes{0};
     parallelFor(threads_, touched_.size(), [&](std::size_t i, std::size_t) {
       Tile& tile = tiles_.tiles[touched_[i]];
       TreeUpdater updater(tree_, tile.root, depth_, tile.nodes);
@@ -207,7 +211,17 @@ class TiledInsert {
       }
       tile.shares.clear();
       tile.work = 0;
+      // Pruned as it grows when the tree ends pruned (OctomapOptions::tile_prune_nodes).
+      if (prune_ && tile.nodes >= options_.tile_prune_nodes && tile.nodes >= 2 * tile.pruned_at) {
+        const std::size_t before = tile.nodes;
+        tiles::finishSubtree(tree_, tile.root, depth_, kMaxTileDepth + 1, true, tile.nodes);
+        tile.pruned_at = tile.nodes;
+        prunes += 1;
+        pruned_nodes += before - tile.nodes;
+      }
     });
+    stats.growing_prunes += prunes;
+    stats.growing_pruned_nodes += pruned_nodes;
     stats.seconds_apply += since(t0);
   }
 
@@ -216,7 +230,7 @@ class TiledInsert {
   void finish(OctomapInsertStats& stats) {
     const auto t0 = Clock::now();
     std::vector<Tile>& all = tiles_.tiles;
-    const bool prune = options_.prune || !options_.lazy_eval;
+    const bool prune = prune_;
     parallelFor(threads_, all.size(), [&](std::size_t i, std::size_t) {
       tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune, all[i].nodes);
     });
@@ -239,7 +253,8 @@ class TiledInsert {
   octomap::OcTree& tree_;  ///< read only (keys, sensor model) until the merge
   const std::size_t threads_;
   const unsigned depth_;
-  std::vector<ScanScratch> scratch_;  ///< one per thread
+  const bool prune_ = options_.prune || !options_.lazy_eval;  ///< whether the tree ends pruned
+  std::vector<ScanScratch> scratch_;                          ///< one per thread
   std::vector<std::vector<PackedCell>> cast_ =
       std::vector<std::vector<PackedCell>>(scratch_.size());
   std::vector<ProfileUpdate> batch_;

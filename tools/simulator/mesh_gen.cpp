@@ -184,4 +184,90 @@ TriangleMesh makeOpenBox(const OpenBoxSpec& s) {
   return mesh;
 }
 
+namespace {
+/// A welding table: top plate, four legs, two clamps and a part (a tube tee of square sections)
+/// on it, centred at (x, y) on the floor.
+void appendWeldingTable(TriangleMesh& mesh, double x, double y) {
+  constexpr double L = 1.2, W = 0.8, H = 0.85, top = 0.025, leg = 0.08;
+  appendCuboid(mesh, Vec3(x - L / 2, y - W / 2, H - top), Vec3(x + L / 2, y + W / 2, H));
+  for (const double sx : {-1.0, 1.0})
+    for (const double sy : {-1.0, 1.0}) {
+      const double cx = x + sx * (L / 2 - 0.1), cy = y + sy * (W / 2 - 0.1);
+      appendCuboid(mesh, Vec3(cx - leg / 2, cy - leg / 2, 0),
+                   Vec3(cx + leg / 2, cy + leg / 2, H - top));
+    }
+  // The part: a 60 mm square tube along x with a branch along y, on two 40 mm blocks.
+  for (const double bx : {-0.3, 0.3})
+    appendCuboid(mesh, Vec3(x + bx - 0.03, y - 0.05, H), Vec3(x + bx + 0.03, y + 0.05, H + 0.04));
+  appendCuboid(mesh, Vec3(x - 0.45, y - 0.03, H + 0.04), Vec3(x + 0.45, y + 0.03, H + 0.10));
+  appendCuboid(mesh, Vec3(x - 0.03, y + 0.03, H + 0.04), Vec3(x + 0.03, y + 0.33, H + 0.10));
+  // Two toggle clamps: a foot and an arm reaching over the tube.
+  for (const double cx : {-0.3, 0.3}) {
+    appendCuboid(mesh, Vec3(x + cx - 0.04, y - 0.20, H), Vec3(x + cx + 0.04, y - 0.12, H + 0.14));
+    appendCuboid(mesh, Vec3(x + cx - 0.015, y - 0.20, H + 0.14),
+                 Vec3(x + cx + 0.015, y + 0.0, H + 0.16));
+  }
+}
+}  // namespace
+
+WeldingCell makeWeldingCell() {
+  WeldingCell cell;
+  appendQuad(cell.floor, Vec3(-3, -2, 0), Vec3(3, -2, 0), Vec3(3, 2, 0), Vec3(-3, 2, 0),
+             Vec3::UnitZ());
+  // Fence: posts every 1.5 m (1 m on the short sides), 10 mm panels from 0.15 m to 2.0 m between
+  // them, a door gap in the -y side between x = -0.6 and 0.6 m.
+  constexpr double post = 0.06, fx = 2.95, fy = 1.95, panel = 0.01, low = 0.15, high = 2.0;
+  const auto postAt = [&](double x, double y) {
+    appendCuboid(cell.fence, Vec3(x - post / 2, y - post / 2, 0),
+                 Vec3(x + post / 2, y + post / 2, high));
+  };
+  for (double x = -fx; x <= fx + 1e-9; x += 1.475) {
+    postAt(x, -fy);
+    postAt(x, fy);
+  }
+  for (double y = -fy + 0.975; y < fy - 1e-9; y += 0.975) {
+    postAt(-fx, y);
+    postAt(fx, y);
+  }
+  for (const double y : {-fy, fy}) {
+    if (y > 0) {
+      appendCuboid(cell.fence, Vec3(-fx, y - panel / 2, low), Vec3(fx, y + panel / 2, high));
+    } else {
+      appendCuboid(cell.fence, Vec3(-fx, y - panel / 2, low), Vec3(-0.6, y + panel / 2, high));
+      appendCuboid(cell.fence, Vec3(0.6, y - panel / 2, low), Vec3(fx, y + panel / 2, high));
+      postAt(-0.6, y);
+      postAt(0.6, y);
+    }
+  }
+  for (const double x : {-fx, fx})
+    appendCuboid(cell.fence, Vec3(x - panel / 2, -fy, low), Vec3(x + panel / 2, fy, high));
+  // Robot: pedestal 0.6 x 0.6 x 0.5 m, a 0.4 m base, a column, an upper arm reaching over +x.
+  appendCuboid(cell.pedestal, Vec3(-0.3, -0.3, 0), Vec3(0.3, 0.3, 0.5));
+  appendCuboid(cell.pedestal, Vec3(-0.2, -0.2, 0.5), Vec3(0.2, 0.2, 0.75));
+  appendCuboid(cell.pedestal, Vec3(-0.1, -0.12, 0.75), Vec3(0.1, 0.12, 1.45));
+  appendCuboid(cell.pedestal, Vec3(-0.1, -0.09, 1.35), Vec3(0.75, 0.09, 1.5));
+  appendCuboid(cell.pedestal, Vec3(0.7, -0.06, 1.05), Vec3(0.8, 0.06, 1.5));
+  // Two welding tables, left and right of the robot, towards +y.
+  appendWeldingTable(cell.fixtures, -1.7, 0.9);
+  appendWeldingTable(cell.fixtures, 1.7, 0.9);
+  // Conveyor: two side rails, the belt, legs every metre, rollers under the belt, three boxes.
+  constexpr double cy = -1.45, cw = 0.5, ch = 0.8, x0 = -2.5, x1 = 2.5;
+  for (const double s : {-1.0, 1.0})
+    appendCuboid(cell.conveyor, Vec3(x0, cy + s * cw / 2 - 0.02, ch - 0.12),
+                 Vec3(x1, cy + s * cw / 2 + 0.02, ch + 0.03));
+  appendCuboid(cell.conveyor, Vec3(x0, cy - cw / 2, ch - 0.01), Vec3(x1, cy + cw / 2, ch));
+  for (double x = x0 + 0.05; x < x1; x += 1.0)
+    for (const double s : {-1.0, 1.0})
+      appendCuboid(cell.conveyor, Vec3(x - 0.03, cy + s * (cw / 2 - 0.03) - 0.03, 0),
+                   Vec3(x + 0.03, cy + s * (cw / 2 - 0.03) + 0.03, ch - 0.12));
+  for (double x = x0 + 0.1; x < x1; x += 0.25)
+    appendCuboid(cell.conveyor, Vec3(x - 0.02, cy - cw / 2, ch - 0.06),
+                 Vec3(x + 0.02, cy + cw / 2, ch - 0.02));
+  const double boxes[3][2] = {{-1.6, 0.4}, {0.2, 0.3}, {1.5, 0.35}};
+  for (const auto& b : boxes)
+    appendCuboid(cell.conveyor, Vec3(b[0] - b[1] / 2, cy - 0.15, ch),
+                 Vec3(b[0] + b[1] / 2, cy + 0.15, ch + 0.25));
+  return cell;
+}
+
 }  // namespace cellmap::sim

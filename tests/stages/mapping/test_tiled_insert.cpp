@@ -165,6 +165,61 @@ TEST(TiledInsert, SameTreeAsStockWithClampingAboveEvenOdds) {
   }
 }
 
+/// Profiles that carve the same free space again and again (so that its voxels clamp, equal, and
+/// get pruned between batches), and then hit points inside it and rays through it from elsewhere
+/// (so that pruned nodes are updated again and must be expanded).
+SensorCloud reCarvingCloud(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  for (int k = 0; k < 48; ++k) {
+    ProfileInfo info;
+    info.index = static_cast<std::uint32_t>(k);
+    const bool late = k >= 32;
+    info.T_world_sensor.translation() = late
+                                            ? Eigen::Vector3d(0.6 * unit(rng), 0.6 * unit(rng), 0.8)
+                                            : Eigen::Vector3d(0.02 * (k % 4), 0.0, 0.9);
+    cloud.profiles.push_back(info);
+    for (int i = 0; i < 80; ++i) {
+      // A wall at z = 0 below the early origins; late profiles also hit inside the carved space.
+      const float z = late && i % 3 == 0 ? 0.45f + 0.3f * unit(rng) : 0.0f;
+      cloud.push(Eigen::Vector3f(0.25f * unit(rng), 0.25f * unit(rng), z),
+                 static_cast<std::uint32_t>(k));
+    }
+  }
+  return cloud;
+}
+
+TEST(TiledInsert, SameTreeAsStockWhenTilesArePrunedAsTheyGrow) {
+  const double resolution = 1.0 / 64.0;
+  const SensorCloud cloud = reCarvingCloud(test::kSeed + 5);
+  OctomapOptions base = atResolution(resolution);
+  base.tile_prune_nodes = 0;  // prune every tile whenever it has doubled
+  base.batch_points = 1;      // a batch of one profile per thread
+  StockTrees stock(cloud, base);
+  // Pruning between batches must have happened and been undone by later updates for the test to
+  // mean anything: the early profiles clamp their free space, which pruning collapses.
+  const OctomapResult once =
+      buildOctree(cloud, stock.options({-1.0, true, false, true, 6, 1}, InsertMethod::Tiled));
+  EXPECT_GT(once.stats.growing_prunes, 10u);
+  EXPECT_GT(once.stats.growing_pruned_nodes, 1000u);
+  for (const bool lazy : {true, false})
+    for (const bool prune : {true, false})
+      for (const int depth : {0, 4, 9, 13})
+        for (const int threads : {1, 3}) {
+          const Case c{-1.0, lazy, false, prune, depth, threads};
+          EXPECT_EQ(tiledDifference(stock, cloud, c), "") << describe(c);
+        }
+  // The same with random profiles (points on tile faces, far origins, max_range cuts).
+  const SensorCloud random = randomCloud(test::kSeed + 6, resolution, 1.5);
+  StockTrees random_stock(random, base);
+  for (const int depth : {3, 11, 16}) {
+    const Case c{1.2, true, false, true, depth, 2};
+    EXPECT_EQ(tiledDifference(random_stock, random, c), "") << describe(c);
+  }
+}
+
 TEST(TiledInsert, ReportsProgressInProfileOrderAndItsTiles) {
   const SensorCloud cloud = randomCloud(test::kSeed + 3, 0.01, 1.0);
   OctomapOptions o = atResolution(0.01);

@@ -487,5 +487,44 @@ TEST(DefaultDataset, DISABLED_RegenerateBoxOnPallet) {
               s.passes, s.profiles, s.points, s.dropouts, s.outliers, s.seconds);
 }
 
+/// The large welding cell's meshes as makeWeldingCell() makes them, by file name.
+std::vector<std::pair<std::string, TriangleMesh>> weldingCellMeshes() {
+  WeldingCell cell = makeWeldingCell();
+  return {{"floor.stl", cell.floor},
+          {"fence.stl", cell.fence},
+          {"pedestal.stl", cell.pedestal},
+          {"fixtures.stl", cell.fixtures},
+          {"conveyor.stl", cell.conveyor}};
+}
+
+// The shipped meshes of datasets/welding_cell are the generated ones (so the scene's documented
+// dimensions hold), and the scene asks for what the scale test needs: >= 20 passes and
+// >= 30 M rays in the cell's 6 m x 4 m.
+TEST(WeldingCell, ShippedSceneIsTheGeneratedCell) {
+  const fs::path dir = cellmap::test::sourceDir() / "datasets" / "welding_cell";
+  TempDir tmp;
+  for (const auto& [name, mesh] : weldingCellMeshes()) {
+    writeStl(tmp.path() / name, mesh);
+    EXPECT_EQ(readFile(dir / name), readFile(tmp.path() / name)) << name;
+  }
+  const SceneConfig scene = loadSceneConfig(dir / "scene.yaml");
+  EXPECT_GE(scene.passes.size(), 20u);
+  double rays = 0.0;
+  for (const SweepConfig& p : scene.passes) {
+    const double length = (p.end - p.T_world_sensor_start.translation()).norm();
+    rays += (std::floor(length / p.speed * scene.sensor.profile_rate_hz) + 1.0) *
+            scene.sensor.points_per_profile;
+  }
+  EXPECT_GE(rays, 30e6);
+  EXPECT_LE(rays, scene.max_rays);
+}
+
+// Not run by default: remakes the welding cell's meshes.
+//   test_simulator --gtest_also_run_disabled_tests --gtest_filter='*RegenerateWeldingCell'
+TEST(WeldingCell, DISABLED_RegenerateWeldingCell) {
+  const fs::path dir = cellmap::test::sourceDir() / "datasets" / "welding_cell";
+  for (const auto& [name, mesh] : weldingCellMeshes()) writeStl(dir / name, mesh);
+}
+
 }  // namespace
 }  // namespace cellmap::sim
