@@ -4,8 +4,14 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "pipeline/core/error.hpp"
 
@@ -48,6 +54,48 @@ OutlierRemovalResult keepDecided(const SensorCloud& cloud, Decide&& decide) {
   return result;
 }
 
+/// Runs search(i, worker) for every point i in [0, n), on one worker per core (the calling
+/// thread one of them), each taking the next chunk of points not taken; the kd-tree's searches
+/// are const and independent, so the results are those of one loop. The calling thread reports
+/// `progress` as chunks complete; the first error is rethrown once every worker has stopped.
+template <class Search>
+void searchAll(std::size_t n, const ProgressCallback& progress, const Search& search) {
+  constexpr std::size_t kChunk = 2048;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+  const std::size_t workers =
+      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), chunks);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  ProgressTicker ticker(progress, n, "points");
+  std::size_t reported = 0;
+  const auto work = [&](std::size_t worker) {
+    try {
+      for (std::size_t c = next++; c < chunks && !failed; c = next++) {
+        const std::size_t end = std::min(n, (c + 1) * kChunk);
+        for (std::size_t i = c * kChunk; i < end; ++i) search(i, worker);
+        done += end - c * kChunk;
+        if (worker == 0) {
+          const std::size_t now = done;
+          ticker.tick(now - reported);
+          reported = now;
+        }
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (done > reported) ticker.tick(done - reported);
+}
+
 }  // namespace
 
 void StatisticalOutlierOptions::validate() const {
@@ -75,19 +123,23 @@ OutlierRemovalResult statisticalOutlierRemoval(const SensorCloud& cloud,
   // is PCL's, to the bit: a test compares the kept points with PCL's filter.
   return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
     const int k = options.mean_k + 1;  // the point itself is its nearest neighbour
-    pcl::Indices nn_indices(static_cast<std::size_t>(k));
-    std::vector<float> nn_dists(static_cast<std::size_t>(k));
+    const std::size_t workers = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<pcl::Indices> nn_indices(workers, pcl::Indices(static_cast<std::size_t>(k)));
+    std::vector<std::vector<float>> nn_dists(workers,
+                                             std::vector<float>(static_cast<std::size_t>(k)));
     std::vector<float> distances(cloud.size(), 0.0f);
-    std::size_t valid = 0;
-    ProgressTicker ticker(progress, cloud.size(), "points");
-    for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
-      if (tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists) == 0) continue;
+    std::vector<char> found(cloud.size(), 0);
+    searchAll(cloud.size(), progress, [&](std::size_t i, std::size_t w) {
+      if (tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices[w], nn_dists[w]) == 0)
+        return;
       double sum = 0.0;
       for (std::size_t j = 1; j < static_cast<std::size_t>(k); ++j)
-        sum += std::sqrt(static_cast<double>(nn_dists[j]));
+        sum += std::sqrt(static_cast<double>(nn_dists[w][j]));
       distances[i] = static_cast<float>(sum / options.mean_k);
-      ++valid;
-    }
+      found[i] = 1;
+    });
+    std::size_t valid = 0;
+    for (const char f : found) valid += static_cast<std::size_t>(f);
     double sum = 0.0, sq_sum = 0.0;
     for (const float d : distances) {
       sum += d;
@@ -111,13 +163,18 @@ OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,
   return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
     const int k = options.min_neighbours + 1;
     const double max_squared = options.radius_m * options.radius_m;
-    pcl::Indices nn_indices(static_cast<std::size_t>(k));
-    std::vector<float> nn_dists(static_cast<std::size_t>(k));
-    ProgressTicker ticker(progress, cloud.size(), "points");
-    for (std::size_t i = 0; i < cloud.size(); ++i, ticker.tick()) {
-      const int found = tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices, nn_dists);
-      keep[i] = found == k && !(max_squared < nn_dists[static_cast<std::size_t>(found - 1)]);
-    }
+    const std::size_t workers = std::max(1u, std::thread::hardware_concurrency());
+    std::vector<pcl::Indices> nn_indices(workers, pcl::Indices(static_cast<std::size_t>(k)));
+    std::vector<std::vector<float>> nn_dists(workers,
+                                             std::vector<float>(static_cast<std::size_t>(k)));
+    // std::vector<bool> packs bits: threads must not write neighbouring entries of it.
+    std::vector<char> kept(cloud.size(), 0);
+    searchAll(cloud.size(), progress, [&](std::size_t i, std::size_t w) {
+      const int n =
+          tree.nearestKSearch(static_cast<pcl::index_t>(i), k, nn_indices[w], nn_dists[w]);
+      kept[i] = n == k && !(max_squared < nn_dists[w][static_cast<std::size_t>(n - 1)]);
+    });
+    for (std::size_t i = 0; i < cloud.size(); ++i) keep[i] = kept[i] != 0;
   });
 }
 

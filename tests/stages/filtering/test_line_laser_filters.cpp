@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <pcl/filters/radius_outlier_removal.h>
+#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -330,6 +331,46 @@ TEST(LineLaserFiltersOnRealData, RobCalibratorSphereProfiles) {
 
 // radiusOutlierRemoval writes PCL's filter out to report progress: the same points kept, and the
 // progress reaches every point.
+// The neighbour searches run on every core, in chunks: the kept points must still be PCL's, on a
+// cloud of many chunks with far points among them.
+TEST(StatisticalOutlier, KeepsWhatPclsFilterKeepsAndReportsEveryPoint) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(0.0f, 0.2f);
+  SensorCloud cloud;
+  cloud.passes = {"p"};
+  cloud.profiles.resize(1);
+  for (int i = 0; i < 20000; ++i) {
+    const float far = i % 97 == 0 ? 3.0f : 1.0f;
+    cloud.push({u(rng), u(rng), far * 0.05f * u(rng)}, 0);
+  }
+  auto pcl_cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : cloud.points) pcl_cloud->push_back({p.x(), p.y(), p.z()});
+  for (const int mean_k : {1, 8, 20}) {
+    StatisticalOutlierOptions options;
+    options.mean_k = mean_k;
+    options.stddev_mul = 1.0;
+    std::uint64_t done = 0, total = 0;
+    const OutlierRemovalResult r = statisticalOutlierRemoval(
+        cloud, options, [&](std::uint64_t d, std::uint64_t t, const char*) {
+          EXPECT_GE(d, done);
+          done = d;
+          total = t;
+        });
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> filter;
+    filter.setInputCloud(pcl_cloud);
+    filter.setMeanK(mean_k);
+    filter.setStddevMulThresh(options.stddev_mul);
+    pcl::Indices kept;
+    filter.filter(kept);
+    ASSERT_EQ(r.cloud.size(), kept.size()) << mean_k;
+    EXPECT_GT(r.points_removed, 100u) << mean_k;
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      EXPECT_EQ(r.cloud.points[i], cloud.points[static_cast<std::size_t>(kept[i])]);
+    EXPECT_EQ(done, cloud.size());
+    EXPECT_EQ(total, cloud.size());
+  }
+}
+
 TEST(RadiusOutlier, KeepsWhatPclsFilterKeepsAndReportsEveryPoint) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(0.0f, 0.05f);
