@@ -35,30 +35,40 @@ void radixSort(std::vector<PackedCell>& cells, std::vector<PackedCell>& tmp) {
     cells.swap(tmp);
   }
 }
-/// OcTree::computeRayKeys(origin, end, ray) with `free(key)` called for each key it would put
-/// into the ray, in order: the same Amanatides-Woo walk, with the same float/double arithmetic,
-/// comparisons and stopping rules, so the keys are OctoMap's; only the choice of the axis to step
-/// is written without branches (the walk's cost is mostly that branch guessed wrong), and no ray
-/// is stored. Returns false where computeRayKeys does (an end beyond the keys' range).
+/// The bits of a PackedCell that hold the key of axis i (0: x, 1: y, 2: z).
+constexpr PackedCell axisBits(unsigned i) { return PackedCell{0x249249249249ull} << (1 + i); }
+
+/// OcTree::computeRayKeys(origin, end, ray) with `free(cell)` called for each key it would put
+/// into the ray, in order, as a PackedCell (a free update): the same Amanatides-Woo walk, with
+/// the same float/double arithmetic, comparisons and stopping rules, so the keys are OctoMap's;
+/// no ray is stored. The key is kept as its Morton code, one part per axis (each axis' bits of the
+/// cell), so a step updates one part by the classic masked add and a listed voxel costs no
+/// packing. Returns false where computeRayKeys does (an end beyond the keys' range).
 template <class Free>
 bool castRay(const octomap::OcTree& g, const octomap::point3d& origin, const octomap::point3d& end,
              const Free& free) {
   octomap::OcTreeKey key_origin, key_end;
   if (!g.coordToKeyChecked(origin, key_origin) || !g.coordToKeyChecked(end, key_end)) return false;
   if (key_origin == key_end) return true;
-  free(key_origin);
+  const PackedCell cell_origin = packKey(key_origin), cell_end = packKey(key_end);
+  free(cell_origin);
   octomap::point3d direction = (end - origin);
   const float length = static_cast<float>(direction.norm());
   direction /= length;
   const double resolution = g.getResolution();
-  int step[3];
   double t_max[3], t_delta[3];
+  // Axis i's part of the cell and its step: part = ((part | fill) + add) & bits. Up, the other
+  // axes' bits set let the carry cross them; down, the borrow crosses them as zeros; no step: +0.
+  PackedCell part[3], fill[3], add[3];
   const octomap::OcTreeKey& current = key_origin;
   for (unsigned i = 0; i < 3; ++i) {
-    step[i] = direction(i) > 0.0 ? 1 : direction(i) < 0.0 ? -1 : 0;
-    if (step[i] != 0) {
+    const int step = direction(i) > 0.0 ? 1 : direction(i) < 0.0 ? -1 : 0;
+    part[i] = cell_origin & axisBits(i);
+    fill[i] = step > 0 ? ~axisBits(i) : 0;
+    add[i] = step > 0 ? 1 : step < 0 ? ~PackedCell{0} : 0;
+    if (step != 0) {
       double border = g.keyToCoord(current[i]);
-      border += static_cast<float>(step[i] * resolution * 0.5);
+      border += static_cast<float>(step * resolution * 0.5);
       t_max[i] = (border - origin(i)) / direction(i);
       t_delta[i] = resolution / std::fabs(direction(i));
     } else {
@@ -66,24 +76,27 @@ bool castRay(const octomap::OcTree& g, const octomap::point3d& origin, const oct
       t_delta[i] = std::numeric_limits<double>::max();
     }
   }
-  // The walk in scalars, each step's axis and updates as selects (no branch to guess wrong).
+  // The walk in scalars. Its branches are left to the predictor: they take the comparisons off
+  // the chain of dependent instructions from one step to the next (selects measured slower).
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
-  octomap::key_type kx = current[0], ky = current[1], kz = current[2];
+  PackedCell x = part[0], y = part[1], z = part[2];
+  const double range = length;
   while (true) {
     // computeRayKeys' "if (t0 < t1) dim = t0 < t2 ? 0 : 2; else dim = t1 < t2 ? 1 : 2".
-    const bool x_first = tx < ty;
-    const bool step_x = x_first && tx < tz;
-    const bool step_y = !x_first && ty < tz;
-    const bool step_z = !step_x && !step_y;
-    kx = static_cast<octomap::key_type>(kx + (step_x ? step[0] : 0));
-    ky = static_cast<octomap::key_type>(ky + (step_y ? step[1] : 0));
-    kz = static_cast<octomap::key_type>(kz + (step_z ? step[2] : 0));
-    tx = step_x ? tx + t_delta[0] : tx;
-    ty = step_y ? ty + t_delta[1] : ty;
-    tz = step_z ? tz + t_delta[2] : tz;
-    if (kx == key_end[0] && ky == key_end[1] && kz == key_end[2]) return true;
-    if (std::min(std::min(tx, ty), tz) > length) return true;
-    free(octomap::OcTreeKey(kx, ky, kz));
+    if (tx < ty && tx < tz) {
+      x = ((x | fill[0]) + add[0]) & axisBits(0);
+      tx += t_delta[0];
+    } else if (!(tx < ty) && ty < tz) {
+      y = ((y | fill[1]) + add[1]) & axisBits(1);
+      ty += t_delta[1];
+    } else {
+      z = ((z | fill[2]) + add[2]) & axisBits(2);
+      tz += t_delta[2];
+    }
+    const PackedCell cell = x | y | z;
+    if (cell == cell_end) return true;
+    if (std::min(std::min(tx, ty), tz) > range) return true;
+    free(cell);
   }
 }
 
@@ -153,41 +166,45 @@ void computeScanUpdate(const octomap::OcTree& geometry, const std::vector<octoma
 
   // Every ray's voxels and every end voxel go into one list, sorted and merged: sorting brings
   // a voxel's updates together, free before occupied, and the merge keeps one update per voxel,
-  // occupied if any (computeUpdate erases the occupied voxels from its free set). A small
+  // occupied if any (computeUpdate erases the occupied voxels from its free set). A
   // direct-mapped filter of recent voxels drops most repeats first (neighbouring rays of a fan
-  // share their voxels near the sensor); it only has to be cheap, not complete.
-  std::fill(scratch.recent.begin(), scratch.recent.end(), ~std::uint64_t{0});  // no key
-  cells.clear();
-  const auto addFree = [&](const octomap::OcTreeKey& key) {
-    // The filter holds plain keys, so a repeat costs no Morton code.
-    const std::uint64_t plain =
-        std::uint64_t{key[0]} | std::uint64_t{key[1]} << 16 | std::uint64_t{key[2]} << 32;
-    std::uint64_t& seen =
-        scratch.recent[(plain * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
-    if (seen == plain) return;
-    seen = plain;
-    cells.push_back(packKey(key));
+  // share their voxels near the sensor); it only has to be cheap, not complete: each repeat it
+  // lets through costs its place in the sort.
+  std::fill(scratch.recent.begin(), scratch.recent.end(), ~std::uint64_t{0});  // no cell
+  std::vector<PackedCell>& cast = scratch.cast;
+  cast.clear();
+  const auto addFree = [&](PackedCell cell) {
+    PackedCell& seen =
+        scratch.recent[(cell * 0x9E3779B97F4A7C15ull) >> (64 - ScanScratch::kRecentBits)];
+    if (seen == cell) return;
+    seen = cell;
+    cast.push_back(cell);
   };
   for (const octomap::point3d& p : *scan) {
     // computeUpdate's tests and arithmetic, in its float/double mix, so every key is the same.
     if (max_range < 0.0 || (p - origin).norm() <= max_range) {
       castRay(geometry, origin, p, addFree);
       octomap::OcTreeKey key;
-      if (geometry.coordToKeyChecked(p, key)) cells.push_back(packKey(key) | kOccupiedBit);
+      if (geometry.coordToKeyChecked(p, key)) cast.push_back(packKey(key) | kOccupiedBit);
     } else {
       const octomap::point3d direction = (p - origin).normalized();
       const octomap::point3d new_end = origin + direction * static_cast<float>(max_range);
       castRay(geometry, origin, new_end, addFree);
     }
   }
-  if (cells.empty()) return;
-  radixSort(cells, scratch.sorted);
-  // Merge runs of one voxel into its last (greatest) update: occupied if any was.
+  cells.clear();
+  if (cast.empty()) return;
+  radixSort(cast, scratch.sorted);
+  // Merge runs of one voxel into its last (greatest) update, occupied if any was, straight into
+  // `cells` (no copy of the scratch list left behind); without a branch to guess wrong.
+  const std::size_t n = cast.size();
+  cells.resize(n);
   std::size_t out = 0;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    if (i + 1 < cells.size() && (cells[i + 1] >> 1) == (cells[i] >> 1)) continue;
-    cells[out++] = cells[i];
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    cells[out] = cast[i];
+    out += ((cast[i + 1] ^ cast[i]) >> 1) != 0 ? 1 : 0;
   }
+  cells[out++] = cast[n - 1];
   cells.resize(out);
 }
 

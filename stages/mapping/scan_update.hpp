@@ -82,13 +82,16 @@ class CellIndex {
 
 /// What one worker thread reuses from scan to scan.
 struct ScanScratch {
-  static constexpr unsigned kRecentBits = 12;
+  /// 2^15 slots (256 kB, within a core's L2 cache): measured on one thread, 1.5 M points of the
+  /// simulated recording, the rays and their deduplication took 1.80 s with 2^12 slots, 1.53 s
+  /// with 2^13, 1.29 s with 2^15 and no less with 2^16 (fewer repeats left to sort).
+  static constexpr unsigned kRecentBits = 15;
   std::vector<octomap::point3d> points;  ///< the scan's points (filled by the caller)
   CellIndex index;                       ///< discretize: the distinct end voxels
   std::vector<octomap::point3d> discrete;
+  std::vector<PackedCell> cast;    ///< every ray's updates before deduplication
   std::vector<PackedCell> sorted;  ///< the radix sort's second buffer
-  /// A direct-mapped cache of the keys (x | y << 16 | z << 32) of recently listed free voxels,
-  /// 2^kRecentBits of them.
+  /// A direct-mapped cache of the recently listed free updates, 2^kRecentBits of them.
   std::vector<std::uint64_t> recent = std::vector<std::uint64_t>(std::size_t{1} << kRecentBits);
 };
 

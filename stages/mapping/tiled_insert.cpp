@@ -160,12 +160,10 @@ class TiledInsert {
       if (groups_.count(p) == 0) return;
       ScanScratch& scratch = scratch_[thread];
       u.beyond_range = gatherProfile(cloud_, groups_, p, max_range_, scratch.points);
-      // Cast into the thread's own buffer (hot in its cache, and as long as all the rays' keys
-      // before deduplication), keep only the deduplicated updates.
-      std::vector<PackedCell>& cast = cast_[thread];
+      // The rays are cast into the thread's scratch (hot in its cache, and as long as all the
+      // rays' keys before deduplication); only the deduplicated updates land in u.cells.
       computeScanUpdate(tree_, scratch.points, sensorOrigin(cloud_.profiles[p]), max_range_,
-                        options_.discretize, scratch, cast);
-      u.cells.assign(cast.begin(), cast.end());
+                        options_.discretize, scratch, u.cells);
       // Sorted depth first, so a tile's cells are one run.
       for (std::size_t c = 0; c < u.cells.size();) {
         const std::uint64_t tile = u.cells[c] >> shift;
@@ -240,8 +238,6 @@ class TiledInsert {
   const std::size_t threads_;
   const unsigned depth_;
   std::vector<ScanScratch> scratch_;  ///< one per thread
-  std::vector<std::vector<PackedCell>> cast_ =
-      std::vector<std::vector<PackedCell>>(scratch_.size());
   std::vector<ProfileUpdate> batch_;
   Tiles tiles_;
   std::vector<std::uint32_t> touched_;  ///< tiles with shares in the batch

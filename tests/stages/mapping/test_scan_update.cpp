@@ -124,6 +124,43 @@ TEST(ComputeScanUpdate, EqualsOctomapsComputeUpdate) {
   }
 }
 
+// The walk steps the key as its Morton code: every axis both ways, axes that do not move (rays
+// along an axis or in an axis plane), keys whose bits carry across many levels (the middle of the
+// key range at the origin, 0x7fff <-> 0x8000) and rays that end at the edge of the key range.
+TEST(ComputeScanUpdate, EqualsOctomapsComputeUpdateAlongAxesAndAcrossKeyCarries) {
+  octomap::OcTree geometry(0.01);
+  ScanScratch scratch;
+  std::vector<PackedCell> cells;
+  const float edge = 0.01f * 32767.0f;  // just inside the key range (327.68 m at 1 cm)
+  const std::vector<octomap::point3d> origins = {
+      {0.0f, 0.0f, 0.0f}, {0.005f, -0.005f, 0.015f}, {-0.31f, 0.2f, -0.0001f}, {edge, 0.0f, 0.0f}};
+  for (const octomap::point3d& origin : origins) {
+    octomap::Pointcloud scan;
+    scratch.points.clear();
+    for (int axis = 0; axis < 3; ++axis)
+      for (const float sign : {-1.0f, 1.0f})
+        for (const float length : {0.004f, 0.3f, 1.7f}) {
+          octomap::point3d along = origin, in_plane = origin, skew = origin;
+          along(axis) += sign * length;
+          in_plane(axis) += sign * length;
+          in_plane((axis + 1) % 3) -= 0.37f * length;
+          skew(axis) += sign * length;
+          skew((axis + 1) % 3) += 0.61f * length;
+          skew((axis + 2) % 3) -= 0.23f * length;
+          for (const octomap::point3d& p : {along, in_plane, skew}) {
+            scan.push_back(p);
+            scratch.points.push_back(p);
+          }
+        }
+    for (const double max_range : {-1.0, 0.5}) {
+      computeScanUpdate(geometry, scratch.points, origin, max_range, false, scratch, cells);
+      ASSERT_EQ(cells, stockUpdate(geometry, scan, origin, max_range, false))
+          << "origin " << origin << ", max_range " << max_range;
+      EXPECT_GT(cells.size(), 100u);
+    }
+  }
+}
+
 TEST(TreeUpdater, EqualsUpdateNodeWithClampingInBothDirections) {
   std::mt19937 rng(test::kSeed);
   // Clamping bounds both above even odds, so that even a fresh voxel's first miss is clamped.
