@@ -70,7 +70,7 @@ class OctomapStage final : public Stage {
  public:
   struct Config {
     OctomapOptions options;
-    std::string method = "parallel";
+    std::string method = "tiled";
     void visit(FieldVisitor& v) {
       v.length("resolution", options.resolution_m, "leaf voxel edge (the paper: 3.2 mm)",
                Range::closed(kMinResolution_m, kMaxResolution_m));
@@ -93,10 +93,10 @@ class OctomapStage final : public Stage {
              "one ray per distinct end voxel of a profile (faster, fewer hits)");
       v.flag("prune", options.prune, "collapse nodes whose eight children are equal leaves");
       v.choice("method", method, {"parallel", "stock", "tiled"},
-               "parallel: ray keys on `threads` threads, applied in profile order on one; tiled: "
-               "the updates split by tile (octree nodes at tile_depth), every tile applying its "
-               "share in profile order, the tiles on `threads` threads, then merged; stock: one "
-               "OctoMap insertPointCloud per profile (the baseline); the same tree");
+               "tiled: the updates split by tile (octree nodes at tile_depth), every tile "
+               "applying its share in profile order, the tiles on `threads` threads, then merged; "
+               "parallel: ray keys on `threads` threads, applied in profile order on one; stock: "
+               "one OctoMap insertPointCloud per profile (the baseline); the same tree");
       v.integer("threads", options.threads,
                 "threads of the parallel and tiled methods; 0: one per core (at most 1024)",
                 Range::closed(0, kMaxThreads));
