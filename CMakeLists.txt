@@ -33,6 +33,14 @@ find_package(console_bridge REQUIRED)
 find_package(ompl REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+# Insertion spread over the ranks of `mpirun -np N cellmap run` (pipeline/mpi): on where MPI is
+# found. Off, cellmap builds and runs threaded, and refuses a launch by mpirun.
+find_package(MPI COMPONENTS CXX)
+option(CELLMAP_MPI "Spread map.octomap and cellmap batch over MPI ranks (Open MPI)" ${MPI_CXX_FOUND})
+if(CELLMAP_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "CELLMAP_MPI is on but no MPI was found: install libopenmpi-dev "
+    "(tools/setup.sh does) or configure with -DCELLMAP_MPI=OFF")
+endif()
 
 # The data beside the checkout (../shared/data): tests that need it skip where it is absent.
 get_filename_component(CELLMAP_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" ABSOLUTE)

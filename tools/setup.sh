@@ -19,6 +19,7 @@ packages=(
   libcli11-dev libspdlog-dev nlohmann-json3-dev
   libfcl-dev liburdfdom-dev libompl-dev
   libgtest-dev libgmock-dev clang-format libssl-dev
+  libopenmpi-dev openmpi-bin
 )
 
 if [[ "${CELLMAP_SKIP_INSTALL:-0}" != 1 ]]; then
