@@ -137,6 +137,17 @@ std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups,
   return beyond;
 }
 
+void countProfiles(const ProfileGroups& groups, OctomapInsertStats& stats) {
+  for (std::size_t p = 0; p + 1 < groups.begin.size(); ++p) {
+    if (groups.count(p) == 0) {
+      ++stats.profiles_empty;
+    } else {
+      ++stats.profiles_inserted;
+      stats.points_inserted += groups.count(p);
+    }
+  }
+}
+
 std::size_t threadCount(const OctomapOptions& options) {
   return options.threads > 0 ? static_cast<std::size_t>(options.threads)
                              : std::max<std::size_t>(1, std::thread::hardware_concurrency());
@@ -322,14 +333,7 @@ OctomapResult buildOctree(const SensorCloud& cloud, const OctomapOptions& option
     // the same tree needs the pruning at the end.
     prune = prune || !options.lazy_eval;
   }
-  for (std::size_t p = 0; p < cloud.profiles.size(); ++p) {
-    if (groups.count(p) == 0) {
-      ++stats.profiles_empty;
-    } else {
-      ++stats.profiles_inserted;
-      stats.points_inserted += groups.count(p);
-    }
-  }
+  countProfiles(groups, stats);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (options.method == InsertMethod::Tiled)

@@ -86,6 +86,7 @@ struct OctomapInsertStats {
   int tile_depth = 0;             ///< the tiles' depth
   std::size_t tiles = 0;          ///< tiles holding a voxel
   std::size_t voxel_updates = 0;  ///< voxel updates applied (each profile's, deduplicated)
+  std::size_t rays_skipped = 0;   ///< rays not cast: they reach none of the tiles grown here
   double seconds_rays = 0.0;      ///< wall time of ray casting and deduplication
   double seconds_apply = 0.0;     ///< wall time of splitting by tile and applying
   double seconds_finish = 0.0;    ///< wall time of inner nodes, pruning and the merge
@@ -130,6 +131,9 @@ void finishBuild(octomap::OcTree& tree, bool prune, double seconds_so_far,
 /// max_range (> 0) from its origin.
 std::size_t gatherProfile(const SensorCloud& cloud, const ProfileGroups& groups, std::size_t p,
                           double max_range, std::vector<octomap::point3d>& out);
+
+/// The stats' counts of profiles inserted and empty, and of points inserted.
+void countProfiles(const ProfileGroups& groups, OctomapInsertStats& stats);
 
 /// The threads options.threads asks for (0: one per core).
 [[nodiscard]] std::size_t threadCount(const OctomapOptions& options);

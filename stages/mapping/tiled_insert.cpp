@@ -6,21 +6,23 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <new>
+#include <sstream>
 #include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
+#include "pipeline/core/error.hpp"
 #include "stages/mapping/octree_splice.hpp"
 #include "stages/mapping/scan_update.hpp"
-#include "stages/mapping/tile_tree.hpp"
 
 namespace cellmap {
 
-int autoTileDepth(const SensorCloud& cloud, const ProfileGroups& groups, double resolution_m,
-                  std::size_t threads) {
-  if (cloud.points.empty()) return 0;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+void rayBox(const SensorCloud& cloud, const ProfileGroups& groups, Eigen::Vector3d& lo,
+            Eigen::Vector3d& hi) {
+  lo = Eigen::Vector3d::Constant(INFINITY);
+  hi = -lo;
   for (const Eigen::Vector3f& p : cloud.points) {
     lo = lo.cwiseMin(p.cast<double>());
     hi = hi.cwiseMax(p.cast<double>());
@@ -30,11 +32,41 @@ int autoTileDepth(const SensorCloud& cloud, const ProfileGroups& groups, double 
     lo = lo.cwiseMin(cloud.profiles[p].origin());
     hi = hi.cwiseMax(cloud.profiles[p].origin());
   }
+}
+
+int autoTileDepth(const SensorCloud& cloud, const ProfileGroups& groups, double resolution_m,
+                  std::size_t threads) {
+  if (cloud.points.empty()) return 0;
+  Eigen::Vector3d lo, hi;
+  rayBox(cloud, groups, lo, hi);
   const double across = 4.0 * static_cast<double>(std::max<std::size_t>(threads, 4));
   const double tile_voxels = (hi - lo).maxCoeff() / resolution_m / across;
   if (!(tile_voxels >= 2.0)) return kMaxTileDepth;
   const int log_edge = static_cast<int>(std::floor(std::log2(tile_voxels)));
   return std::clamp(kMaxTileDepth - log_edge, 0, kMaxTileDepth);
+}
+
+unsigned tileDepth(const SensorCloud& cloud, const ProfileGroups& groups,
+                   const OctomapOptions& options, std::size_t threads) {
+  return static_cast<unsigned>(options.tile_depth >= 0
+                                   ? options.tile_depth
+                                   : autoTileDepth(cloud, groups, options.resolution_m, threads));
+}
+
+std::string describeTile(const octomap::OcTree& model, std::uint64_t code, unsigned depth) {
+  // The tile's smallest voxel key per axis: its code's bits de-interleaved, shifted to the top.
+  const unsigned below = static_cast<unsigned>(kMaxTileDepth) - depth;
+  const octomap::OcTreeKey first = unpackKey(code << (1 + 3 * below));
+  const double edge = model.getResolution() * static_cast<double>(1u << below);
+  std::ostringstream out;
+  out << "tile " << code << " at depth " << depth << " (";
+  const char* axes[] = {"x", "y", "z"};
+  for (unsigned a = 0; a < 3; ++a) {
+    const double lo = model.keyToCoord(first[a]) - model.getResolution() / 2.0;
+    out << (a > 0 ? ", " : "") << axes[a] << " " << lo << " m to " << lo + edge << " m";
+  }
+  out << ")";
+  return out.str();
 }
 
 namespace {
@@ -77,6 +109,7 @@ struct ProfileUpdate {
   std::vector<PackedCell> cells;
   std::vector<Run> runs;
   std::size_t beyond_range = 0;
+  std::size_t skipped = 0;  ///< rays not cast (TileSelection::mayReach)
 };
 
 /// A tile: its subtree (owned until spliced) and the work of the current batch.
@@ -112,20 +145,19 @@ struct Tiles {
 class TiledInsert {
  public:
   TiledInsert(const SensorCloud& cloud, const ProfileGroups& groups, const OctomapOptions& options,
-              double max_range, octomap::OcTree& tree)
+              double max_range, const octomap::OcTree& model, unsigned depth,
+              const TileSelection* selection)
       : cloud_(cloud),
         groups_(groups),
         options_(options),
         max_range_(max_range),
-        tree_(tree),
+        tree_(model),
         threads_(threadCount(options)),
-        depth_(static_cast<unsigned>(
-            options.tile_depth >= 0
-                ? options.tile_depth
-                : autoTileDepth(cloud, groups, options.resolution_m, threads_))),
+        depth_(depth),
+        selection_(selection),
         scratch_(std::min(threads_, std::max<std::size_t>(1, cloud.profiles.size()))) {}
 
-  void run(OctomapInsertStats& stats, const OctomapProgress& progress) {
+  tiles::TileSet run(OctomapInsertStats& stats, const OctomapProgress& progress) {
     const std::size_t n_profiles = cloud_.profiles.size();
     // A batch: profiles until about kBatchPoints points per thread (for at most 16 threads: a
     // batch's updates are held in memory, ~0.5 kB a point), computed, then applied.
@@ -140,7 +172,7 @@ class TiledInsert {
         for (std::size_t p = first; p < end; ++p) progress(p + 1, n_profiles);
       first = end;
     }
-    finish(stats);
+    return finish(stats);
   }
 
  private:
@@ -157,14 +189,26 @@ class TiledInsert {
       u.cells.clear();
       u.runs.clear();
       u.beyond_range = 0;
+      u.skipped = 0;
       if (groups_.count(p) == 0) return;
       ScanScratch& scratch = scratch_[thread];
       u.beyond_range = gatherProfile(cloud_, groups_, p, max_range_, scratch.points);
+      const octomap::point3d origin = sensorOrigin(cloud_.profiles[p]);
+      if (selection_ != nullptr) {
+        // A ray that reaches none of the kept tiles changes none of their voxels: not cast.
+        std::vector<octomap::point3d>& points = scratch.points;
+        points.erase(std::remove_if(points.begin(), points.end(),
+                                    [&](const octomap::point3d& q) {
+                                      return !selection_->mayReach(origin, q);
+                                    }),
+                     points.end());
+        u.skipped = groups_.count(p) - points.size();
+      }
       // Cast into the thread's own buffer (hot in its cache, and as long as all the rays' keys
       // before deduplication), keep only the deduplicated updates.
       std::vector<PackedCell>& cast = cast_[thread];
-      computeScanUpdate(tree_, scratch.points, sensorOrigin(cloud_.profiles[p]), max_range_,
-                        options_.discretize, scratch, cast);
+      computeScanUpdate(tree_, scratch.points, origin, max_range_, options_.discretize, scratch,
+                        cast);
       u.cells.assign(cast.begin(), cast.end());
       // Sorted depth first, so a tile's cells are one run.
       for (std::size_t c = 0; c < u.cells.size();) {
@@ -177,7 +221,7 @@ class TiledInsert {
     });
     for (std::size_t i = 0; i < end - first; ++i) {
       stats.points_beyond_range += batch_[i].beyond_range;
-      stats.voxel_updates += batch_[i].cells.size();
+      stats.rays_skipped += batch_[i].skipped;
     }
     stats.seconds_rays += since(t0);
   }
@@ -188,6 +232,8 @@ class TiledInsert {
     touched_.clear();
     for (std::uint32_t i = 0; i < profiles; ++i)
       for (const ProfileUpdate::Run& run : batch_[i].runs) {
+        if (selection_ != nullptr && !selection_->keep(run.tile)) continue;
+        stats.voxel_updates += run.end - run.begin;
         const std::uint32_t t = tiles_.of(run.tile);
         Tile& tile = tiles_.tiles[t];
         if (tile.shares.empty()) touched_.push_back(t);
@@ -200,10 +246,20 @@ class TiledInsert {
     });
     parallelFor(threads_, touched_.size(), [&](std::size_t i, std::size_t) {
       Tile& tile = tiles_.tiles[touched_[i]];
-      TreeUpdater updater(tree_, tile.root, depth_, tile.nodes);
-      for (const Tile::Share& s : tile.shares) {
-        const PackedCell* cells = batch_[s.profile].cells.data();
-        updater.apply(cells + s.begin, cells + s.end);
+      try {
+        if (selection_ != nullptr) selection_->onTile(tile.code);
+        TreeUpdater updater(tree_, tile.root, depth_, tile.nodes);
+        for (const Tile::Share& s : tile.shares) {
+          const PackedCell* cells = batch_[s.profile].cells.data();
+          updater.apply(cells + s.begin, cells + s.end);
+        }
+      } catch (const Error& e) {
+        throw Error(describeTile(tree_, tile.code, depth_) + ": " + e.message(), e.where(),
+                    e.exit());
+      } catch (const std::bad_alloc&) {
+        throw Error(describeTile(tree_, tile.code, depth_) +
+                        ": out of memory: the tile's nodes need more memory than this machine has",
+                    {}, Exit::Internal);
       }
       tile.shares.clear();
       tile.work = 0;
@@ -211,9 +267,8 @@ class TiledInsert {
     stats.seconds_apply += since(t0);
   }
 
-  /// Finishes every tile on the threads, then splices them under the nodes above depth k into
-  /// the tree and finishes those.
-  void finish(OctomapInsertStats& stats) {
+  /// Finishes every tile on the threads and hands them over.
+  tiles::TileSet finish(OctomapInsertStats& stats) {
     const auto t0 = Clock::now();
     std::vector<Tile>& all = tiles_.tiles;
     const bool prune = options_.prune || !options_.lazy_eval;
@@ -228,17 +283,18 @@ class TiledInsert {
       set.tiles.push_back({tile.code, tile.root, tile.nodes});
       tile.root = nullptr;  // the set owns it from here on
     }
-    tiles::spliceTiles(std::move(set), depth_, prune, tree_);
     stats.seconds_finish += since(t0);
+    return set;
   }
 
   const SensorCloud& cloud_;
   const ProfileGroups& groups_;
   const OctomapOptions& options_;
   const double max_range_;
-  octomap::OcTree& tree_;  ///< read only (keys, sensor model) until the merge
+  const octomap::OcTree& tree_;  ///< read only: keys, sensor model
   const std::size_t threads_;
   const unsigned depth_;
+  const TileSelection* selection_;    ///< nullptr: every tile
   std::vector<ScanScratch> scratch_;  ///< one per thread
   std::vector<std::vector<PackedCell>> cast_ =
       std::vector<std::vector<PackedCell>>(scratch_.size());
@@ -249,10 +305,24 @@ class TiledInsert {
 
 }  // namespace
 
+tiles::TileSet growTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                         const OctomapOptions& options, double max_range,
+                         const octomap::OcTree& model, unsigned depth,
+                         const TileSelection* selection, OctomapInsertStats& stats,
+                         const OctomapProgress& progress) {
+  return TiledInsert(cloud, groups, options, max_range, model, depth, selection)
+      .run(stats, progress);
+}
+
 void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
                  const OctomapOptions& options, double max_range, octomap::OcTree& tree,
                  OctomapInsertStats& stats, const OctomapProgress& progress) {
-  TiledInsert(cloud, groups, options, max_range, tree).run(stats, progress);
+  const unsigned depth = tileDepth(cloud, groups, options, threadCount(options));
+  tiles::TileSet set =
+      growTiles(cloud, groups, options, max_range, tree, depth, nullptr, stats, progress);
+  const auto t0 = Clock::now();
+  tiles::spliceTiles(std::move(set), depth, options.prune || !options.lazy_eval, tree);
+  stats.seconds_finish += since(t0);
 }
 
 }  // namespace cellmap

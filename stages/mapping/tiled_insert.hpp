@@ -23,17 +23,61 @@
 #include <octomap/OcTree.h>
 
 #include <cstddef>
+#include <cstdint>
+#include <string>
 
 #include "pipeline/core/sensor_cloud.hpp"
 #include "stages/mapping/octomap_insert.hpp"
+#include "stages/mapping/tile_tree.hpp"
 
 namespace cellmap {
+
+/// The box of the cloud's points and of the sensor origins of its profiles with points: where
+/// every ray lies (lo > hi for an empty cloud).
+void rayBox(const SensorCloud& cloud, const ProfileGroups& groups, Eigen::Vector3d& lo,
+            Eigen::Vector3d& hi);
 
 /// The tile depth `tile_depth: -1` picks: tiles small enough that the cloud's bounding box (its
 /// points and sensor origins) spans about 16 of them (4 per thread beyond 4 threads) along its
 /// longest side, so that the threads share the work evenly; 0 for an empty cloud.
 [[nodiscard]] int autoTileDepth(const SensorCloud& cloud, const ProfileGroups& groups,
                                 double resolution_m, std::size_t threads);
+
+/// The tiles one insertion grows, when not all of them: an MPI rank's share (rank_insert.hpp).
+/// Both tests must be conservative where they filter: a tile kept must see every ray that reaches
+/// it, or its leaves would differ from stock's.
+class TileSelection {
+ public:
+  virtual ~TileSelection() = default;
+  /// Whether the tile of `code` (tile_tree.hpp's TileTree::code) is grown here.
+  [[nodiscard]] virtual bool keep(std::uint64_t code) const = 0;
+  /// False only if no kept tile holds a voxel of the ray from `origin` to `end` (its end voxel
+  /// included): such a ray is not cast.
+  [[nodiscard]] virtual bool mayReach(const octomap::point3d& origin,
+                                      const octomap::point3d& end) const = 0;
+  /// Called on a worker thread before a kept tile applies a batch's shares (a test's fault hook).
+  virtual void onTile(std::uint64_t /*code*/) const {}
+};
+
+/// The depth options.tile_depth asks for, autoTileDepth() for -1 with `threads`.
+[[nodiscard]] unsigned tileDepth(const SensorCloud& cloud, const ProfileGroups& groups,
+                                 const OctomapOptions& options, std::size_t threads);
+
+/// "tile 754 at depth 6 (x 0.1 m to 0.15 m, y ..., z ...)": for messages.
+[[nodiscard]] std::string describeTile(const octomap::OcTree& model, std::uint64_t code,
+                                       unsigned depth);
+
+/// The tiles at `depth` of the cloud's tree that `selection` keeps (every tile for nullptr), each
+/// grown from its share of every profile's updates in profile order and finished (finishSubtree;
+/// pruned when options.prune or !options.lazy_eval), not spliced. `model` (empty, with the
+/// options' resolution and sensor model) is only read. Fills the stats' counts of points beyond
+/// range, tiles and voxel updates (of the kept tiles) and the phases' times. An error while a tile
+/// applies its updates names the tile.
+[[nodiscard]] tiles::TileSet growTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                                       const OctomapOptions& options, double max_range,
+                                       const octomap::OcTree& model, unsigned depth,
+                                       const TileSelection* selection, OctomapInsertStats& stats,
+                                       const OctomapProgress& progress);
 
 /// Inserts the cloud into `tree` (empty, with the options' resolution and sensor model) by tiles,
 /// finishes it (inner nodes; pruned when options.prune or !options.lazy_eval) and fills the stats'

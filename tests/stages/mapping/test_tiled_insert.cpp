@@ -4,16 +4,21 @@
 // option, tile depth and thread count.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "pipeline/core/error.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_compare.hpp"
+#include "stages/mapping/scan_update.hpp"
+#include "stages/mapping/tile_owners.hpp"
 #include "stages/mapping/tiled_insert.hpp"
 #include "tests/support/test_support.hpp"
 
@@ -211,6 +216,86 @@ TEST(TiledInsert, AutoTileDepthGrowsWithTheThreadsAndShrinksWithTheExtent) {
   EXPECT_LE(two, kMaxTileDepth);
   EXPECT_GT(autoTileDepth(cloud, groups, 0.0032, 64), two);
   EXPECT_LT(autoTileDepth(cloud, groups, 0.0008, 2), two);
+}
+
+/// The tree of `ranks` ranks, each growing only its TileOwners' tiles (rank_insert.hpp without
+/// MPI): every rank's tiles spliced together. Adds each rank's voxel updates to `updates`, the
+/// rays they did not cast to `skipped`.
+std::unique_ptr<octomap::OcTree> ranksTree(const SensorCloud& cloud, const OctomapOptions& o,
+                                           int ranks, std::vector<std::size_t>& updates,
+                                           std::size_t& skipped) {
+  const ProfileGroups groups = groupByProfile(cloud);
+  auto tree = emptyTree(o);
+  const unsigned depth = tileDepth(cloud, groups, o, 4 * static_cast<std::size_t>(ranks));
+  const double max_range = o.max_range_m > 0.0 ? o.max_range_m : -1.0;
+  tiles::TileSet all;
+  for (int r = 0; r < ranks; ++r) {
+    const TileOwners owners(cloud, groups, *tree, depth, max_range, ranks, r);
+    OctomapInsertStats stats;
+    tiles::TileSet mine = growTiles(cloud, groups, o, max_range, *tree, depth, &owners, stats, {});
+    updates.push_back(stats.voxel_updates);
+    skipped += stats.rays_skipped;
+    for (tiles::TileTree& t : mine.tiles) {
+      EXPECT_EQ(owners.owner(t.code), r);
+      all.tiles.push_back(t);
+      t.root = nullptr;
+    }
+  }
+  tiles::spliceTiles(std::move(all), depth, o.prune || !o.lazy_eval, *tree);
+  return tree;
+}
+
+TEST(TileOwners, RanksGrowingTheirOwnTilesGiveStocksTree) {
+  // Each rank casts only the rays that may reach its tiles: a ray dropped wrongly would lose
+  // voxels of a tile, so the spliced tree would differ from stock's.
+  std::mt19937 rng(test::kSeed + 5);
+  std::size_t total_skipped = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const double resolution = trial % 2 == 0 ? 1.0 / 64.0 : 0.02;
+    const SensorCloud cloud = randomCloud(test::kSeed + 20 + trial, resolution, 2.0);
+    StockTrees stock(cloud, atResolution(resolution));
+    Case c;
+    c.max_range = trial % 3 == 0 ? -1.0 : 1.2;
+    c.lazy = rng() % 2;
+    c.discretize = trial == 3;
+    c.tile_depth = trial < 2 ? -1 : std::uniform_int_distribution<int>(6, kMaxTileDepth)(rng);
+    const int ranks = 2 + trial % 3 * 2;
+    std::vector<std::size_t> updates;
+    std::size_t skipped = 0;
+    const auto tree =
+        ranksTree(cloud, stock.options(c, InsertMethod::Tiled), ranks, updates, skipped);
+    total_skipped += skipped;
+    EXPECT_EQ(octreeDifference(stock(c), *tree), "")
+        << ranks << " ranks, trial " << trial << ": " << describe(c);
+    // Together the ranks apply exactly the updates of one process.
+    std::size_t sum = 0;
+    for (const std::size_t u : updates) sum += u;
+    EXPECT_EQ(sum, buildOctree(cloud, stock.options(c, InsertMethod::Tiled)).stats.voxel_updates)
+        << describe(c);
+  }
+  EXPECT_GT(total_skipped, 0u) << "no rank skipped a ray: the filter was not tested";
+}
+
+TEST(TileOwners, BalanceTheEstimatedWork) {
+  const SensorCloud cloud = randomCloud(test::kSeed + 6, 0.01, 1.0);
+  const ProfileGroups groups = groupByProfile(cloud);
+  const auto tree = emptyTree(atResolution(0.01));
+  const TileOwners owners(cloud, groups, *tree, 12, -1.0, 3, 0);
+  ASSERT_TRUE(owners.estimated());
+  const auto& work = owners.estimatedWork();
+  ASSERT_EQ(work.size(), 3u);
+  const double most = *std::max_element(work.begin(), work.end());
+  const double least = *std::min_element(work.begin(), work.end());
+  EXPECT_GT(least, 0.0);
+  EXPECT_LT(most, 1.2 * least);
+  // Every rank sees the same owners; each point's tile has one, and rank 0 keeps its own.
+  const TileOwners other(cloud, groups, *tree, 12, -1.0, 3, 2);
+  for (const Eigen::Vector3f& p : cloud.points) {
+    const std::uint64_t code = packKey(tree->coordToKey(octomap::point3d(p.x(), p.y(), p.z()))) >>
+                               (1 + 3 * (kMaxTileDepth - 12));
+    EXPECT_EQ(owners.owner(code), other.owner(code));
+    EXPECT_EQ(owners.keep(code), owners.owner(code) == 0);
+  }
 }
 
 TEST(TiledInsert, RejectsATileDepthOutOfRange) {
