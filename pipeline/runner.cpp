@@ -1,6 +1,7 @@
 #include "pipeline/runner.hpp"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <ctime>
@@ -9,6 +10,7 @@
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/file_status.hpp"
+#include "pipeline/mpi/ranks.hpp"
 #include "pipeline/output_folder.hpp"
 #include "pipeline/progress.hpp"
 
@@ -259,7 +261,42 @@ const char* verdictName(Verdict v) {
   return "unchecked";
 }
 
+namespace {
+
+/// A rank other than 0 of an mpirun launch: the stages up to the first that spreads over the
+/// ranks, writing into a private folder that is removed at the end; no output folder (rank 0's
+/// alone), no report, no lock. A config without such a stage leaves this rank idle.
+RunResult runOnRank(Plan& plan) {
+  std::size_t last = plan.stages.size();
+  for (std::size_t i = 0; i < plan.stages.size() && last == plan.stages.size(); ++i)
+    if (plan.stages[i].stage->spreadsOverRanks()) last = i;
+  if (last == plan.stages.size()) return {};
+  struct Scratch {
+    fs::path folder = fs::temp_directory_path() / ("cellmap-rank-" + std::to_string(ranks::rank()) +
+                                                   "-" + std::to_string(::getpid()));
+    ~Scratch() {
+      std::error_code ec;
+      fs::remove_all(folder, ec);
+    }
+  } scratch;
+  fs::create_directories(scratch.folder);
+  Artifacts artifacts;
+  for (std::size_t i = 0; i <= last; ++i) {
+    PlannedStage& s = plan.stages[i];
+    StageContext context(artifacts, plan.dataset, scratch.folder, {});
+    try {
+      s.stage->run(context);
+    } catch (const std::exception& e) {
+      throw Error(e.what(), Location{{}, std::nullopt, s.label}, static_cast<Exit>(exitCode(e)));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
 RunResult runPlan(Plan& plan, const RunOptions& options) {
+  if (ranks::rank() != 0) return runOnRank(plan);
   const auto t_start = std::chrono::steady_clock::now();
 
   nlohmann::json report;

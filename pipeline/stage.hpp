@@ -93,6 +93,9 @@ class Stage {
   /// entry in the config.
   virtual void preflight(PreflightContext& /*context*/) const {}
   virtual void run(StageContext& context) = 0;
+  /// Whether the stage shares its work among the ranks of an mpirun launch (pipeline/mpi): the
+  /// ranks other than 0 run the stages up to the first such one, and stop after it.
+  [[nodiscard]] virtual bool spreadsOverRanks() const { return false; }
 };
 
 }  // namespace cellmap

@@ -6,10 +6,11 @@ cellmap_library(mapping
     tiled_insert.cpp
     tile_tree.cpp
     tile_owners.cpp
+    rank_insert.cpp
     endpoint_insert.cpp
     octree_compare.cpp
     octree_stats.cpp
     octree_io.cpp
     mapping_stages.cpp
   PUBLIC_DEPS cellmap::pipeline octomap octomath
-  PRIVATE_DEPS Threads::Threads)
+  PRIVATE_DEPS Threads::Threads cellmap::mpi)

@@ -1,10 +1,12 @@
 #include "stages/mapping/mapping_stages.hpp"
 
 #include "pipeline/core/plausibility.hpp"
+#include "pipeline/mpi/ranks.hpp"
 #include "stages/mapping/endpoint_insert.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
+#include "stages/mapping/rank_insert.hpp"
 
 namespace cellmap {
 namespace {
@@ -65,6 +67,26 @@ void requireRangeOrigins(const SensorCloud& cloud, double max_range_m) {
                    "leave max_range unset");
 }
 
+/// The report's account of an insertion over the ranks.
+nlohmann::json ranksJson(const RanksResult& r) {
+  nlohmann::json out;
+  out["ranks"] = r.ranks.size();
+  out["seconds_estimate"] = r.seconds_estimate;
+  out["seconds_merge"] = r.seconds_merge;
+  out["per_rank"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < r.ranks.size(); ++i) {
+    const RankShare& s = r.ranks[i];
+    out["per_rank"].push_back({{"rank", i},
+                               {"tiles", s.tiles},
+                               {"estimated_updates", s.estimated_updates},
+                               {"voxel_updates", s.voxel_updates},
+                               {"rays_cast", s.rays_cast},
+                               {"bytes_sent", s.bytes_sent},
+                               {"seconds", s.seconds}});
+  }
+  return out;
+}
+
 /// map.octomap: every profile's points inserted with rays from that profile's sensor origin.
 class OctomapStage final : public Stage {
  public:
@@ -121,6 +143,7 @@ class OctomapStage final : public Stage {
 
   void run(StageContext& ctx) override {
     requireRays(ctx.artifacts().get<SensorCloud>("cloud"));
+    if (ranks::size() > 1) return runOnRanks(ctx);
     warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
     mapCloud(
         ctx, "map.octomap",
@@ -130,7 +153,29 @@ class OctomapStage final : public Stage {
         "their rays were cut and their ends not marked occupied");
   }
 
+  /// Under mpirun the tiles are shared among the ranks, whatever the method (the same tree).
+  [[nodiscard]] bool spreadsOverRanks() const override { return true; }
+
  private:
+  void runOnRanks(StageContext& ctx) {
+    if (ranks::rank() != 0) {
+      // The same cloud as rank 0's; this rank's tiles go to rank 0, which does the rest.
+      (void)buildOctreeOnRanks(ctx.artifacts().get<SensorCloud>("cloud"), config_.options);
+      return;
+    }
+    warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
+    nlohmann::json shares;
+    mapCloud(
+        ctx, "map.octomap",
+        [&](const SensorCloud& cloud, const OctomapProgress& progress) {
+          RanksResult r = buildOctreeOnRanks(cloud, config_.options, progress);
+          shares = ranksJson(r);
+          return std::move(r.octree);
+        },
+        "their rays were cut and their ends not marked occupied");
+    ctx.stats()["ranks"] = std::move(shares);
+  }
+
   Config config_;
 };
 

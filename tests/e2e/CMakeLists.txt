@@ -58,3 +58,16 @@ cellmap_test(test_doc_numbers SOURCES test_doc_numbers.cpp)
 # multimap_case1/2.yaml make (with and without bench_planning's radius outlier filter).
 cellmap_test(test_paper_experiment SOURCES test_paper_experiment.cpp
   DEPS cellmap::stages nlohmann_json::nlohmann_json)
+
+# `mpirun -np N cellmap run` and `cellmap batch` (pipeline/mpi): skipped without MPI or mpirun.
+cellmap_test(test_mpi_cli SOURCES test_mpi_cli.cpp DEPS GTest::gmock nlohmann_json::nlohmann_json)
+if(CELLMAP_MPI)
+  set(cellmap_mpirun "${MPIEXEC_EXECUTABLE}")
+  set(cellmap_with_mpi 1)
+else()
+  set(cellmap_mpirun "")
+  set(cellmap_with_mpi 0)
+endif()
+target_compile_definitions(test_mpi_cli PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>"
+  CELLMAP_MPIRUN="${cellmap_mpirun}" CELLMAP_BUILT_WITH_MPI=${cellmap_with_mpi})
+add_dependencies(test_mpi_cli cellmap)

@@ -20,6 +20,7 @@
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/core/file_status.hpp"
+#include "pipeline/mpi/ranks.hpp"
 #include "pipeline/runner.hpp"
 #include "stages/all_stages.hpp"
 #include "tools/cellmap/cli_units.hpp"
@@ -85,8 +86,16 @@ void start(Job& j, const Request& a) {
   posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  // The run is one process even when this batch is one rank of several (mpirun -np N cellmap
+  // batch): the launcher's variables stay, so this says it.
+  std::vector<std::string> env_text{"CELLMAP_NO_RANKS=1"};
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::strncmp(*e, "CELLMAP_NO_RANKS=", 17) != 0) env_text.emplace_back(*e);
+  std::vector<char*> env;
+  for (auto& s : env_text) env.push_back(s.data());
+  env.push_back(nullptr);
   j.started = Clock::now();
-  const int e = posix_spawn(&j.pid, "/proc/self/exe", &actions, nullptr, argv.data(), environ);
+  const int e = posix_spawn(&j.pid, "/proc/self/exe", &actions, nullptr, argv.data(), env.data());
   posix_spawn_file_actions_destroy(&actions);
   if (e != 0)
     throw OutputError("cannot start cellmap run for " + j.dataset.string() + ": " +
@@ -211,6 +220,35 @@ nlohmann::json toJson(const std::vector<Job>& jobs, const Request& a, int exit_c
   return out;
 }
 
+/// Under mpirun: every rank's runs, sent to rank 0, which fills them into `jobs` (by index).
+void gatherOnRankZero(std::vector<Job>& jobs, const std::vector<std::size_t>& mine) {
+  if (ranks::rank() != 0) {
+    nlohmann::json done = nlohmann::json::array();
+    for (const std::size_t i : mine) {
+      const Job& j = jobs[i];
+      done.push_back({{"index", i},
+                      {"exit_code", j.exit_code},
+                      {"error", j.error},
+                      {"seconds", j.seconds},
+                      {"report", j.report}});
+    }
+    ranks::send(0, done.dump());
+    ranks::release();
+    return;
+  }
+  for (int r = 1; r < ranks::size(); ++r) {
+    const nlohmann::json done = nlohmann::json::parse(ranks::receive(r));
+    for (const auto& d : done) {
+      Job& j = jobs.at(d.at("index").get<std::size_t>());
+      j.exit_code = d.at("exit_code").get<int>();
+      j.error = d.at("error").get<std::string>();
+      j.seconds = d.at("seconds").get<double>();
+      j.report = d.at("report");
+    }
+  }
+  ranks::release();
+}
+
 /// 0, 5 if a verdict failed and nothing stopped, else the highest exit code of a stopped run.
 int batchExit(const std::vector<Job>& jobs) {
   int worst_error = 0;
@@ -274,20 +312,31 @@ int BatchCommand::run() const {
   Registry registry;
   registerAllStages(registry);
   std::vector<Job*> todo;
+  std::vector<std::size_t> mine;  // this rank's runs (all of them without mpirun)
   for (auto& j : jobs) {
     std::vector<std::string> sets{"dataset=" + j.dataset.string()};
     sets.insert(sets.end(), a.sets.begin(), a.sets.end());
     try {
       (void)loadPlan(registry, a.config, sets, j.output);
-      todo.push_back(&j);
+      // Under mpirun the datasets go round the ranks.
+      const auto i = static_cast<std::size_t>(&j - jobs.data());
+      if (i % static_cast<std::size_t>(ranks::size()) == static_cast<std::size_t>(ranks::rank())) {
+        todo.push_back(&j);
+        mine.push_back(i);
+      }
     } catch (const Error& e) {
       j.exit_code = exitCode(e);
       j.error = e.what();
+      if (ranks::rank() != 0) continue;  // rank 0 writes its log
       fs::create_directories(j.output, ec);
       std::ofstream(logFile(j)) << "error " << e.what() << "\n";
     }
   }
-  spdlog::info("batch: {} datasets, {} at a time -> {}", jobs.size(), a.jobs, outdir.string());
+  if (ranks::size() > 1)
+    spdlog::info("batch: {} datasets over {} ranks, {} at a time on each -> {}", jobs.size(),
+                 ranks::size(), a.jobs, outdir.string());
+  else
+    spdlog::info("batch: {} datasets, {} at a time -> {}", jobs.size(), a.jobs, outdir.string());
 
   // At most `jobs` children at once; each one's end starts the next.
   std::map<pid_t, Job*> running;
@@ -315,6 +364,10 @@ int BatchCommand::run() const {
                  seconds(j.seconds));
   }
 
+  if (ranks::size() > 1) {
+    gatherOnRankZero(jobs, mine);
+    if (ranks::rank() != 0) return 0;  // rank 0 writes the summary and exits with its code
+  }
   const int code = batchExit(jobs);
   writeTextAtomically(outdir / "batch.json", toJson(jobs, a, code).dump(2) + "\n");
   std::cout << table(jobs);

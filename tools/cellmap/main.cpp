@@ -6,16 +6,20 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
+#include <thread>
 
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/core/error.hpp"
 #include "pipeline/core/units.hpp"
+#include "pipeline/mpi/ranks.hpp"
 #include "pipeline/process_path_io.hpp"
 #include "pipeline/progress.hpp"
 #include "pipeline/runner.hpp"
@@ -116,6 +120,7 @@ int runPipeline(const fs::path& config, const std::vector<std::string>& sets,
   spdlog::info("cellmap {}: {} stages, output {}", cellmap::version(), plan.stages.size(),
                plan.output.string());
   const auto result = cellmap::runPlan(plan, cellmap::RunOptions{!quiet});
+  if (cellmap::ranks::rank() != 0) return 0;  // rank 0 reports the run
   for (const auto& f : result.outputs) spdlog::info("wrote {}", f.string());
   spdlog::info("wrote {} ({:.2f} s in all)", result.report_file.string(),
                result.report["seconds"].get<double>());
@@ -489,6 +494,42 @@ int main(int argc, char** argv) {
     return static_cast<int>(cellmap::Exit::BadInput);
   }
   setUpLogging(quiet);
+  // Under mpirun every rank runs this; only rank 0 speaks, and only errors come from the others.
+  std::optional<cellmap::ranks::Session> session;
+  try {
+    session.emplace();
+  } catch (const cellmap::Error& e) {
+    spdlog::error("{}", e.what());
+    return static_cast<int>(cellmap::Exit::BadInput);
+  }
+  const bool as_ranks = cellmap::ranks::size() > 1;
+  if (cellmap::ranks::rank() != 0) spdlog::set_level(spdlog::level::err);
+  if (as_ranks && !*run && !batch_command.chosen()) {
+    if (cellmap::ranks::rank() == 0)
+      spdlog::error(
+          "only cellmap run and cellmap batch run on the ranks of mpirun; start "
+          "cellmap {} without mpirun",
+          app.get_subcommands().front()->get_name());
+    return static_cast<int>(cellmap::Exit::BadInput);
+  }
+  // A rank that stops on an error while others may still wait on it ends them all; rank 0 has
+  // the first word (another rank waits a moment, so that an error every rank meets, in the
+  // config or the dataset, is said once, by rank 0).
+  const auto fail = [as_ranks](const std::string& message, int code) {
+    if (as_ranks && cellmap::ranks::released()) {
+      if (cellmap::ranks::rank() == 0) spdlog::error("{}", message);
+      return code;  // the others have finished with this rank; rank 0 has the message
+    }
+    if (as_ranks && cellmap::ranks::rank() != 0)
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+    spdlog::error("{}{}",
+                  as_ranks && cellmap::ranks::rank() != 0
+                      ? cellmap::ranks::name(cellmap::ranks::rank()) + ": "
+                      : std::string(),
+                  message);
+    cellmap::ranks::abortAll(code);
+    return code;
+  };
   try {
     const int code = [&] {
       if (*run) return runPipeline(config, sets, output, quiet);
@@ -513,17 +554,15 @@ int main(int argc, char** argv) {
                                  std::strerror(errno != 0 ? errno : EIO));
     return code;
   } catch (const cellmap::Error& e) {
-    spdlog::error("{}", e.what());
-    return cellmap::exitCode(e);
+    return fail(e.what(), cellmap::exitCode(e));
   } catch (const std::filesystem::filesystem_error& e) {
-    spdlog::error("{}", e.what());
-    return static_cast<int>(cellmap::Exit::CannotWrite);
+    return fail(e.what(), static_cast<int>(cellmap::Exit::CannotWrite));
   } catch (const std::bad_alloc&) {
-    spdlog::error("out of memory: the work asked for more memory than this machine has");
-    return static_cast<int>(cellmap::Exit::Internal);
+    return fail("out of memory: the work asked for more memory than this machine has",
+                static_cast<int>(cellmap::Exit::Internal));
   } catch (const std::exception& e) {
-    spdlog::error("internal error: {}", e.what());
-    return static_cast<int>(cellmap::Exit::Internal);
+    return fail(std::string("internal error: ") + e.what(),
+                static_cast<int>(cellmap::Exit::Internal));
   }
   return static_cast<int>(cellmap::Exit::BadInput);
 }
