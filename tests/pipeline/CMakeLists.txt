@@ -4,6 +4,7 @@ cellmap_test(test_pipeline
     test_yaml_io.cpp
     test_user_messages.cpp
     test_progress.cpp
+    test_ranks.cpp
   DEPS cellmap::pipeline GTest::gmock)
 
 # Whole `cellmap run`s killed, run concurrently and run on a full disk (the commit's promises).
