@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
+#include <utility>
 
 #include "stages/mapping/scan_update.hpp"
 
@@ -24,6 +24,7 @@ TileOwners::TileOwners(const SensorCloud& cloud, const ProfileGroups& groups,
                        const octomap::OcTree& model, unsigned depth, double max_range, int ranks,
                        int me)
     : resolution_(model.getResolution()),
+      edge_(resolution_ * static_cast<double>(1 << (kMaxTileDepth - static_cast<int>(depth)))),
       depth_(depth),
       ranks_(std::max(ranks, 1)),
       me_(me),
@@ -49,10 +50,10 @@ TileOwners::TileOwners(const SensorCloud& cloud, const ProfileGroups& groups,
   }
   // The coarse pass: each sampled ray's length in voxels, by the tiles it crosses.
   std::vector<double> estimate(cells, 0.0);
-  const double edge = resolution_ * static_cast<double>(1 << (kMaxTileDepth - depth));
   const auto add = [&](const Eigen::Vector3d& at, double voxels) {
     estimate[cell(tileIndex(at.x(), 0), tileIndex(at.y(), 1), tileIndex(at.z(), 2))] += voxels;
   };
+  Eigen::Vector3d along = Eigen::Vector3d::Zero();  // the rays' summed extent per axis
   for (std::size_t p = 0; p < cloud.profiles.size(); ++p) {
     if (groups.count(p) == 0) continue;
     const Eigen::Vector3d origin = cloud.profiles[p].origin();
@@ -66,33 +67,49 @@ TileOwners::TileOwners(const SensorCloud& cloud, const ProfileGroups& groups,
         length = max_range;
         hit = false;
       }
-      const auto samples = static_cast<std::size_t>(std::max(1.0, std::ceil(length / edge)));
+      along += (end - origin).cwiseAbs() * static_cast<double>(stands_for);
+      const auto samples = static_cast<std::size_t>(std::max(1.0, std::ceil(length / edge_)));
       const double share = length / resolution_ / static_cast<double>(samples) * stands_for;
       for (std::size_t i = 0; i < samples; ++i)
         add(origin + (end - origin) * ((static_cast<double>(i) + 0.5) / samples), share);
       if (hit) add(end, static_cast<double>(stands_for));
     }
   }
-  // The largest first, each to the least loaded rank.
+  // Columns of tiles along the axis the rays run along most, the columns in Morton order of the
+  // other two axes (near columns are near in it), cut into runs of equal estimated work, one a
+  // rank: a rank's tiles are a few compact blocks of whole columns, so that most rays reach the
+  // tiles of one rank only and the others need not cast them.
+  int w = 0;
+  along.maxCoeff(&w);
+  const int u = w == 0 ? 1 : 0, v = w == 2 ? 1 : 2;
   owner_.assign(cells, 0);
-  std::vector<std::tuple<double, std::uint64_t, std::size_t>> order;
+  std::vector<std::pair<std::uint64_t, std::size_t>> order;
+  order.reserve(cells);
+  double total = 0.0;
   for (int z = 0; z < dims_[2]; ++z)
     for (int y = 0; y < dims_[1]; ++y)
       for (int x = 0; x < dims_[0]; ++x) {
         const std::size_t c = cell(x, y, z);
-        const std::uint64_t code = detail::spreadBits(static_cast<std::uint64_t>(x + lo_[0])) |
-                                   detail::spreadBits(static_cast<std::uint64_t>(y + lo_[1])) << 1 |
-                                   detail::spreadBits(static_cast<std::uint64_t>(z + lo_[2])) << 2;
-        owner_[c] = static_cast<std::int32_t>(code % static_cast<std::uint64_t>(ranks_));
-        if (estimate[c] > 0.0) order.emplace_back(-estimate[c], code, c);
+        const int at[3] = {x, y, z};
+        std::uint64_t column = 0;
+        for (unsigned bit = 0; bit < 16; ++bit)
+          column |= (static_cast<std::uint64_t>(at[u] >> bit & 1) << (2 * bit)) |
+                    (static_cast<std::uint64_t>(at[v] >> bit & 1) << (2 * bit + 1));
+        order.emplace_back(column << 16 | static_cast<std::uint64_t>(at[w]), c);
+        total += estimate[c];
       }
   std::sort(order.begin(), order.end());
-  for (const auto& [minus_work, code, c] : order) {
-    const auto least =
-        static_cast<std::size_t>(std::min_element(work_.begin(), work_.end()) - work_.begin());
-    owner_[c] = static_cast<std::int32_t>(least);
-    work_[least] -= minus_work;
-    ++given_[least];
+  const double share = total / ranks_;
+  double before = 0.0;
+  for (const auto& [key, c] : order) {
+    // The rank whose run holds the middle of this tile's work (no estimate at all: round robin).
+    const int rank = share > 0.0 ? static_cast<int>((before + estimate[c] / 2.0) / share)
+                                 : static_cast<int>(c % static_cast<std::size_t>(ranks_));
+    const auto r = static_cast<std::size_t>(std::clamp(rank, 0, ranks_ - 1));
+    owner_[c] = static_cast<std::int32_t>(r);
+    before += estimate[c];
+    work_[r] += estimate[c];
+    if (estimate[c] > 0.0) ++given_[r];
   }
   // Summed "mine" over the grid, one row and column of zeros in front.
   const auto sx = static_cast<std::size_t>(dims_[0]) + 1,
@@ -122,14 +139,11 @@ int TileOwners::owner(std::uint64_t code) const {
   return static_cast<int>(code % static_cast<std::uint64_t>(ranks_));
 }
 
-bool TileOwners::mayReach(const octomap::point3d& origin, const octomap::point3d& end) const {
-  if (!estimated()) return true;
+bool TileOwners::boxReaches(const double lo[3], const double hi[3]) const {
   std::size_t a[3], b[3];
   for (unsigned i = 0; i < 3; ++i) {
-    const double lo = std::min(origin(i), end(i)) - resolution_;
-    const double hi = std::max(origin(i), end(i)) + resolution_;
-    a[i] = static_cast<std::size_t>(tileIndex(lo, i));
-    b[i] = static_cast<std::size_t>(tileIndex(hi, i)) + 1;
+    a[i] = static_cast<std::size_t>(tileIndex(lo[i] - resolution_, i));
+    b[i] = static_cast<std::size_t>(tileIndex(hi[i] + resolution_, i)) + 1;
   }
   const auto sx = static_cast<std::size_t>(dims_[0]) + 1,
              sy = static_cast<std::size_t>(dims_[1]) + 1;
@@ -140,6 +154,27 @@ bool TileOwners::mayReach(const octomap::point3d& origin, const octomap::point3d
                              s(b[0], b[1], a[2]) + s(a[0], a[1], b[2]) + s(a[0], b[1], a[2]) +
                              s(b[0], a[1], a[2]) - s(a[0], a[1], a[2]);
   return count > 0;
+}
+
+bool TileOwners::mayReach(const octomap::point3d& origin, const octomap::point3d& end) const {
+  if (!estimated()) return true;
+  // The ray in pieces of about a tile edge, each piece's box (one voxel wider) tested: the union
+  // covers the ray, and a long diagonal ray's one box would hold many tiles it never crosses.
+  const double o[3] = {origin(0), origin(1), origin(2)};
+  const double d[3] = {end(0) - o[0], end(1) - o[1], end(2) - o[2]};
+  const double length = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  const int pieces = static_cast<int>(std::clamp(std::ceil(length / edge_), 1.0, 64.0));
+  for (int k = 0; k < pieces; ++k) {
+    const double t0 = static_cast<double>(k) / pieces, t1 = static_cast<double>(k + 1) / pieces;
+    double lo[3], hi[3];
+    for (unsigned i = 0; i < 3; ++i) {
+      const double p0 = o[i] + d[i] * t0, p1 = k + 1 == pieces ? o[i] + d[i] : o[i] + d[i] * t1;
+      lo[i] = std::min(p0, p1);
+      hi[i] = std::max(p0, p1);
+    }
+    if (boxReaches(lo, hi)) return true;
+  }
+  return false;
 }
 
 }  // namespace cellmap

@@ -1,16 +1,21 @@
 #pragma once
 /// Tiles shared out among the ranks of an MPI run, by estimated work, the same on every rank.
 ///
-/// The estimate is a coarse pass over the rays: each ray (from its profile's sensor origin to its
-/// point, cut at max_range) is sampled every half tile edge, and each sample adds its share of the
-/// ray's length, in voxels, to the tile it falls in (the voxels a ray updates are about its length
-/// in voxels); its end adds one. Tiles then go, the largest estimate first, each to the rank with
-/// the least estimated work so far (ties: the lower code, the lower rank). A tile the pass never
-/// sampled (a ray grazing its corner) goes to rank code mod ranks: every tile has one owner.
+/// The estimate is a coarse pass over the rays: every eighth ray of a profile (from its sensor
+/// origin to its point, cut at max_range) is sampled every tile edge, and each sample adds its
+/// share of the ray's length, in voxels, to the tile it falls in (the voxels a ray updates are
+/// about its length in voxels); its end adds one. The grid's tiles are then ordered as columns
+/// along the axis the rays run along most (the columns in Morton order of the other two axes, so
+/// near columns are mostly near) and cut into one run of equal estimated work per rank: each
+/// rank's tiles are a few compact blocks of whole columns, so most rays reach one rank's tiles
+/// only and the other ranks skip them. (Largest first to the least loaded rank balances as well
+/// but scatters every rank's tiles over the cell: every rank then casts every ray.) Every tile of
+/// the grid has one owner; a tile outside it (none can hold a voxel) goes to rank code mod ranks.
 ///
-/// Whether a ray can reach one of a rank's tiles is its bounding box, widened by one voxel (a
-/// point on a tile's face may key into either tile, OctoMap's discretize casts to voxel centres),
-/// against a summed table of the rank's tiles over the cloud's tile grid: eight lookups a ray.
+/// Whether a ray can reach one of a rank's tiles: the ray cut into pieces of about a tile edge,
+/// each piece's bounding box widened by one voxel (a point on a tile's face may key into either
+/// tile, OctoMap's discretize casts to voxel centres) against a summed table of the rank's tiles
+/// over the cloud's tile grid: eight lookups a piece.
 #include <octomap/OcTree.h>
 
 #include <cstddef>
@@ -55,7 +60,11 @@ class TileOwners final : public TileSelection {
            static_cast<std::size_t>(x);
   }
 
+  /// Whether the box [lo, hi], one voxel wider, holds one of this rank's tiles.
+  [[nodiscard]] bool boxReaches(const double lo[3], const double hi[3]) const;
+
   double resolution_;
+  double edge_;  ///< a tile's edge, m
   unsigned depth_;
   int ranks_, me_;
   int lo_[3] = {0, 0, 0};            ///< the grid's first tile coordinate per axis
