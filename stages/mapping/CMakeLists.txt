@@ -5,6 +5,7 @@ cellmap_library(mapping
     scan_update.cpp
     tiled_insert.cpp
     tile_tree.cpp
+    tile_folder.cpp
     endpoint_insert.cpp
     octree_compare.cpp
     octree_stats.cpp

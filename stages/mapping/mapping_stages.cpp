@@ -5,6 +5,8 @@
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
+#include "stages/mapping/tile_folder.hpp"
+#include "stages/mapping/tiled_insert.hpp"
 
 namespace cellmap {
 namespace {
@@ -104,15 +106,29 @@ class OctomapStage final : public Stage {
                 "tiled method: depth of the tiles, 0 (one tile) to 16 (one voxel each); -1: "
                 "chosen so that about 16 tiles span the cloud (4 per thread beyond 4 threads)",
                 Range::closed(-1, kMaxTileDepth));
+      v.choice("output", output, {"tree", "tiles"},
+               "tree: the map, for the later stages; tiles: the tiled method's tiles written as "
+               "OUT/tiles/ (a tile folder: `cellmap merge`, `stats`, `multimap` read it) and no "
+               "map held whole, so no later stage may need the map");
       options.method = method == "stock"   ? InsertMethod::Stock
                        : method == "tiled" ? InsertMethod::Tiled
                                            : InsertMethod::Parallel;
     }
-    void check(ConfigCheck& c) const { checkOptions(c, options); }
+    void check(ConfigCheck& c) const {
+      checkOptions(c, options);
+      c.require(output == "tree" || options.method == InsertMethod::Tiled, "output",
+                "tiles needs method: tiled (only the tiled method grows the map as tiles)");
+    }
+    std::string output = "tree";
   };
   explicit OctomapStage(Config config) : config_(std::move(config)) {}
   std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
-  std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
+  /// With output: tiles no map is produced: a later stage that reads one is refused when the
+  /// plan is read ("needs the octree 'octree', which no earlier stage produces").
+  std::vector<Port> outputs() const override {
+    if (config_.output == "tiles") return {};
+    return {port<octomap::OcTree>("octree")};
+  }
 
   /// A cloud known to have no origins is refused when the plan is read, not after the load.
   void preflight(PreflightContext& ctx) const override {
@@ -122,6 +138,10 @@ class OctomapStage final : public Stage {
   void run(StageContext& ctx) override {
     requireRays(ctx.artifacts().get<SensorCloud>("cloud"));
     warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
+    if (config_.output == "tiles") {
+      writeTiles(ctx);
+      return;
+    }
     mapCloud(
         ctx, "map.octomap",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {
@@ -131,6 +151,26 @@ class OctomapStage final : public Stage {
   }
 
  private:
+  /// output: tiles: the tiles into OUT/tiles/, never merged here.
+  void writeTiles(StageContext& ctx) const {
+    const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+    if (cloud.empty()) throw InputError("map.octomap got an empty cloud: there is nothing to map");
+    const OctomapOptions& o = config_.options;
+    const ProfileGroups groups = checkedGroups(cloud, o.resolution_m);
+    const auto model = emptyTree(o);
+    OctomapInsertStats s;
+    const tiles::TileSet set = insertTiledTiles(
+        cloud, groups, o, o.max_range_m, *model, s,
+        [&ctx](std::size_t done, std::size_t total) { ctx.progress(done, total, "profiles"); });
+    tiles::writeTileFolder(*model, set, static_cast<unsigned>(s.tile_depth),
+                           o.prune || !o.lazy_eval, ctx.output("tiles"));
+    auto& stats = ctx.stats();
+    stats["tile_depth"] = s.tile_depth;
+    stats["tiles"] = s.tiles;
+    stats["voxel_updates"] = s.voxel_updates;
+    stats["points_beyond_range"] = s.points_beyond_range;
+  }
+
   Config config_;
 };
 

@@ -7,35 +7,48 @@
 
 namespace cellmap {
 
-OctreeStats octreeStats(const octomap::OcTree& tree) {
-  OctreeStats s;
-  s.resolution_m = tree.getResolution();
-  s.tree_depth = tree.getTreeDepth();
-  s.memory_bytes = tree.memoryUsage();
-  s.per_depth.resize(s.tree_depth + 1);
-  for (unsigned d = 0; d <= s.tree_depth; ++d) {
-    s.per_depth[d].depth = d;
-    s.per_depth[d].voxel_size_m = tree.getNodeSize(d);
+OctreeStatsBuilder::OctreeStatsBuilder(const octomap::OcTree& model)
+    : model_(model),
+      lo_(Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity())),
+      hi_(-lo_) {
+  s_.resolution_m = model.getResolution();
+  s_.tree_depth = model.getTreeDepth();
+  s_.per_depth.resize(s_.tree_depth + 1);
+  for (unsigned d = 0; d <= s_.tree_depth; ++d) {
+    s_.per_depth[d].depth = d;
+    s_.per_depth[d].voxel_size_m = model.getNodeSize(d);
   }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (auto it = tree.begin_tree(), end = tree.end_tree(); it != end; ++it) {
-    DepthStats& d = s.per_depth[it.getDepth()];
-    ++d.nodes;
-    if (!it.isLeaf()) continue;
-    ++d.leaves;
-    if (tree.isNodeOccupied(*it))
-      ++d.occupied_leaves;
-    else
-      ++d.free_leaves;
-    const double half = it.getSize() / 2.0;
-    const octomap::OcTreeKey key = it.getKey();
-    const unsigned depth = it.getDepth();
-    const Eigen::Vector3d center(tree.keyToCoord(key[0], depth), tree.keyToCoord(key[1], depth),
-                                 tree.keyToCoord(key[2], depth));  // double, not point3d's float
-    lo = lo.cwiseMin(center - Eigen::Vector3d::Constant(half));
-    hi = hi.cwiseMax(center + Eigen::Vector3d::Constant(half));
-  }
+}
+
+void OctreeStatsBuilder::addNode(const octomap::OcTreeKey& key, unsigned depth,
+                                 const octomap::OcTreeNode& node, bool leaf) {
+  DepthStats& d = s_.per_depth[depth];
+  ++d.nodes;
+  if (!leaf) return;
+  ++d.leaves;
+  if (model_.isNodeOccupied(node))
+    ++d.occupied_leaves;
+  else
+    ++d.free_leaves;
+  const double half = model_.getNodeSize(depth) / 2.0;
+  const Eigen::Vector3d center(model_.keyToCoord(key[0], depth), model_.keyToCoord(key[1], depth),
+                               model_.keyToCoord(key[2], depth));  // double, not point3d's float
+  lo_ = lo_.cwiseMin(center - Eigen::Vector3d::Constant(half));
+  hi_ = hi_.cwiseMax(center + Eigen::Vector3d::Constant(half));
+}
+
+void OctreeStatsBuilder::addSubtree(const octomap::OcTreeNode& node, const octomap::OcTreeKey& key,
+                                    unsigned depth) {
+  const bool leaf = !model_.nodeHasChildren(&node);
+  addNode(key, depth, node, leaf);
+  if (leaf) return;
+  for (unsigned i = 0; i < 8; ++i)
+    if (model_.nodeChildExists(&node, i))
+      addSubtree(*model_.getNodeChild(&node, i), childCenterKey(key, depth, i), depth + 1);
+}
+
+OctreeStats OctreeStatsBuilder::finish() {
+  OctreeStats s = s_;
   for (const auto& d : s.per_depth) {
     s.nodes += d.nodes;
     s.leaves += d.leaves;
@@ -44,9 +57,30 @@ OctreeStats octreeStats(const octomap::OcTree& tree) {
   }
   s.empty = s.leaves == 0;
   if (!s.empty) {
-    s.bbox_min = lo;
-    s.bbox_max = hi;
+    s.bbox_min = lo_;
+    s.bbox_max = hi_;
   }
+  // OcTree::memoryUsage(): the tree object (what an empty tree reports), every node, and each
+  // inner node's array of eight child pointers.
+  s.memory_bytes = octomap::OcTree(s.resolution_m).memoryUsage() +
+                   s.nodes * sizeof(octomap::OcTreeNode) +
+                   (s.nodes - s.leaves) * sizeof(octomap::OcTreeNode* [8]);
+  return s;
+}
+
+octomap::OcTreeKey childCenterKey(const octomap::OcTreeKey& key, unsigned depth, unsigned i) {
+  octomap::OcTreeKey child;
+  const auto offset = static_cast<octomap::key_type>(32768u >> (depth + 1));
+  octomap::computeChildKey(i, offset, key, child);
+  return child;
+}
+
+OctreeStats octreeStats(const octomap::OcTree& tree) {
+  OctreeStatsBuilder builder(tree);
+  if (tree.getRoot() != nullptr)
+    builder.addSubtree(*tree.getRoot(), octomap::OcTreeKey(32768, 32768, 32768), 0);
+  OctreeStats s = builder.finish();
+  s.memory_bytes = tree.memoryUsage();
   return s;
 }
 

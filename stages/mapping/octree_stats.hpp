@@ -39,6 +39,31 @@ struct OctreeStats {
 /// One pass over every node of the tree.
 [[nodiscard]] OctreeStats octreeStats(const octomap::OcTree& tree);
 
+/// octreeStats() in pieces, for a tree that is never whole in memory (a tile folder): subtrees
+/// added where they sit in the tree, each node once.
+class OctreeStatsBuilder {
+ public:
+  /// `model`: the resolution and occupancy threshold.
+  explicit OctreeStatsBuilder(const octomap::OcTree& model);
+  /// Counts the node at `depth` whose centre key (as OctoMap's iterators give it) is `key`.
+  void addNode(const octomap::OcTreeKey& key, unsigned depth, const octomap::OcTreeNode& node,
+               bool leaf);
+  /// Counts the node and its subtree.
+  void addSubtree(const octomap::OcTreeNode& node, const octomap::OcTreeKey& key, unsigned depth);
+  /// The totals, the known box and what OcTree::memoryUsage() says of such a tree.
+  [[nodiscard]] OctreeStats finish();
+
+ private:
+  const octomap::OcTree& model_;
+  OctreeStats s_;
+  Eigen::Vector3d lo_, hi_;
+};
+
+/// The centre key of child i of the node at `depth` with centre key `key`, as OctoMap's
+/// iterators compute it.
+[[nodiscard]] octomap::OcTreeKey childCenterKey(const octomap::OcTreeKey& key, unsigned depth,
+                                                unsigned i);
+
 /// The statistics as JSON (sizes in m, memory in bytes, per_depth as a list).
 [[nodiscard]] nlohmann::json toJson(const OctreeStats& stats);
 

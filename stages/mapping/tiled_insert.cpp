@@ -125,7 +125,16 @@ class TiledInsert {
                 : autoTileDepth(cloud, groups, options.resolution_m, threads_))),
         scratch_(std::min(threads_, std::max<std::size_t>(1, cloud.profiles.size()))) {}
 
+  /// Inserts every profile, finishes the tiles and splices them into the tree.
   void run(OctomapInsertStats& stats, const OctomapProgress& progress) {
+    tiles::TileSet set = insertAll(stats, progress);
+    const auto t0 = Clock::now();
+    tiles::spliceTiles(std::move(set), depth_, prune(), tree_);
+    stats.seconds_finish += since(t0);
+  }
+
+  /// Inserts every profile and finishes the tiles: the tiles, for the caller.
+  tiles::TileSet insertAll(OctomapInsertStats& stats, const OctomapProgress& progress) {
     const std::size_t n_profiles = cloud_.profiles.size();
     // A batch: profiles until about kBatchPoints points per thread (for at most 16 threads: a
     // batch's updates are held in memory, ~0.5 kB a point), computed, then applied.
@@ -140,7 +149,7 @@ class TiledInsert {
         for (std::size_t p = first; p < end; ++p) progress(p + 1, n_profiles);
       first = end;
     }
-    finish(stats);
+    return finishTiles(stats);
   }
 
  private:
@@ -211,14 +220,14 @@ class TiledInsert {
     stats.seconds_apply += since(t0);
   }
 
-  /// Finishes every tile on the threads, then splices them under the nodes above depth k into
-  /// the tree and finishes those.
-  void finish(OctomapInsertStats& stats) {
+  [[nodiscard]] bool prune() const { return options_.prune || !options_.lazy_eval; }
+
+  /// Finishes every tile on the threads and hands them over.
+  tiles::TileSet finishTiles(OctomapInsertStats& stats) {
     const auto t0 = Clock::now();
     std::vector<Tile>& all = tiles_.tiles;
-    const bool prune = options_.prune || !options_.lazy_eval;
     parallelFor(threads_, all.size(), [&](std::size_t i, std::size_t) {
-      tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune, all[i].nodes);
+      tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune(), all[i].nodes);
     });
     stats.tile_depth = static_cast<int>(depth_);
     stats.tiles = all.size();
@@ -228,8 +237,8 @@ class TiledInsert {
       set.tiles.push_back({tile.code, tile.root, tile.nodes});
       tile.root = nullptr;  // the set owns it from here on
     }
-    tiles::spliceTiles(std::move(set), depth_, prune, tree_);
     stats.seconds_finish += since(t0);
+    return set;
   }
 
   const SensorCloud& cloud_;
@@ -253,6 +262,13 @@ void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
                  const OctomapOptions& options, double max_range, octomap::OcTree& tree,
                  OctomapInsertStats& stats, const OctomapProgress& progress) {
   TiledInsert(cloud, groups, options, max_range, tree).run(stats, progress);
+}
+
+tiles::TileSet insertTiledTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                                const OctomapOptions& options, double max_range,
+                                octomap::OcTree& model, OctomapInsertStats& stats,
+                                const OctomapProgress& progress) {
+  return TiledInsert(cloud, groups, options, max_range, model).insertAll(stats, progress);
 }
 
 }  // namespace cellmap

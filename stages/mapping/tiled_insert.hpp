@@ -26,6 +26,7 @@
 
 #include "pipeline/core/sensor_cloud.hpp"
 #include "stages/mapping/octomap_insert.hpp"
+#include "stages/mapping/tile_tree.hpp"
 
 namespace cellmap {
 
@@ -42,5 +43,13 @@ namespace cellmap {
 void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
                  const OctomapOptions& options, double max_range, octomap::OcTree& tree,
                  OctomapInsertStats& stats, const OctomapProgress& progress);
+
+/// insertTiled() without the merge: the finished tiles (at depth stats.tile_depth; pruned when
+/// options.prune or !options.lazy_eval), for tiles::writeTileFolder() or tiles::spliceTiles().
+/// `model` (empty, with the options' resolution and sensor model) is left empty.
+[[nodiscard]] tiles::TileSet insertTiledTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                                              const OctomapOptions& options, double max_range,
+                                              octomap::OcTree& model, OctomapInsertStats& stats,
+                                              const OctomapProgress& progress);
 
 }  // namespace cellmap

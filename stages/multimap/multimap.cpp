@@ -72,8 +72,9 @@ class Builder : AreaDescent {
  public:
   Builder(const OcTree& source, OcTree& out, const std::vector<Area>& areas, int d_out,
           AreaTest test, UnknownPolicy unknown, MultimapStats& stats,
-          const ProgressCallback& progress)
+          const ProgressCallback& progress, const TiledSource* tiles = nullptr)
       : AreaDescent(areas, d_out, test),
+        tiles_(tiles),
         source_(source),
         out_(out),
         unknown_(unknown),
@@ -91,6 +92,11 @@ class Builder : AreaDescent {
 
  private:
   void visit(const OcTreeNode* s, OcTreeNode* m, const NodeId& id, const NodeBox& box) {
+    std::shared_ptr<const OcTreeNode> piece;  // a piece of a tiled source, held while visited
+    if (tiles_ != nullptr && id.depth == tiles_->tile_depth && source_.nodeHasChildren(s)) {
+      piece = tiles_->load(codeOf(id));
+      s = piece.get();
+    }
     auto& row = stats_.per_depth[static_cast<std::size_t>(id.depth)];
     ++row.multimap_nodes;
     ticker_.tick();
@@ -101,7 +107,7 @@ class Builder : AreaDescent {
     }
     if (!expands(id, box)) {
       ++row.multimap_leaves;
-      m->setLogOdds(cutValue(s));
+      m->setLogOdds(cutValue(s, id));
       return;
     }
     auto& child_row = stats_.per_depth[static_cast<std::size_t>(id.depth) + 1];
@@ -126,7 +132,32 @@ class Builder : AreaDescent {
     m->setLogOdds(max_child);
   }
 
-  float cutValue(const OcTreeNode* s) {
+  // The path of child indices from the root down to the node.
+  static std::uint64_t codeOf(const NodeId& id) {
+    std::uint64_t code = 0;
+    for (int d = 0; d < id.depth; ++d) {
+      const unsigned bit = static_cast<unsigned>(kTreeDepth - 1 - d);
+      code = code << 3 | ((id.key[0] >> bit) & 1u) | ((id.key[1] >> bit) & 1u) << 1 |
+             ((id.key[2] >> bit) & 1u) << 2;
+    }
+    return code;
+  }
+
+  // fullyKnown() of a node of the source, loading a tiled source's pieces below it (a tiled
+  // source's upper nodes are finished from its pieces' roots: never stale).
+  bool known(const OcTreeNode* s, int depth, std::uint64_t code) {
+    if (tiles_ == nullptr || depth > tiles_->tile_depth) return fullyKnown(source_, s);
+    if (depth == tiles_->tile_depth)
+      return !source_.nodeHasChildren(s) || fullyKnown(source_, tiles_->load(code).get());
+    if (!source_.nodeHasChildren(s)) return true;
+    for (unsigned i = 0; i < 8; ++i)
+      if (!source_.nodeChildExists(s, i)) return false;
+    for (unsigned i = 0; i < 8; ++i)
+      if (!known(source_.getNodeChild(s, i), depth + 1, code << 3 | i)) return false;
+    return true;
+  }
+
+  float cutValue(const OcTreeNode* s, const NodeId& id) {
     ++stats_.cut_leaves;
     float value = s->getLogOdds();
     float max_child = -std::numeric_limits<float>::infinity();
@@ -138,13 +169,16 @@ class Builder : AreaDescent {
       ++stats_.stale_subtrees;
       value = subtreeMaxLogOdds(source_, s);
     }
-    if (unknown_ == UnknownPolicy::Occupied && !fullyKnown(source_, s)) {
+    if (unknown_ == UnknownPolicy::Occupied &&
+        !(tiles_ == nullptr || id.depth >= tiles_->tile_depth ? fullyKnown(source_, s)
+                                                              : known(s, id.depth, codeOf(id)))) {
       ++stats_.unknown_occupied_leaves;
       value = occupiedLogOdds(source_, value);
     }
     return value;
   }
 
+  const TiledSource* tiles_;
   const OcTree& source_;
   OcTree& out_;
   UnknownPolicy unknown_;
@@ -398,8 +432,12 @@ std::vector<Area> pathAreas(const ProcessPath& path, const std::vector<double>& 
   return areas;
 }
 
-Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, AreaTest test,
-               UnknownPolicy unknown, const ProgressCallback& progress) {
+namespace {
+
+// build(source, areas, ...) from the root `root` of a tree or of a tiled source's upper nodes.
+Multimap buildFrom(const OcTree& source, const OcTreeNode* root, const TiledSource* tiles,
+                   const std::vector<Area>& areas, int d_out, AreaTest test, UnknownPolicy unknown,
+                   const ProgressCallback& progress) {
   const auto t0 = std::chrono::steady_clock::now();
   Multimap result;
   result.areas = areas;
@@ -413,13 +451,18 @@ Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, 
   auto& stats = result.stats;
   initStats(stats, source.getResolution());
   result.tree = detail::emptyLike(source);
-  if (source.getRoot()) {
-    Builder(source, *result.tree, areas, d_out, test, unknown, stats, progress)
-        .run(source.getRoot());
-  }
+  if (root != nullptr)
+    Builder(source, *result.tree, areas, d_out, test, unknown, stats, progress, tiles).run(root);
   sumStats(stats);
   stats.build_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
+}
+
+}  // namespace
+
+Multimap build(const OcTree& source, const std::vector<Area>& areas, int d_out, AreaTest test,
+               UnknownPolicy unknown, const ProgressCallback& progress) {
+  return buildFrom(source, source.getRoot(), nullptr, areas, d_out, test, unknown, progress);
 }
 
 namespace {
@@ -543,6 +586,18 @@ void warnIfNothingNear(const OcTree& tree, const ProcessPath& path, double radiu
                      "with; check the path's units and frame and where the part was localized");
 }
 
+// The end of every request: its plan, its warnings (one more if nothing occupied is near the
+// path), its time since t0.
+void finishRequest(Multimap& result, Request& request, const ProcessPath& path,
+                   const MultimapConfig& config, std::chrono::steady_clock::time_point t0) {
+  result.plan = request.plan;
+  if (!request.areas.empty())
+    warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);
+  result.warnings = std::move(request.warnings);
+  result.stats.build_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 }  // namespace
 
 Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConfig& config,
@@ -569,12 +624,20 @@ Multimap build(const OcTree& source, const ProcessPath& path, const MultimapConf
 
   Multimap result =
       build(source, request.areas, request.plan.d_out, config.area_test, config.unknown, progress);
-  result.plan = request.plan;
-  if (!request.areas.empty())
-    warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);
-  result.warnings = std::move(request.warnings);
-  result.stats.build_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  finishRequest(result, request, path, config, t0);
+  return result;
+}
+
+Multimap build(const TiledSource& source, const ProcessPath& path, const MultimapConfig& config,
+               const ProgressCallback& progress) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Request request = prepareRequest(source.model->getResolution(), path, config);
+  // The source's box is exact: no descent to bound it.
+  if (!pathReaches(path, source.known, outermostRadius(config)))
+    pathOutside(request, source.known, config);
+  Multimap result = buildFrom(*source.model, source.upper, &source, request.areas,
+                              request.plan.d_out, config.area_test, config.unknown, progress);
+  finishRequest(result, request, path, config, t0);
   return result;
 }
 
@@ -603,11 +666,7 @@ Multimap buildFromBinary(std::string_view data, double resolution_m, const Proce
     pathOutside(request, known, config);
     result = pass(request.areas, known);
   }
-  if (!request.areas.empty())
-    warnIfNothingNear(*result.tree, path, outermostRadius(config), request.warnings);
-  result.warnings = std::move(request.warnings);
-  result.stats.build_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  finishRequest(result, request, path, config, t0);
   return result;
 }
 

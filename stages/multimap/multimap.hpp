@@ -4,6 +4,8 @@
 /// tree coarser elsewhere, each cut leaf carrying the maximum log-odds of what it replaces.
 #include <octomap/OcTree.h>
 
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -60,6 +62,24 @@ struct Multimap {
 /// end early.
 [[nodiscard]] Multimap buildFromBinary(std::string_view data, double resolution_m,
                                        const ProcessPath& path, const MultimapConfig& config);
+
+/// A source tree held in pieces (a tile folder, stages/mapping/tile_folder.hpp): the nodes down to
+/// `tile_depth` in memory, where every node at that depth with children stands for a subtree
+/// (its children there are placeholders) that `load` gives when the builder reaches it — one at
+/// a time, released after — and the exact box of the tree's known space.
+struct TiledSource {
+  const octomap::OcTree* model = nullptr;      ///< resolution, sensor model; accessors of nodes
+  const octomap::OcTreeNode* upper = nullptr;  ///< the root; nullptr: an empty tree
+  int tile_depth = 0;
+  /// The subtree of the node at `tile_depth` whose path from the root is `code` (tile_tree.hpp).
+  std::function<std::shared_ptr<const octomap::OcTreeNode>(std::uint64_t code)> load;
+  AlignedBox known;
+};
+
+/// build(the whole tree, path, config) on a tree in pieces: the same Multimap node for node,
+/// holding one piece at a time.
+[[nodiscard]] Multimap build(const TiledSource& source, const ProcessPath& path,
+                             const MultimapConfig& config, const ProgressCallback& progress = {});
 
 /// The builder itself, for any list of areas. The root is kept; a kept node at depth d with
 /// children in the source is expanded iff d < d_out or an area of depth > d accepts it; a kept,

@@ -125,6 +125,21 @@ void addSourceStatsFromBinary(MultimapStats& stats, std::string_view data, doubl
   finishRows(stats, memory, multimap.memoryUsage());
 }
 
+void addSourceStats(MultimapStats& stats, double resolution_m,
+                    const std::vector<std::size_t>& source_nodes,
+                    const std::vector<std::size_t>& source_leaves, std::size_t source_memory,
+                    const OcTree& multimap, const ProgressCallback& progress) {
+  initRows(stats, resolution_m);
+  ProgressTicker ticker(progress, multimap.size(), "nodes", 65536);
+  for (std::size_t d = 0; d < stats.per_depth.size() && d < source_nodes.size(); ++d) {
+    stats.per_depth[d].source_nodes = source_nodes[d];
+    stats.per_depth[d].source_leaves = source_leaves.at(d);
+  }
+  if (multimap.getRoot())
+    countDepths(multimap, multimap.getRoot(), 0, stats.per_depth, false, ticker);
+  finishRows(stats, source_memory, multimap.memoryUsage());
+}
+
 std::string formatMultimapTable(const MultimapStats& stats) {
   std::ostringstream out;
   char line[200];

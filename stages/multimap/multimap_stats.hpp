@@ -54,6 +54,13 @@ void addSourceStatsFromBinary(MultimapStats& stats, std::string_view data, doubl
                               std::size_t source_nodes, const octomap::OcTree& multimap,
                               const ProgressCallback& progress = {});
 
+/// The same from the source's nodes and leaves per depth (0..16) and its memoryUsage(), counted
+/// elsewhere (a tile folder's statistics, one tile at a time).
+void addSourceStats(MultimapStats& stats, double resolution_m,
+                    const std::vector<std::size_t>& source_nodes,
+                    const std::vector<std::size_t>& source_leaves, std::size_t source_memory,
+                    const octomap::OcTree& multimap, const ProgressCallback& progress = {});
+
 /// A text table like the paper's Table 1: depth, voxel size, source nodes, Multimap nodes,
 /// reduction in %, Multimap leaves; then totals, memory and build time.
 [[nodiscard]] std::string formatMultimapTable(const MultimapStats& stats);

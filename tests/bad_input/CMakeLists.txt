@@ -14,6 +14,7 @@ cellmap_test(test_bad_input
     cases_init_batch.cpp
     cases_render_units.cpp
     cases_check_query.cpp
-    cases_tiled.cpp)
+    cases_tiled.cpp
+    cases_tile_folder.cpp)
 target_compile_definitions(test_bad_input PRIVATE CELLMAP_EXE="$<TARGET_FILE:cellmap>")
 add_dependencies(test_bad_input cellmap)

@@ -26,7 +26,9 @@
 #include "stages/localization/stage/localization_stages.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
+#include "stages/mapping/tile_folder.hpp"
 #include "stages/multimap/stage/multimap_stages.hpp"
+#include "stages/multimap/stage/tile_multimap.hpp"
 #include "stages/profiles/point_file.hpp"
 #include "tools/cellmap/batch_command.hpp"
 #include "tools/cellmap/check_command.hpp"
@@ -34,6 +36,7 @@
 #include "tools/cellmap/cli_units.hpp"
 #include "tools/cellmap/import_command.hpp"
 #include "tools/cellmap/init_command.hpp"
+#include "tools/cellmap/merge_command.hpp"
 #include "tools/cellmap/render_command.hpp"
 #include "tools/simulator/simulate.hpp"
 
@@ -136,9 +139,19 @@ int runPipeline(const fs::path& config, const std::vector<std::string>& sets,
   return 0;
 }
 
+/// A folder given for a map is a tile folder, unless it is named as an OctoMap file (then the map
+/// reader says what is wrong with it).
+bool isTileFolder(const fs::path& map) {
+  const std::string ext = cellmap::lowerExtension(map);
+  return ext != ".bt" && ext != ".ot" && fs::is_directory(map);
+}
+
 int printStats(const fs::path& map, bool json) {
-  const auto tree = cellmap::cli::readMapShowingProgress(map, "stats: reading the map");
-  const auto stats = cellmap::octreeStats(*tree);
+  // A tile folder is counted one tile at a time: the merged map's statistics.
+  const auto stats = isTileFolder(map)
+                         ? cellmap::tiles::tileFolderStats(cellmap::tiles::TileFolder::open(map))
+                         : cellmap::octreeStats(*cellmap::cli::readMapShowingProgress(
+                               map, "stats: reading the map"));
   if (json) {
     auto j = cellmap::toJson(stats);
     j["file"] = map.string();
@@ -200,7 +213,14 @@ int multimapCommand(const MultimapArgs& a) {
         "frame: world path (or localize the part first)",
         cellmap::Location{a.path, std::nullopt, "frame"});
   cellmap::multimap::Multimap m;
-  if (cellmap::lowerExtension(fs::path(a.map)) == ".bt") {
+  if (isTileFolder(a.map)) {
+    // A tile folder, one tile at a time: the Multimap of the merged map (tested).
+    const cellmap::tiles::TileFolder folder = cellmap::tiles::TileFolder::open(a.map);
+    cellmap::ProgressLine building("multimap: building", cellmap::cli::showProgress());
+    building.start();
+    m = cellmap::multimap::buildFromTiles(folder, path, config, building.callback());
+    building.finish();
+  } else if (cellmap::lowerExtension(fs::path(a.map)) == ".bt") {
     // Straight from the file's node records, never holding the source tree (the same Multimap
     // and statistics as from the read tree: tested).
     cellmap::BinaryOctree binary;
@@ -392,7 +412,7 @@ int main(int argc, char** argv) {
       "stats", "an octree's resolution, extent, nodes and leaves per depth, memory");
   std::string map;
   bool stats_json = false;
-  stats->add_option("MAP", map, "an OctoMap file (.bt or .ot)")->required();
+  stats->add_option("MAP", map, "an OctoMap file (.bt or .ot) or a tile folder")->required();
   stats->add_flag("--json", stats_json, "as JSON");
 
   auto* sim = app.add_subcommand("simulate", "record a synthetic line-laser dataset from a scene");
@@ -405,7 +425,7 @@ int main(int argc, char** argv) {
   auto* mm = app.add_subcommand(
       "multimap", "one planning request on an existing map: the paper's Multimap around a path");
   MultimapArgs margs;
-  mm->add_option("MAP", margs.map, "the source OctoMap (.bt or .ot)")->required();
+  mm->add_option("MAP", margs.map, "the source OctoMap (.bt or .ot) or a tile folder")->required();
   mm->add_option("--path", margs.path, "the process path (YAML, frame: world)")->required();
   mm->add_option("--radii", margs.radii, "area radii, innermost first, comma-separated")
       ->capture_default_str();
@@ -464,6 +484,7 @@ int main(int argc, char** argv) {
   const cellmap::cli::InitCommand init_command(app);
   const cellmap::cli::BatchCommand batch_command(app);
   const cellmap::cli::RenderCommand render_command(app);
+  const cellmap::cli::MergeCommand merge_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     std::string names;
@@ -503,6 +524,7 @@ int main(int argc, char** argv) {
       if (check_command.chosen()) return check_command.run();
       if (init_command.chosen()) return init_command.run();
       if (batch_command.chosen()) return batch_command.run();
+      if (merge_command.chosen()) return merge_command.run();
       return static_cast<int>(cellmap::Exit::BadInput);
     }();
     // What a command prints (stats, --json) is an output too: lost to a full disk behind a

@@ -10,5 +10,5 @@ cellmap_test(test_multimap
 
 # The stage adapters, through the framework (these link the pipeline and the export stages).
 cellmap_test(test_multimap_stages
-  SOURCES test_multimap_stages.cpp
+  SOURCES test_multimap_stages.cpp test_tile_multimap.cpp
   DEPS cellmap::multimap_stage GTest::gmock)
