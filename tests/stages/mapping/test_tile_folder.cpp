@@ -7,12 +7,15 @@
 #include <sstream>
 #include <string>
 
+#include "pipeline/registry.hpp"
+#include "stages/mapping/mapping_stages.hpp"
 #include "stages/mapping/octomap_insert.hpp"
 #include "stages/mapping/octree_compare.hpp"
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/mapping/tile_folder.hpp"
 #include "stages/mapping/tiled_insert.hpp"
+#include "tests/support/stage_harness.hpp"
 #include "tests/support/test_support.hpp"
 #include "tests/support/tile_folders.hpp"
 
@@ -134,6 +137,28 @@ TEST(TileFolder, EveryTileFileIsAnOctoMapFile) {
     const auto tree = readOctree(dir / "tiles" / tile.file);
     EXPECT_EQ(tree->size(), tile.nodes + 6) << tile.file;
   }
+}
+
+TEST(TileFolder, MapOctomapOutputTilesWritesTheFolderAndNoMap) {
+  Registry registry;
+  registerMappingStages(registry);
+  EXPECT_NE(test::configErrorOf(registry, "map.octomap", "output: tiles")
+                .find("(map.octomap).output: tiles needs method: tiled"),
+            std::string::npos);
+  const test::TempDir dir;
+  const SensorCloud cloud = test::wallCloud(test::kSeed + 4, 3);
+  Artifacts artifacts;
+  artifacts.put("cloud", cloud);
+  const auto run =
+      test::runStage(registry, "map.octomap", "resolution: 10 mm\nmethod: tiled\noutput: tiles",
+                     artifacts, dir / "out");
+  EXPECT_FALSE(artifacts.has("octree"));
+  OctomapOptions options;
+  options.resolution_m = 0.01;
+  options.method = InsertMethod::Stock;
+  const auto stock = buildOctree(cloud, options).tree;
+  EXPECT_EQ(folderDifference(*stock, dir / "out" / "tiles"), "");
+  EXPECT_GT(run.stats["tiles"].get<int>(), 0);
 }
 
 }  // namespace
