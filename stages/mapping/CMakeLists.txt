@@ -7,6 +7,7 @@ cellmap_library(mapping
     tile_tree.cpp
     tile_owners.cpp
     rank_insert.cpp
+    tile_folder.cpp
     endpoint_insert.cpp
     octree_compare.cpp
     octree_stats.cpp

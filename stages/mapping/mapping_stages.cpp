@@ -7,6 +7,8 @@
 #include "stages/mapping/octree_io.hpp"
 #include "stages/mapping/octree_stats.hpp"
 #include "stages/mapping/rank_insert.hpp"
+#include "stages/mapping/tile_folder.hpp"
+#include "stages/mapping/tiled_insert.hpp"
 
 namespace cellmap {
 namespace {
@@ -128,15 +130,29 @@ class OctomapStage final : public Stage {
                 "tiled method: depth of the tiles, 0 (one tile) to 16 (one voxel each); -1: "
                 "chosen so that about 16 tiles span the cloud (4 per thread beyond 4 threads)",
                 Range::closed(-1, kMaxTileDepth));
+      v.choice("output", output, {"tree", "tiles"},
+               "tree: the map, for the later stages; tiles: the tiled method's tiles written as "
+               "OUT/tiles/ (a tile folder: `cellmap merge`, `stats`, `multimap` read it) and no "
+               "map held whole, so no later stage may need the map");
       options.method = method == "stock"   ? InsertMethod::Stock
                        : method == "tiled" ? InsertMethod::Tiled
                                            : InsertMethod::Parallel;
     }
-    void check(ConfigCheck& c) const { checkOptions(c, options); }
+    void check(ConfigCheck& c) const {
+      checkOptions(c, options);
+      c.require(output == "tree" || options.method == InsertMethod::Tiled, "output",
+                "tiles needs method: tiled (only the tiled method grows the map as tiles)");
+    }
+    std::string output = "tree";
   };
   explicit OctomapStage(Config config) : config_(std::move(config)) {}
   std::vector<Port> inputs() const override { return {port<SensorCloud>("cloud")}; }
-  std::vector<Port> outputs() const override { return {port<octomap::OcTree>("octree")}; }
+  /// With output: tiles no map is produced: a later stage that reads one is refused when the
+  /// plan is read ("needs the octree 'octree', which no earlier stage produces").
+  std::vector<Port> outputs() const override {
+    if (config_.output == "tiles") return {};
+    return {port<octomap::OcTree>("octree")};
+  }
 
   /// A cloud known to have no origins is refused when the plan is read, not after the load.
   void preflight(PreflightContext& ctx) const override {
@@ -147,6 +163,10 @@ class OctomapStage final : public Stage {
     requireRays(ctx.artifacts().get<SensorCloud>("cloud"));
     if (ranks::size() > 1) return runOnRanks(ctx);
     warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
+    if (config_.output == "tiles") {
+      writeTiles(ctx);
+      return;
+    }
     mapCloud(
         ctx, "map.octomap",
         [this](const SensorCloud& cloud, const OctomapProgress& progress) {
@@ -160,12 +180,31 @@ class OctomapStage final : public Stage {
 
  private:
   void runOnRanks(StageContext& ctx) {
+    const bool tiles = config_.output == "tiles";
     if (ranks::rank() != 0) {
-      // The same cloud as rank 0's; this rank's tiles go to rank 0, which does the rest.
-      (void)buildOctreeOnRanks(ctx.artifacts().get<SensorCloud>("cloud"), config_.options);
+      // The same cloud as rank 0's; this rank's tiles go to rank 0 (or into rank 0's tile
+      // folder), which does the rest.
+      (void)buildOctreeOnRanks(ctx.artifacts().get<SensorCloud>("cloud"), config_.options, {},
+                               tiles);
       return;
     }
     warnIfCoarse(ctx, config_.options.resolution_m, "map.octomap resolution");
+    if (tiles) {
+      const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+      if (cloud.empty())
+        throw InputError("map.octomap got an empty cloud: there is nothing to map");
+      const RanksResult r = buildOctreeOnRanks(
+          cloud, config_.options,
+          [&ctx](std::size_t done, std::size_t total) { ctx.progress(done, total, "profiles"); },
+          true, ctx.output("tiles"));
+      auto& stats = ctx.stats();
+      stats["tile_depth"] = r.octree.stats.tile_depth;
+      stats["tiles"] = r.octree.stats.tiles;
+      stats["voxel_updates"] = r.octree.stats.voxel_updates;
+      stats["points_beyond_range"] = r.octree.stats.points_beyond_range;
+      stats["ranks"] = ranksJson(r);
+      return;
+    }
     nlohmann::json shares;
     mapCloud(
         ctx, "map.octomap",
@@ -176,6 +215,26 @@ class OctomapStage final : public Stage {
         },
         "their rays were cut and their ends not marked occupied");
     ctx.stats()["ranks"] = std::move(shares);
+  }
+
+  /// output: tiles: the tiles into OUT/tiles/, never merged here.
+  void writeTiles(StageContext& ctx) const {
+    const auto& cloud = ctx.artifacts().get<SensorCloud>("cloud");
+    if (cloud.empty()) throw InputError("map.octomap got an empty cloud: there is nothing to map");
+    const OctomapOptions& o = config_.options;
+    const ProfileGroups groups = checkedGroups(cloud, o.resolution_m);
+    const auto model = emptyTree(o);
+    OctomapInsertStats s;
+    const tiles::TileSet set = insertTiledTiles(
+        cloud, groups, o, o.max_range_m, *model, s,
+        [&ctx](std::size_t done, std::size_t total) { ctx.progress(done, total, "profiles"); });
+    tiles::writeTileFolder(*model, set, static_cast<unsigned>(s.tile_depth),
+                           o.prune || !o.lazy_eval, ctx.output("tiles"));
+    auto& stats = ctx.stats();
+    stats["tile_depth"] = s.tile_depth;
+    stats["tiles"] = s.tiles;
+    stats["voxel_updates"] = s.voxel_updates;
+    stats["points_beyond_range"] = s.points_beyond_range;
   }
 
   Config config_;

@@ -13,6 +13,7 @@
 
 #include "pipeline/core/error.hpp"
 #include "pipeline/mpi/ranks.hpp"
+#include "stages/mapping/tile_folder.hpp"
 #include "stages/mapping/tile_owners.hpp"
 #include "stages/mapping/tiled_insert.hpp"
 
@@ -137,7 +138,14 @@ RankError rankError(int rank, const std::exception& e) {
 }  // namespace
 
 std::size_t deliverTiles(tiles::TileSet&& tiles, const octomap::OcTree& model,
-                         const RankShare& share) {
+                         const RankShare& share, unsigned depth, bool prune,
+                         const std::filesystem::path& folder) {
+  if (!folder.empty()) {
+    // Written before the share is sent: once rank 0 has every share, the folder is complete.
+    tiles::writeTileFolder(model, tiles, depth, prune, folder, static_cast<unsigned>(ranks::rank()),
+                           static_cast<unsigned>(ranks::size()));
+    tiles = tiles::TileSet();
+  }
   Writer w;
   w.put(kTiles);
   w.put(static_cast<std::uint64_t>(share.tiles));
@@ -159,7 +167,8 @@ std::size_t deliverTiles(tiles::TileSet&& tiles, const octomap::OcTree& model,
 }
 
 RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& options,
-                               const OctomapProgress& progress) {
+                               const OctomapProgress& progress, bool tiles,
+                               const std::filesystem::path& tiles_dir) {
   options.validate();
   const int me = ranks::rank(), n = ranks::size();
   const auto start = Clock::now();
@@ -177,6 +186,16 @@ RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& o
   RankShare share;
   unsigned depth = 0;
   ProfileGroups groups;
+  // The tile folder every rank writes into: rank 0's, sent to the others first.
+  std::filesystem::path folder;
+  if (tiles) {
+    if (me == 0) {
+      folder = tiles_dir;
+      for (int r = 1; r < n; ++r) ranks::send(r, folder.string());
+    } else {
+      folder = ranks::receive(0);
+    }
+  }
   try {
     groups = checkedGroups(cloud, options.resolution_m);
     // The same depth on every rank, whatever its threads: about 4 tiles per rank along the
@@ -194,7 +213,7 @@ RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& o
     share.rays_cast = cloud.size() - stats.rays_skipped;
     share.seconds = since(start);
     if (me != 0) {
-      share.bytes_sent = deliverTiles(std::move(mine), tree, share);
+      share.bytes_sent = deliverTiles(std::move(mine), tree, share, depth, prune, folder);
       ranks::release();
       result.octree.tree.reset();
       return result;
@@ -243,9 +262,21 @@ RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& o
       mine.tiles.push_back(tile);
     }
   }
+  if (!failure && tiles) {
+    try {
+      tiles::writeTileFolder(tree, mine, depth, prune, folder, 0, static_cast<unsigned>(n));
+      mine = tiles::TileSet();
+    } catch (const std::exception& e) {
+      failure = rankError(me, e);
+    }
+  }
   ranks::release();
   if (failure) throw Error(failure->message, {}, failure->exit);
-  tiles::spliceTiles(std::move(mine), depth, prune, tree);
+  if (tiles) {
+    result.octree.tree.reset();
+  } else {
+    tiles::spliceTiles(std::move(mine), depth, prune, tree);
+  }
   result.seconds_merge = since(t_merge);
   stats.tiles = 0;
   stats.voxel_updates = 0;

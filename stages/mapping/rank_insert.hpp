@@ -12,6 +12,7 @@
 /// every rank before it throws the first error (naming the rank and the tile), so no rank is left
 /// waiting.
 #include <cstddef>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -42,13 +43,23 @@ struct RanksResult {
 /// buildOctree() spread over the ranks of this run (ranks::size() > 1; every rank calls it with
 /// the same cloud and options): the tiled method whatever options.method says (the same tree).
 /// Throws on rank 0 the first rank's error, naming the rank (and the tile it was on).
+///
+/// With `tiles` (map.octomap output: tiles; every rank passes it) no rank holds the merged map:
+/// rank 0 sends `tiles_dir` (its output folder's tiles/, on a file system every rank sees) to the
+/// others, every rank writes its own tiles there as writer `rank` of `size` (tile_folder.hpp) and
+/// reports its share (or its error) to rank 0, which returns no tree. The folder is complete once
+/// rank 0 returns; other ranks' `tiles_dir` is ignored.
 [[nodiscard]] RanksResult buildOctreeOnRanks(const SensorCloud& cloud,
                                              const OctomapOptions& options,
-                                             const OctomapProgress& progress = {});
+                                             const OctomapProgress& progress = {},
+                                             bool tiles = false,
+                                             const std::filesystem::path& tiles_dir = {});
 
 /// What a rank other than 0 does with its finished tiles: sends their records and its share to
-/// rank 0 (the seam where a rank would write them as tile files instead). Returns the bytes sent.
+/// rank 0, or (`folder` not empty) writes them into that tile folder and sends only its share.
+/// Returns the bytes sent.
 std::size_t deliverTiles(tiles::TileSet&& tiles, const octomap::OcTree& model,
-                         const RankShare& share);
+                         const RankShare& share, unsigned depth, bool prune,
+                         const std::filesystem::path& folder);
 
 }  // namespace cellmap

@@ -283,9 +283,8 @@ class TiledInsert {
   tiles::TileSet finish(OctomapInsertStats& stats) {
     const auto t0 = Clock::now();
     std::vector<Tile>& all = tiles_.tiles;
-    const bool prune = prune_;
     parallelFor(threads_, all.size(), [&](std::size_t i, std::size_t) {
-      tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune, all[i].nodes);
+      tiles::finishSubtree(tree_, all[i].root, depth_, kMaxTileDepth + 1, prune_, all[i].nodes);
     });
     stats.tile_depth = static_cast<int>(depth_);
     stats.tiles = all.size();
@@ -334,6 +333,14 @@ void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
   const auto t0 = Clock::now();
   tiles::spliceTiles(std::move(set), depth, options.prune || !options.lazy_eval, tree);
   stats.seconds_finish += since(t0);
+}
+
+tiles::TileSet insertTiledTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                                const OctomapOptions& options, double max_range,
+                                octomap::OcTree& model, OctomapInsertStats& stats,
+                                const OctomapProgress& progress) {
+  const unsigned depth = tileDepth(cloud, groups, options, threadCount(options));
+  return growTiles(cloud, groups, options, max_range, model, depth, nullptr, stats, progress);
 }
 
 }  // namespace cellmap

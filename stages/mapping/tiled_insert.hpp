@@ -87,4 +87,12 @@ void insertTiled(const SensorCloud& cloud, const ProfileGroups& groups,
                  const OctomapOptions& options, double max_range, octomap::OcTree& tree,
                  OctomapInsertStats& stats, const OctomapProgress& progress);
 
+/// insertTiled() without the merge: the finished tiles (at depth stats.tile_depth; pruned when
+/// options.prune or !options.lazy_eval), for tiles::writeTileFolder() or tiles::spliceTiles().
+/// `model` (empty, with the options' resolution and sensor model) is left empty.
+[[nodiscard]] tiles::TileSet insertTiledTiles(const SensorCloud& cloud, const ProfileGroups& groups,
+                                              const OctomapOptions& options, double max_range,
+                                              octomap::OcTree& model, OctomapInsertStats& stats,
+                                              const OctomapProgress& progress);
+
 }  // namespace cellmap

@@ -35,9 +35,10 @@ test::CliRun mpirun(int ranks, const std::string& args, const std::string& env =
                           CELLMAP_EXE + " " + args);
 }
 
-/// A small pipeline of the shipped dataset: one pass, a crop of the box, a 6.4 mm map.
-fs::path writeConfig(const fs::path& dir) {
-  const fs::path config = dir / "small.yaml";
+/// A small pipeline of the shipped dataset: one pass, a crop of the box, a 6.4 mm map (`tiles`:
+/// written as a tile folder of 205 mm tiles, no export).
+fs::path writeConfig(const fs::path& dir, bool tiles = false) {
+  const fs::path config = dir / (tiles ? "small_tiles.yaml" : "small.yaml");
   std::ofstream(config) << "dataset: "
                         << (test::sourceDir() / "datasets" / "box_on_pallet").string()
                         << "\noutput: out\nstages:\n"
@@ -45,7 +46,8 @@ fs::path writeConfig(const fs::path& dir) {
                            "  - stage: filter.crop_box\n    min: [-0.3 m, -0.3 m, 0.0 m]\n"
                            "    max: [0.3 m, 0.3 m, 0.6 m]\n"
                            "  - stage: map.octomap\n    resolution: 6.4 mm\n"
-                           "  - stage: export.octree\n    files: [map.bt, map.ot]\n";
+                        << (tiles ? "    output: tiles\n    tile_depth: 11\n"
+                                  : "  - stage: export.octree\n    files: [map.bt, map.ot]\n");
   return config;
 }
 
@@ -88,6 +90,28 @@ TEST_F(MpiCli, RanksWriteTheMapsOfStockByteForByte) {
       updates += rank["voxel_updates"].get<std::size_t>();
     }
     EXPECT_EQ(updates, octomap["voxel_updates"].get<std::size_t>());
+  }
+}
+
+TEST_F(MpiCli, RanksWriteATileFolderThatMergesIntoStocksMaps) {
+  CELLMAP_REQUIRE_MPIRUN();
+  const fs::path config = writeConfig(dir_.path(), true);
+  for (const int n : {2, 3}) {
+    const fs::path out = dir_.path() / ("tiles" + std::to_string(n));
+    const auto r = mpirun(n, "run " + config.string() + " -q -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    // One manifest part per rank, every rank's tiles in the one folder.
+    for (int w = 0; w < n; ++w)
+      EXPECT_TRUE(fs::exists(out / "tiles" / ("tiles-" + std::to_string(w) + ".yaml"))) << w;
+    EXPECT_FALSE(fs::exists(out / "map.bt"));
+    for (const char* map : {"map.bt", "map.ot"}) {
+      const fs::path merged = dir_.path() / (std::to_string(n) + "_" + map);
+      const auto m =
+          test::cellmapCli("merge " + (out / "tiles").string() + " -o " + merged.string());
+      ASSERT_EQ(m.code, 0) << m.out;
+      EXPECT_TRUE(test::readFile(merged) == test::readFile(stock_ / map))
+          << map << " merged from " << n << " ranks' tiles differs from stock";
+    }
   }
 }
 
