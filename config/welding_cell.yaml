@@ -18,6 +18,7 @@ stages:
   - stage: map.octomap
     resolution: 3.2 mm
     method: tiled
+    tile_depth: 10
 
   - stage: profiles.path
     file: ../datasets/welding_cell/paths/tee_seams.yaml
