@@ -7,13 +7,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/parallel_for.hpp"
 
 namespace cellmap {
 namespace {
@@ -54,45 +53,27 @@ OutlierRemovalResult keepDecided(const SensorCloud& cloud, Decide&& decide) {
   return result;
 }
 
-/// Runs search(i, worker) for every point i in [0, n), on one worker per core (the calling
-/// thread one of them), each taking the next chunk of points not taken; the kd-tree's searches
-/// are const and independent, so the results are those of one loop. The calling thread reports
-/// `progress` as chunks complete; the first error is rethrown once every worker has stopped.
+/// Runs search(i, worker) for every point i in [0, n) in chunks on one worker per core
+/// (parallelFor; worker < searchWorkers()): the kd-tree's searches are const and independent, so
+/// the results are those of one loop. The calling thread (worker 0) reports `progress` as the
+/// chunks complete.
+std::size_t searchWorkers() { return std::max(1u, std::thread::hardware_concurrency()); }
 template <class Search>
 void searchAll(std::size_t n, const ProgressCallback& progress, const Search& search) {
   constexpr std::size_t kChunk = 2048;
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  const std::size_t workers =
-      std::min<std::size_t>(std::max(1u, std::thread::hardware_concurrency()), chunks);
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
+  std::atomic<std::size_t> done{0};
   ProgressTicker ticker(progress, n, "points");
   std::size_t reported = 0;
-  const auto work = [&](std::size_t worker) {
-    try {
-      for (std::size_t c = next++; c < chunks && !failed; c = next++) {
-        const std::size_t end = std::min(n, (c + 1) * kChunk);
-        for (std::size_t i = c * kChunk; i < end; ++i) search(i, worker);
-        done += end - c * kChunk;
-        if (worker == 0) {
-          const std::size_t now = done;
-          ticker.tick(now - reported);
-          reported = now;
-        }
-      }
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
+  parallelFor(searchWorkers(), (n + kChunk - 1) / kChunk, [&](std::size_t c, std::size_t worker) {
+    const std::size_t end = std::min(n, (c + 1) * kChunk);
+    for (std::size_t i = c * kChunk; i < end; ++i) search(i, worker);
+    done += end - c * kChunk;
+    if (worker == 0) {
+      const std::size_t now = done;
+      ticker.tick(now - reported);
+      reported = now;
     }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  work(0);
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
+  });
   if (done > reported) ticker.tick(done - reported);
 }
 
@@ -123,7 +104,7 @@ OutlierRemovalResult statisticalOutlierRemoval(const SensorCloud& cloud,
   // is PCL's, to the bit: a test compares the kept points with PCL's filter.
   return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
     const int k = options.mean_k + 1;  // the point itself is its nearest neighbour
-    const std::size_t workers = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t workers = searchWorkers();
     std::vector<pcl::Indices> nn_indices(workers, pcl::Indices(static_cast<std::size_t>(k)));
     std::vector<std::vector<float>> nn_dists(workers,
                                              std::vector<float>(static_cast<std::size_t>(k)));
@@ -163,7 +144,7 @@ OutlierRemovalResult radiusOutlierRemoval(const SensorCloud& cloud,
   return keepDecided(cloud, [&](const KdTree& tree, std::vector<bool>& keep) {
     const int k = options.min_neighbours + 1;
     const double max_squared = options.radius_m * options.radius_m;
-    const std::size_t workers = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t workers = searchWorkers();
     std::vector<pcl::Indices> nn_indices(workers, pcl::Indices(static_cast<std::size_t>(k)));
     std::vector<std::vector<float>> nn_dists(workers,
                                              std::vector<float>(static_cast<std::size_t>(k)));

@@ -22,6 +22,15 @@ void warnIfCoarse(StageContext& ctx, double resolution_m, const std::string& key
     ctx.warn(*w);
 }
 
+/// The tiled method's counts in a stage's stats.
+void tiledStats(const OctomapInsertStats& s, nlohmann::json& stats) {
+  stats["tile_depth"] = s.tile_depth;
+  stats["tiles"] = s.tiles;
+  stats["voxel_updates"] = s.voxel_updates;
+  stats["growing_prunes"] = s.growing_prunes;
+  stats["growing_pruned_nodes"] = s.growing_pruned_nodes;
+}
+
 /// A map.* stage's run: `build(cloud, progress)` on the `cloud` artifact, its statistics and
 /// warnings, its tree as the `octree` artifact. `beyond_range_effect` says what happened to the
 /// points beyond max_range.
@@ -40,13 +49,7 @@ void mapCloud(StageContext& ctx, const std::string& stage, const Build& build,
   stats["points_inserted"] = s.points_inserted;
   stats["points_beyond_range"] = s.points_beyond_range;
   stats["points_per_second"] = s.points_per_second;
-  if (s.tiles > 0) {
-    stats["tile_depth"] = s.tile_depth;
-    stats["tiles"] = s.tiles;
-    stats["voxel_updates"] = s.voxel_updates;
-    stats["growing_prunes"] = s.growing_prunes;
-    stats["growing_pruned_nodes"] = s.growing_pruned_nodes;
-  }
+  if (s.tiles > 0) tiledStats(s, stats);
   const OctreeStats tree_stats = octreeStats(*result.tree);
   stats["octree"] = toJson(tree_stats);
   if (s.points_beyond_range * 10 > s.points_inserted)
@@ -198,9 +201,7 @@ class OctomapStage final : public Stage {
           [&ctx](std::size_t done, std::size_t total) { ctx.progress(done, total, "profiles"); },
           true, ctx.output("tiles"));
       auto& stats = ctx.stats();
-      stats["tile_depth"] = r.octree.stats.tile_depth;
-      stats["tiles"] = r.octree.stats.tiles;
-      stats["voxel_updates"] = r.octree.stats.voxel_updates;
+      tiledStats(r.octree.stats, stats);
       stats["points_beyond_range"] = r.octree.stats.points_beyond_range;
       stats["ranks"] = ranksJson(r);
       return;
@@ -231,9 +232,7 @@ class OctomapStage final : public Stage {
     tiles::writeTileFolder(*model, set, static_cast<unsigned>(s.tile_depth),
                            o.prune || !o.lazy_eval, ctx.output("tiles"));
     auto& stats = ctx.stats();
-    stats["tile_depth"] = s.tile_depth;
-    stats["tiles"] = s.tiles;
-    stats["voxel_updates"] = s.voxel_updates;
+    tiledStats(s, stats);
     stats["points_beyond_range"] = s.points_beyond_range;
   }
 

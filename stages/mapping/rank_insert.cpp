@@ -232,6 +232,15 @@ RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& o
     }
   }
 
+  // Rank 0's own tiles go into the folder while the others still grow or write theirs.
+  if (!failure && tiles) {
+    try {
+      tiles::writeTileFolder(tree, mine, depth, prune, folder, 0, static_cast<unsigned>(n));
+      mine = tiles::TileSet();
+    } catch (const std::exception& e) {
+      failure = rankError(me, e);
+    }
+  }
   // Rank 0: every other rank's tiles (or error), in rank order, spliced with its own.
   const auto t_merge = Clock::now();
   result.ranks.assign(static_cast<std::size_t>(n), RankShare{});
@@ -260,14 +269,6 @@ RanksResult buildOctreeOnRanks(const SensorCloud& cloud, const OctomapOptions& o
       std::size_t pos = 0;
       tile.root = tiles::parseRecords(records, pos, depth, tile.nodes, in.source());
       mine.tiles.push_back(tile);
-    }
-  }
-  if (!failure && tiles) {
-    try {
-      tiles::writeTileFolder(tree, mine, depth, prune, folder, 0, static_cast<unsigned>(n));
-      mine = tiles::TileSet();
-    } catch (const std::exception& e) {
-      failure = rankError(me, e);
     }
   }
   ranks::release();

@@ -4,16 +4,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <new>
 #include <sstream>
-#include <thread>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include "pipeline/core/error.hpp"
+#include "pipeline/core/parallel_for.hpp"
 #include "stages/mapping/octree_splice.hpp"
 #include "stages/mapping/scan_update.hpp"
 
@@ -74,30 +72,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-/// Runs fn(item, thread) for every item in [0, n) on up to `threads` threads (the caller one of
-/// them), each taking the next item not taken; rethrows the first error once all have stopped.
-template <class Fn>
-void parallelFor(std::size_t threads, std::size_t n, const Fn& fn) {
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const auto body = [&](std::size_t thread) {
-    try {
-      for (std::size_t i = next++; i < n && !failed; i = next++) fn(i, thread);
-    } catch (...) {
-      const std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < std::min(threads, n); ++t) pool.emplace_back(body, t);
-  body(0);
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
 }
 
 /// One profile's updates (sorted, so each tile's share is one run of them) and their runs.

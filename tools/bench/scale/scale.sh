@@ -64,7 +64,7 @@ for n in "${ranks[@]}"; do
     "$cellmap" multimap "$out/tiles" --path "$path" -o "$out/multimap.ot" >/dev/null
   cmp -s "$out/multimap.ot" "$work/one_multimap.ot" || same="NO (Multimap)"
   rm -f "$out/map.ot"
-  printf '| tile folder | %d | %.1f | %s| %s / %s | %s / %s | %s |\n' "$n" "$(echo "$end - $start" | bc)" \
+  printf '| tile folder | %d | %.1f | %s| %s / %s | %s / %s | %s |\n' "$n" "$(awk -v a="$start" -v b="$end" 'BEGIN { print b - a }')" \
     "$per_rank" "$(wall "$work/merge_$n.time")" "$(mb "$(peak "$work/merge_$n.time")")" \
     "$(wall "$work/mm_$n.time")" "$(mb "$(peak "$work/mm_$n.time")")" "$same"
 done
